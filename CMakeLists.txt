@@ -1,0 +1,57 @@
+cmake_minimum_required(VERSION 3.20)
+project(satsim VERSION 0.1.0 LANGUAGES C CXX)
+
+# C++17: fastddsgen 2.3's generated code does not build as C++20.
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE RelWithDebInfo CACHE STRING "" FORCE)
+endif()
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+set(CMAKE_LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
+set(CMAKE_ARCHIVE_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
+
+option(SATSIM_BUILD_TESTS "Build the unit, integration and reference tests" ON)
+option(SATSIM_BUILD_BENCH "Build the benchmarks" ON)
+
+find_package(fastcdr REQUIRED)
+find_package(fastrtps REQUIRED)
+find_package(Eigen3 REQUIRED NO_MODULE)
+find_package(SUNDIALS REQUIRED)
+find_package(spdlog REQUIRED)
+find_package(yaml-cpp REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(nlohmann_json REQUIRED)
+find_package(Threads REQUIRED)
+find_program(FASTDDSGEN fastddsgen REQUIRED)
+
+add_compile_options(-Wall -Wextra -Wno-unused-parameter)
+
+if(SATSIM_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+  include(GoogleTest)
+endif()
+
+# Helper: a unit-test executable registered with CTest.
+function(satsim_add_test name)
+  cmake_parse_arguments(T "" "" "SOURCES;LIBS" ${ARGN})
+  add_executable(${name} ${T_SOURCES})
+  target_link_libraries(${name} PRIVATE ${T_LIBS} GTest::gtest GTest::gtest_main)
+  set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60
+    PROPERTIES ENVIRONMENT "SATSIM_SOURCE_DIR=${CMAKE_SOURCE_DIR};SATSIM_BIN_DIR=${CMAKE_BINARY_DIR}/bin")
+endfunction()
+
+add_subdirectory(idl)
+add_subdirectory(plant)
+add_subdirectory(devices)
+add_subdirectory(fsw)
+add_subdirectory(services)
+if(SATSIM_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()
+if(SATSIM_BUILD_TESTS)
+  add_subdirectory(tests)
+endif()

@@ -1,0 +1,80 @@
+#include "satsim/devices/magnetometer.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+using namespace satsim::devices;
+
+namespace {
+MagnetometerConfig Noisy(uint64_t seed) {
+  MagnetometerConfig c;
+  c.noise_sigma = 100e-9;
+  c.bias_B = Eigen::Vector3d(1e-6, -2e-6, 0.5e-6);
+  c.seed = seed;
+  return c;
+}
+}  // namespace
+
+// Sample mean within 4 standard errors of the bias, sample sigma within 4 standard errors of sigma.
+TEST(Magnetometer, NoiseStatisticsMatchTheConfiguration) {
+  const uint64_t seed = 12345;
+  Magnetometer m(Noisy(seed));
+  const Eigen::Vector3d b(20e-6, -10e-6, 30e-6);
+  const int n = 20000;
+  Eigen::Vector3d sum = Eigen::Vector3d::Zero(), sum2 = Eigen::Vector3d::Zero();
+  for (int i = 0; i < n; ++i) {
+    const Eigen::Vector3d e = m.Measure(b).b_meas_B - b;
+    sum += e;
+    sum2 += e.cwiseProduct(e);
+  }
+  const Eigen::Vector3d mean = sum / n;
+  const double sigma = 100e-9;
+  for (int i = 0; i < 3; ++i) {
+    const double var = sum2[i] / n - mean[i] * mean[i];
+    EXPECT_NEAR(mean[i], Noisy(seed).bias_B[i], 4 * sigma / std::sqrt(n)) << "seed " << seed << " axis " << i;
+    EXPECT_NEAR(std::sqrt(var), sigma, 4 * sigma / std::sqrt(2.0 * n)) << "seed " << seed << " axis " << i;
+  }
+}
+
+TEST(Magnetometer, SameSeedSameStream) {
+  Magnetometer a(Noisy(7)), b(Noisy(7)), c(Noisy(8));
+  const Eigen::Vector3d f(1e-5, 2e-5, 3e-5);
+  const Eigen::Vector3d sa = a.Measure(f).b_meas_B;
+  EXPECT_EQ(sa, b.Measure(f).b_meas_B);
+  EXPECT_NE(sa, c.Measure(f).b_meas_B);
+}
+
+TEST(Magnetometer, QuantizationAndRange) {
+  MagnetometerConfig c;
+  c.quantization = 10e-9;
+  c.range = 60e-6;
+  Magnetometer m(c);
+  const MagnetometerSample s = m.Measure(Eigen::Vector3d(12.344e-6, -0.006e-6, 59e-6));
+  EXPECT_TRUE(s.valid);
+  EXPECT_NEAR(s.b_meas_B.x(), 12.340e-6, 1e-15);
+  EXPECT_NEAR(s.b_meas_B.y(), -0.010e-6, 1e-15);
+  const MagnetometerSample sat = m.Measure(Eigen::Vector3d(0, 0, 70e-6));
+  EXPECT_FALSE(sat.valid);
+  EXPECT_NEAR(sat.b_meas_B.z(), 60e-6, 1e-15);
+}
+
+TEST(Magnetometer, FailureModes) {
+  MagnetometerConfig c;
+  c.failure_bias_B = Eigen::Vector3d(1e-6, 0, 0);
+  Magnetometer m(c);
+  const Eigen::Vector3d b(1e-5, 0, 0);
+  const MagnetometerSample good = m.Measure(b);
+  m.SetHealth(Health::kStuck);
+  EXPECT_EQ(m.Measure(Eigen::Vector3d(2e-5, 0, 0)).b_meas_B, good.b_meas_B);
+  m.SetHealth(Health::kOff);
+  EXPECT_FALSE(m.Measure(b).valid);
+  m.SetHealth(Health::kBiased);
+  EXPECT_NEAR(m.Measure(b).b_meas_B.x(), 1.1e-5, 1e-15);
+}
+
+TEST(Magnetometer, RejectsBadConfiguration) {
+  MagnetometerConfig c;
+  c.rate_hz = 0;
+  EXPECT_THROW(Magnetometer{c}, std::invalid_argument);
+}

@@ -1,0 +1,41 @@
+# services/: everything that runs. The runtime (ports, buses, host, scenario), the nodes that wrap the
+# libraries, and the executables.
+set(SATSIM_PROFILE_SRC ${CMAKE_CURRENT_SOURCE_DIR}/runtime/dds/satsim_profiles.xml)
+set(SATSIM_PROFILE_INSTALLED ${CMAKE_BINARY_DIR}/share/satsim/satsim_profiles.xml)
+configure_file(${SATSIM_PROFILE_SRC} ${SATSIM_PROFILE_INSTALLED} COPYONLY)
+
+add_library(satsim_runtime
+  runtime/src/log.cc
+  runtime/src/config.cc
+  runtime/src/scenario.cc
+  runtime/src/inprocess_bus.cc
+  runtime/src/dds_bus.cc
+  runtime/src/host.cc)
+target_include_directories(satsim_runtime PUBLIC runtime/include)
+target_link_libraries(satsim_runtime PUBLIC satsim_idl satsim_plant spdlog::spdlog yaml-cpp nlohmann_json::nlohmann_json
+  Eigen3::Eigen Threads::Threads fastrtps fastcdr)
+target_compile_definitions(satsim_runtime PRIVATE
+  SATSIM_INSTALLED_PROFILE="${SATSIM_PROFILE_INSTALLED}" SATSIM_SOURCE_PROFILE="${SATSIM_PROFILE_SRC}")
+
+add_library(satsim_nodes
+  nodes/src/registry.cc
+  nodes/src/plant_node.cc
+  nodes/src/magnetometer_node.cc
+  nodes/src/fsw_monitor_node.cc)
+target_include_directories(satsim_nodes PUBLIC nodes/include)
+target_link_libraries(satsim_nodes PUBLIC satsim_runtime satsim_plant satsim_devices satsim_fsw)
+
+foreach(exe satsim-plant satsim-devices satsim-fsw satsim-ground)
+  add_executable(${exe} apps/node_process_main.cc)
+  target_compile_definitions(${exe} PRIVATE SATSIM_EXECUTABLE="${exe}")
+  target_link_libraries(${exe} PRIVATE satsim_nodes CLI11::CLI11)
+endforeach()
+
+add_executable(satsim apps/satsim_main.cc)
+target_link_libraries(satsim PRIVATE satsim_nodes CLI11::CLI11)
+
+if(SATSIM_BUILD_TESTS)
+  satsim_add_test(runtime_test
+    SOURCES runtime/test/scenario_test.cc runtime/test/host_test.cc runtime/test/dds_profile_test.cc
+    LIBS satsim_nodes)
+endif()

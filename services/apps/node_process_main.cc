@@ -1,0 +1,72 @@
+// The executables that host nodes: satsim-plant, satsim-devices, satsim-fsw, satsim-ground.
+// One source; the executable's name (SATSIM_EXECUTABLE) says which node kinds it may host.
+//   satsim-<kind> --scenario FILE --process NAME [--out DIR]
+// The nodes hosted are those of the scenario whose `process` is NAME.
+#include <CLI/CLI.hpp>
+#include <spdlog/spdlog.h>
+#include <sys/prctl.h>
+
+#include <csignal>
+#include <set>
+
+#include "satsim/nodes/registry.h"
+#include "satsim/runtime/dds_bus.h"
+#include "satsim/runtime/host.h"
+#include "satsim/runtime/log.h"
+
+#ifndef SATSIM_EXECUTABLE
+#error "SATSIM_EXECUTABLE must name the executable"
+#endif
+
+using namespace satsim;
+
+int main(int argc, char** argv) {
+  // Die with the launcher, whatever happens to it.
+  prctl(PR_SET_PDEATHSIG, SIGKILL);
+  CLI::App app{std::string(SATSIM_EXECUTABLE) + ": hosts satsim nodes of one process over DDS"};
+  std::string scenario_path, process, out_dir;
+  app.add_option("--scenario", scenario_path, "scenario YAML file")->required();
+  app.add_option("--process", process, "the scenario's process name to host")->required();
+  app.add_option("--out", out_dir, "the run's output folder");
+  CLI11_PARSE(app, argc, argv);
+
+  runtime::InitLogging(std::string(SATSIM_EXECUTABLE) + ":" + process);
+  try {
+    const runtime::Scenario scenario = runtime::LoadScenario(scenario_path);
+    nodes::ValidateScenario(scenario);
+    std::set<std::string> local;
+    for (const auto& spec : scenario.nodes) {
+      if (spec.process != process) continue;
+      const std::string exe = nodes::ExecutableForKind(spec.kind);
+      if (exe != SATSIM_EXECUTABLE) {
+        spdlog::error("node '{}' of kind '{}' runs in {}, not in {}", spec.name, spec.kind, exe, SATSIM_EXECUTABLE);
+        return 2;
+      }
+      local.insert(spec.name);
+    }
+    if (local.empty()) {
+      spdlog::error("scenario {} has no node in process '{}'", scenario_path, process);
+      return 2;
+    }
+    runtime::DdsOptions dds;
+    dds.domain_id = runtime::EffectiveDomainId(scenario);
+    dds.participant_name = std::string(SATSIM_EXECUTABLE) + ":" + process;
+    dds.discovery = scenario.dds.discovery;
+    dds.server_host = scenario.dds.server_host;
+    dds.server_port = scenario.dds.server_port;
+    dds.paced = scenario.mode == runtime::TimeMode::kPaced;
+    runtime::DdsBus bus(dds);
+    runtime::HostOptions options{process, out_dir};
+    runtime::Host host(scenario, nodes::MakeAllNodes(scenario), local, bus, options);
+    const int rc = host.Run();
+    host.WriteStatus(rc);
+    spdlog::info("exit {}", rc);
+    return rc;
+  } catch (const runtime::ScenarioError& e) {
+    spdlog::error("{}", e.what());
+    return 2;
+  } catch (const std::exception& e) {
+    spdlog::error("fatal: {}", e.what());
+    return 1;
+  }
+}

@@ -1,0 +1,374 @@
+// satsim: the launcher.
+//   satsim run SCENARIO.yaml --out DIR [--inprocess]   run a scenario; DIR gets logs/, status/, summary.json
+//   satsim validate SCENARIO.yaml                      check a scenario without running it
+// Distributed runs start one process per scenario `process`, supervise them, and stop them all on
+// completion, failure, Ctrl-C or SIGTERM (children also die with the launcher: PR_SET_PDEATHSIG).
+#include <CLI/CLI.hpp>
+#include <fcntl.h>
+#include <nlohmann/json.hpp>
+#include <spdlog/spdlog.h>
+#include <sys/prctl.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <chrono>
+#include <csignal>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <set>
+#include <thread>
+
+#include "satsim/nodes/registry.h"
+#include "satsim/runtime/host.h"
+#include "satsim/runtime/inprocess_bus.h"
+#include "satsim/runtime/log.h"
+
+using namespace satsim;
+namespace fs = std::filesystem;
+using Clock = std::chrono::steady_clock;
+
+namespace {
+
+std::atomic<int> g_signal{0};
+void OnSignal(int sig) { g_signal = sig; }
+
+struct Child {
+  std::string process;
+  std::string executable;
+  std::vector<std::string> nodes;
+  pid_t pid = -1;
+  bool exited = false;
+  int exit_code = -1;     // exit status, or 128 + signal
+  std::string how;        // "exit 0", "signal 9 (Killed)"
+};
+
+std::string BinDir() {
+  std::error_code ec;
+  const fs::path self = fs::read_symlink("/proc/self/exe", ec);
+  return ec ? std::string(".") : self.parent_path().string();
+}
+
+pid_t Spawn(const std::string& exe, const std::vector<std::string>& args, const std::string& log_path) {
+  const pid_t pid = fork();
+  if (pid < 0) throw std::runtime_error("fork failed");
+  if (pid == 0) {
+    prctl(PR_SET_PDEATHSIG, SIGKILL);
+    const int fd = open(log_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    if (fd >= 0) {
+      dup2(fd, STDOUT_FILENO);
+      dup2(fd, STDERR_FILENO);
+      close(fd);
+    }
+    const int devnull = open("/dev/null", O_RDONLY);
+    if (devnull >= 0) dup2(devnull, STDIN_FILENO);
+    std::vector<char*> argv;
+    argv.push_back(const_cast<char*>(exe.c_str()));
+    for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+    argv.push_back(nullptr);
+    execv(exe.c_str(), argv.data());
+    std::fprintf(stderr, "cannot execute %s\n", exe.c_str());
+    _exit(127);
+  }
+  return pid;
+}
+
+std::string Describe(int status, int* code) {
+  if (WIFEXITED(status)) {
+    *code = WEXITSTATUS(status);
+    return "exit " + std::to_string(*code);
+  }
+  if (WIFSIGNALED(status)) {
+    *code = 128 + WTERMSIG(status);
+    return "signal " + std::to_string(WTERMSIG(status)) + " (" + strsignal(WTERMSIG(status)) + ")";
+  }
+  *code = -1;
+  return "unknown";
+}
+
+bool ReadProgress(const std::string& dir, int64_t& t_ns, int64_t& total_ns, uint64_t& step) {
+  std::ifstream f(dir + "/progress");
+  return static_cast<bool>(f >> t_ns >> total_ns >> step);
+}
+
+void ShowProgress(const std::string& dir, Clock::time_point start, bool final_line) {
+  int64_t t = 0, total = 1;
+  uint64_t step = 0;
+  if (!ReadProgress(dir, t, total, step)) return;
+  const double wall = std::chrono::duration<double>(Clock::now() - start).count();
+  const bool tty = isatty(STDERR_FILENO);
+  std::fprintf(stderr, "%s[satsim] t = %.1f / %.1f s (%5.1f %%), step %llu, %.0fx real time%s", tty ? "\r" : "",
+               t * 1e-9, total * 1e-9, 100.0 * t / std::max<int64_t>(total, 1), static_cast<unsigned long long>(step),
+               wall > 0 ? t * 1e-9 / wall : 0.0, (tty && !final_line) ? "" : "\n");
+  std::fflush(stderr);
+}
+
+void StopAll(std::vector<Child>& children) {
+  for (auto& c : children) {
+    if (!c.exited && c.pid > 0) kill(c.pid, SIGTERM);
+  }
+  const auto deadline = Clock::now() + std::chrono::seconds(3);
+  for (auto& c : children) {
+    while (!c.exited && Clock::now() < deadline) {
+      int status = 0;
+      if (waitpid(c.pid, &status, WNOHANG) == c.pid) {
+        c.exited = true;
+        c.how = Describe(status, &c.exit_code) + " (stopped by the launcher)";
+      } else {
+        std::this_thread::sleep_for(std::chrono::milliseconds(20));
+      }
+    }
+  }
+  for (auto& c : children) {
+    if (!c.exited) {
+      kill(c.pid, SIGKILL);
+      int status = 0;
+      waitpid(c.pid, &status, 0);
+      c.exited = true;
+      c.how = Describe(status, &c.exit_code) + " (killed by the launcher)";
+    }
+  }
+}
+
+nlohmann::json ReadStatus(const std::string& dir, const std::string& process) {
+  std::ifstream f(dir + "/status/" + process + ".json");
+  if (!f) return nullptr;
+  try {
+    return nlohmann::json::parse(f);
+  } catch (const std::exception&) {
+    return nullptr;
+  }
+}
+
+struct Outcome {
+  bool ok = false;
+  std::string error;
+  uint64_t steps = 0;
+  double wall_s = 0;
+  nlohmann::json nodes = nlohmann::json::object();
+  nlohmann::json metrics = nlohmann::json::object();
+};
+
+void MergeStatus(const nlohmann::json& st, const std::string& process, const std::string& how, int exit_code,
+                 Outcome& out) {
+  if (st.is_null()) return;
+  if (st.contains("nodes")) {
+    for (auto& [name, n] : st["nodes"].items()) {
+      out.nodes[name] = {{"process", process}, {"steps", n.value("steps", 0)}, {"status", n.value("status", "")},
+                         {"detail", n.value("detail", "")}, {"exit_status", how}, {"exit_code", exit_code}};
+      for (auto& [k, v] : n["metrics"].items()) out.metrics[k] = v;
+    }
+  }
+  out.steps = std::max<uint64_t>(out.steps, st.value("steps", 0));
+}
+
+void WriteSummary(const runtime::Scenario& sc, const std::string& dir, const std::string& mode, const Outcome& o) {
+  const double sim_s = sc.duration_ns * 1e-9;
+  nlohmann::json j;
+  j["scenario"] = sc.name;
+  j["scenario_file"] = sc.file;
+  j["mode"] = mode;
+  j["result"] = o.ok ? "completed" : "failed";
+  j["error"] = o.error;
+  j["sim_duration_s"] = sim_s;
+  j["steps"] = o.steps;
+  j["wall_s"] = o.wall_s;
+  j["real_time_factor"] = o.wall_s > 0 ? sim_s / o.wall_s : 0.0;
+  j["steps_per_second"] = o.wall_s > 0 ? o.steps / o.wall_s : 0.0;
+  j["nodes"] = o.nodes;
+  j["metrics"] = o.metrics;
+  std::ofstream(dir + "/summary.json") << j.dump(2) << "\n";
+}
+
+void PrintSummary(const runtime::Scenario& sc, const std::string& dir, const std::string& mode, const Outcome& o) {
+  std::printf("\n%s (%s): %s\n", sc.name.c_str(), mode.c_str(), o.ok ? "completed" : "FAILED");
+  if (!o.error.empty()) std::printf("  error: %s\n", o.error.c_str());
+  std::printf("  %.1f s of sim time in %llu steps, %.2f s wall (%.0fx real time, %.0f steps/s)\n",
+              sc.duration_ns * 1e-9, static_cast<unsigned long long>(o.steps), o.wall_s,
+              o.wall_s > 0 ? sc.duration_ns * 1e-9 / o.wall_s : 0.0, o.wall_s > 0 ? o.steps / o.wall_s : 0.0);
+  for (auto& [name, n] : o.nodes.items()) {
+    std::printf("  node %-14s %-10s %8llu steps  %s\n", name.c_str(), n.value("status", "").c_str(),
+                static_cast<unsigned long long>(n.value("steps", 0)), n.value("exit_status", "").c_str());
+  }
+  for (auto& [k, v] : o.metrics.items()) std::printf("  %-32s %s\n", k.c_str(), v.dump().c_str());
+  std::printf("  summary: %s/summary.json, logs: %s/logs/\n", dir.c_str(), dir.c_str());
+}
+
+int RunInProcess(const runtime::Scenario& sc, const std::string& dir) {
+  runtime::InitLogging("satsim:inprocess", dir + "/logs/inprocess.log", spdlog::level::info);
+  runtime::InProcessBus bus;
+  std::set<std::string> all;
+  for (const auto& n : sc.nodes) all.insert(n.name);
+  const auto start = Clock::now();
+  runtime::Host host(sc, nodes::MakeAllNodes(sc), all, bus, {"inprocess", dir});
+  const int rc = host.Run();
+  host.WriteStatus(rc);
+  Outcome o;
+  o.wall_s = std::chrono::duration<double>(Clock::now() - start).count();
+  MergeStatus(ReadStatus(dir, "inprocess"), "inprocess", "exit " + std::to_string(rc), rc, o);
+  o.ok = rc == 0;
+  o.error = host.abort_reason();
+  WriteSummary(sc, dir, "inprocess", o);
+  PrintSummary(sc, dir, "inprocess", o);
+  return rc;
+}
+
+int RunDistributed(const runtime::Scenario& sc, const std::string& dir, const std::string& scenario_path) {
+  runtime::InitLogging("satsim", dir + "/logs/launcher.log", spdlog::level::info);
+  std::vector<Child> children;
+  for (const auto& process : sc.Processes()) {
+    Child c;
+    c.process = process;
+    for (const auto& n : sc.nodes) {
+      if (n.process == process) {
+        c.nodes.push_back(n.name);
+        c.executable = nodes::ExecutableForKind(n.kind);
+      }
+    }
+    children.push_back(c);
+  }
+  const std::string bin = BinDir();
+  const auto start = Clock::now();
+  for (auto& c : children) {
+    const std::string exe = bin + "/" + c.executable;
+    c.pid = Spawn(exe, {"--scenario", scenario_path, "--process", c.process, "--out", dir},
+                  dir + "/logs/" + c.process + ".log");
+    spdlog::info("started {} for process '{}' (pid {}, nodes: {})", c.executable, c.process, c.pid,
+                 fmt::join(c.nodes, ", "));
+  }
+  const std::string clock_process = sc.ClockNode().process;
+  std::string error;
+  bool interrupted = false;
+  auto last_show = Clock::now();
+  while (true) {
+    int status = 0;
+    const pid_t pid = waitpid(-1, &status, WNOHANG);
+    if (pid > 0) {
+      for (auto& c : children) {
+        if (c.pid != pid) continue;
+        c.exited = true;
+        c.how = Describe(status, &c.exit_code);
+        spdlog::info("process '{}' ended: {}", c.process, c.how);
+        if (c.exit_code != 0 && error.empty()) {
+          bool all_continue = true;
+          for (const auto& n : c.nodes) all_continue &= sc.FindNode(n)->on_loss == runtime::LossPolicy::kContinue;
+          const auto st = ReadStatus(dir, c.process);
+          const std::string reason = st.is_object() ? st.value("reason", "") : "";
+          const std::string msg = "process '" + c.process + "' (nodes: " + fmt::format("{}", fmt::join(c.nodes, ", ")) +
+                                  ") ended with " + c.how + (reason.empty() ? "" : ": " + reason);
+          if (all_continue && c.process != clock_process) {
+            spdlog::warn("{}; the scenario says continue without it", msg);
+          } else {
+            error = msg;
+            spdlog::error("{}", error);
+          }
+        }
+      }
+    }
+    bool all_done = true;
+    for (const auto& c : children) all_done &= c.exited;
+    if (all_done || !error.empty()) break;
+    if (g_signal) {
+      interrupted = true;
+      error = std::string("interrupted by ") + strsignal(g_signal.load());
+      spdlog::warn("{}: stopping every process", error);
+      break;
+    }
+    if (Clock::now() - last_show > std::chrono::milliseconds(500)) {
+      ShowProgress(dir, start, false);
+      last_show = Clock::now();
+    }
+    if (pid <= 0) std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  // After a failure, give the others a moment to report the clock's verdict, then stop them.
+  if (!error.empty() && !interrupted) {
+    const auto grace = Clock::now() + std::chrono::seconds(2);
+    while (Clock::now() < grace) {
+      bool all_done = true;
+      for (auto& c : children) {
+        int status = 0;
+        if (!c.exited && waitpid(c.pid, &status, WNOHANG) == c.pid) {
+          c.exited = true;
+          c.how = Describe(status, &c.exit_code);
+        }
+        all_done &= c.exited;
+      }
+      if (all_done) break;
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    }
+  }
+  StopAll(children);
+  ShowProgress(dir, start, true);
+  Outcome o;
+  o.wall_s = std::chrono::duration<double>(Clock::now() - start).count();
+  bool all_clean = true;
+  for (const auto& c : children) {
+    const auto st = ReadStatus(dir, c.process);
+    MergeStatus(st, c.process, c.how, c.exit_code, o);
+    for (const auto& n : c.nodes) {
+      if (!o.nodes.contains(n)) {
+        o.nodes[n] = {{"process", c.process}, {"steps", 0}, {"status", "no-status"}, {"exit_status", c.how},
+                      {"exit_code", c.exit_code}};
+      }
+    }
+    if (c.exit_code != 0) all_clean = false;
+    if (error.empty() && c.exit_code != 0 && st.is_object()) error = st.value("reason", "");
+  }
+  if (error.empty() && !all_clean) error = "a process ended with a non-zero status";
+  o.ok = error.empty() && all_clean;
+  o.error = error;
+  WriteSummary(sc, dir, "distributed", o);
+  PrintSummary(sc, dir, "distributed", o);
+  if (o.ok) return 0;
+  return interrupted ? 130 : 1;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"satsim: a distributed satellite simulator"};
+  app.require_subcommand(1);
+  std::string scenario_path, out_dir;
+  bool inprocess = false;
+  auto* run = app.add_subcommand("run", "run a scenario");
+  run->add_option("scenario", scenario_path, "scenario YAML file")->required();
+  run->add_option("--out", out_dir, "output folder (created)")->required();
+  run->add_flag("--inprocess", inprocess, "run every node wired in this one process");
+  auto* validate = app.add_subcommand("validate", "check a scenario without running it");
+  validate->add_option("scenario", scenario_path, "scenario YAML file")->required();
+  CLI11_PARSE(app, argc, argv);
+
+  runtime::Scenario sc;
+  try {
+    sc = runtime::LoadScenario(scenario_path);
+    nodes::ValidateScenario(sc);
+    runtime::EffectiveDomainId(sc);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "satsim: invalid scenario: %s\n", e.what());
+    return 2;
+  }
+  if (*validate) {
+    std::printf("%s: valid (%zu nodes, %zu processes, %.1f s)\n", scenario_path.c_str(), sc.nodes.size(),
+                sc.Processes().size(), sc.duration_ns * 1e-9);
+    return 0;
+  }
+  std::signal(SIGINT, OnSignal);
+  std::signal(SIGTERM, OnSignal);
+  std::error_code ec;
+  fs::create_directories(out_dir + "/logs", ec);
+  if (ec) {
+    std::fprintf(stderr, "satsim: cannot create %s: %s\n", out_dir.c_str(), ec.message().c_str());
+    return 2;
+  }
+  fs::remove_all(out_dir + "/status", ec);
+  fs::remove(out_dir + "/progress", ec);
+  const std::string abs_scenario = fs::absolute(scenario_path).string();
+  try {
+    return inprocess ? RunInProcess(sc, out_dir) : RunDistributed(sc, out_dir, abs_scenario);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "satsim: %s\n", e.what());
+    return 1;
+  }
+}

@@ -1,0 +1,26 @@
+// Node kinds: which factory builds a node from its scenario entry, and which executable hosts it.
+#pragma once
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "satsim/runtime/node.h"
+#include "satsim/runtime/scenario.h"
+
+namespace satsim::nodes {
+
+// Builds a node (validating its configuration: errors name file, line, field and range).
+std::unique_ptr<runtime::Node> MakeNode(const runtime::NodeSpec& spec, const runtime::Scenario& scenario);
+// Builds every node of the scenario, in execution order.
+std::vector<std::unique_ptr<runtime::Node>> MakeAllNodes(const runtime::Scenario& scenario);
+// The executable that hosts nodes of this kind: satsim-plant, satsim-devices, satsim-fsw, satsim-ground.
+std::string ExecutableForKind(const std::string& kind);
+std::vector<std::string> KnownKinds();
+// Validates the whole scenario: top level, every node, process grouping. Throws ScenarioError.
+void ValidateScenario(const runtime::Scenario& scenario);
+
+// A reader of a node's own fields (the common fields name, kind, process, lookahead, on_loss are known).
+runtime::ConfigReader NodeConfig(const runtime::NodeSpec& spec, const runtime::Scenario& scenario);
+
+}  // namespace satsim::nodes

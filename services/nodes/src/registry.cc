@@ -1,0 +1,83 @@
+#include "satsim/nodes/registry.h"
+
+#include <functional>
+#include <map>
+
+#include "fsw_monitor_node.h"
+#include "magnetometer_node.h"
+#include "plant_node.h"
+
+namespace satsim::nodes {
+
+using runtime::ConfigReader;
+using runtime::NodeSpec;
+using runtime::Scenario;
+using runtime::ScenarioError;
+
+namespace {
+struct Kind {
+  std::string executable;
+  std::function<std::unique_ptr<runtime::Node>(const NodeSpec&, const Scenario&)> make;
+};
+
+const std::map<std::string, Kind>& Kinds() {
+  static const std::map<std::string, Kind> kinds = {
+      {"plant", {"satsim-plant", [](const NodeSpec& n, const Scenario& s) { return MakePlantNode(n, s); }}},
+      {"magnetometer",
+       {"satsim-devices", [](const NodeSpec& n, const Scenario& s) { return MakeMagnetometerNode(n, s); }}},
+      {"fsw_monitor", {"satsim-fsw", [](const NodeSpec& n, const Scenario& s) { return MakeFswMonitorNode(n, s); }}},
+  };
+  return kinds;
+}
+}  // namespace
+
+ConfigReader NodeConfig(const NodeSpec& spec, const Scenario& scenario) {
+  ConfigReader r(spec.config, "nodes." + spec.name, scenario.file);
+  for (const char* k : {"name", "kind", "process", "lookahead", "on_loss"}) r.Has(k);
+  return r;
+}
+
+std::unique_ptr<runtime::Node> MakeNode(const NodeSpec& spec, const Scenario& scenario) {
+  auto it = Kinds().find(spec.kind);
+  if (it == Kinds().end()) {
+    std::string known;
+    for (const auto& k : KnownKinds()) known += (known.empty() ? "" : ", ") + k;
+    ConfigReader(spec.config, "nodes." + spec.name, scenario.file).Fail("kind", "= '" + spec.kind +
+                                                                                    "' is not a known node kind (" +
+                                                                                    known + ")");
+  }
+  return it->second.make(spec, scenario);
+}
+
+std::vector<std::unique_ptr<runtime::Node>> MakeAllNodes(const Scenario& scenario) {
+  std::vector<std::unique_ptr<runtime::Node>> out;
+  for (const auto& spec : scenario.nodes) out.push_back(MakeNode(spec, scenario));
+  return out;
+}
+
+std::string ExecutableForKind(const std::string& kind) {
+  auto it = Kinds().find(kind);
+  return it == Kinds().end() ? "" : it->second.executable;
+}
+
+std::vector<std::string> KnownKinds() {
+  std::vector<std::string> out;
+  for (const auto& [k, v] : Kinds()) out.push_back(k);
+  return out;
+}
+
+void ValidateScenario(const Scenario& scenario) {
+  std::map<std::string, std::string> exe_of_process;
+  for (const auto& spec : scenario.nodes) {
+    MakeNode(spec, scenario);
+    const std::string exe = ExecutableForKind(spec.kind);
+    auto [it, inserted] = exe_of_process.emplace(spec.process, exe);
+    if (!inserted && it->second != exe) {
+      ConfigReader(spec.config, "nodes." + spec.name, scenario.file)
+          .Fail("process", "= '" + spec.process + "' mixes node kinds of " + it->second + " and " + exe +
+                               ": a process hosts the nodes of one executable");
+    }
+  }
+}
+
+}  // namespace satsim::nodes

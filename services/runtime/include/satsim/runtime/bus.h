@@ -1,0 +1,67 @@
+// The message bus behind a node's ports: in-process (InProcessBus) or DDS (DdsBus).
+// Nodes never see which one they are on. Samples are plain value types generated from idl/satsim.idl.
+#pragma once
+
+#include <condition_variable>
+#include <memory>
+#include <mutex>
+#include <string>
+
+namespace eprosima::fastdds::dds { class TopicDataType; }
+
+namespace satsim::runtime {
+
+// Operations on one message type, without templates at the bus interface.
+struct TypeOps {
+  const char* type_name;
+  eprosima::fastdds::dds::TopicDataType* (*make_dds_type)();
+  void* (*create)();
+  void (*destroy)(void*);
+};
+
+// QoS by kind (docs/runtime.md):
+//   kClock:   step protocol     RELIABLE, KEEP_ALL, VOLATILE
+//   kCommand: commands, TCs     RELIABLE, KEEP_ALL, VOLATILE
+//   kData:    truth, measurements RELIABLE KEEP_ALL in lockstep; BEST_EFFORT KEEP_LAST in paced mode
+//   kState:   configuration, the last plan: RELIABLE, TRANSIENT_LOCAL, KEEP_LAST 1
+enum class QosKind { kClock, kCommand, kData, kState };
+
+class SampleSink {
+ public:
+  virtual ~SampleSink() = default;
+  // Called with the bus mutex NOT held; the sink copies what it needs.
+  virtual void OnSample(const void* sample) = 0;
+};
+
+class BusWriter {
+ public:
+  virtual ~BusWriter() = default;
+  virtual void Write(const void* sample) = 0;
+  // Number of matched readers (DDS) or subscribers (in-process).
+  virtual int matched() const = 0;
+};
+
+class BusReader {
+ public:
+  virtual ~BusReader() = default;
+  virtual int matched() const = 0;
+};
+
+class Bus {
+ public:
+  virtual ~Bus() = default;
+  virtual std::unique_ptr<BusWriter> CreateWriter(const std::string& topic, const TypeOps& type, QosKind qos) = 0;
+  virtual std::unique_ptr<BusReader> CreateReader(const std::string& topic, const TypeOps& type, QosKind qos,
+                                                  SampleSink* sink) = 0;
+  virtual bool distributed() const = 0;
+
+  // Every sample delivery notifies this; hosts wait on it.
+  std::mutex& mutex() { return mutex_; }
+  std::condition_variable& cv() { return cv_; }
+
+ private:
+  std::mutex mutex_;
+  std::condition_variable cv_;
+};
+
+}  // namespace satsim::runtime

@@ -1,0 +1,56 @@
+// The DDS bus, and the one place in the project that creates DDS participants.
+//
+// Every participant is created from the project's XML profile (services/runtime/dds/satsim_profiles.xml):
+// shared memory plus UDPv4 on 127.0.0.1 only, no multicast, discovery by initial peers on 127.0.0.1
+// ("peers") or through a Fast DDS discovery server ("server"). Only the domain id, the participant
+// name and the discovery server's address are set in code.
+#pragma once
+
+#include <map>
+#include <memory>
+#include <string>
+
+#include "satsim/runtime/bus.h"
+
+namespace eprosima::fastdds::dds {
+class DomainParticipant;
+class Publisher;
+class Subscriber;
+class Topic;
+}  // namespace eprosima::fastdds::dds
+
+namespace satsim::runtime {
+
+struct DdsOptions {
+  int domain_id = 0;
+  std::string participant_name;          // shows in discovery; the process name
+  std::string discovery = "peers";       // peers | server
+  std::string server_host = "127.0.0.1"; // discovery server (server mode)
+  int server_port = 11811;
+  bool paced = false;                    // data topics BEST_EFFORT (paced mode)
+};
+
+// The profile file in force: $SATSIM_DDS_PROFILE, else the one installed beside the binaries,
+// else the source tree's.
+std::string DdsProfilePath();
+
+class DdsBus final : public Bus {
+ public:
+  explicit DdsBus(const DdsOptions& options);
+  ~DdsBus() override;
+  std::unique_ptr<BusWriter> CreateWriter(const std::string& topic, const TypeOps& type, QosKind qos) override;
+  std::unique_ptr<BusReader> CreateReader(const std::string& topic, const TypeOps& type, QosKind qos,
+                                          SampleSink* sink) override;
+  bool distributed() const override { return true; }
+  eprosima::fastdds::dds::DomainParticipant* participant() { return participant_; }
+
+ private:
+  eprosima::fastdds::dds::Topic* GetTopic(const std::string& name, const TypeOps& type);
+  DdsOptions options_;
+  eprosima::fastdds::dds::DomainParticipant* participant_ = nullptr;
+  eprosima::fastdds::dds::Publisher* publisher_ = nullptr;
+  eprosima::fastdds::dds::Subscriber* subscriber_ = nullptr;
+  std::map<std::string, eprosima::fastdds::dds::Topic*> topics_;
+};
+
+}  // namespace satsim::runtime

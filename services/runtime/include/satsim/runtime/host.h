@@ -1,0 +1,107 @@
+// The host: runs the nodes of one process (or all of them, in-process) through the step protocol.
+//
+// Lockstep (docs/runtime.md): the clock (the host of the plant) announces step k with its time and
+// the nodes active at it; every host runs its active nodes in the scenario's execution order, each
+// once its inputs for step k are complete (the StepDone of every producer it depends on has
+// arrived, and as many samples as that StepDone counts); each node then writes its outputs and a
+// StepDone with the next time it needs. The clock waits for every active node's StepDone, then
+// announces step k+1 at the earliest requested time. Nodes that stop answering are detected by
+// wall-time timeouts and named; the scenario's policy halts the run or drops the node.
+// Paced: the clock advances at `pace` x wall time, nodes run on what has arrived, nobody waits.
+#pragma once
+
+#include <nlohmann/json.hpp>
+
+#include <chrono>
+#include <map>
+#include <memory>
+#include <set>
+#include <string>
+#include <vector>
+
+#include "satsim/runtime/bus.h"
+#include "satsim/runtime/node.h"
+#include "satsim/runtime/scenario.h"
+
+namespace satsim::runtime {
+
+struct HostOptions {
+  std::string process_name;   // "plant", "devices", ... or "inprocess"
+  std::string out_dir;        // run folder: status/, progress, node outputs ("" = none)
+};
+
+struct NodeReport {
+  uint64_t steps = 0;
+  std::string status = "not-run";   // completed | failed | lost | aborted | not-run
+  std::string detail;
+  nlohmann::json metrics = nlohmann::json::object();
+};
+
+class Host {
+ public:
+  // `nodes`: every node of the scenario, constructed, in execution order; `local`: the names run here.
+  Host(const Scenario& scenario, std::vector<std::unique_ptr<Node>> nodes, const std::set<std::string>& local,
+       Bus& bus, const HostOptions& options);
+  ~Host();
+
+  // Runs to the end of the scenario. Exit codes: 0 completed, 1 a node failed or the run was aborted,
+  // 2 a node or the clock stopped answering (timeout), 3 start-up failed (discovery/matching).
+  int Run();
+
+  const std::map<std::string, NodeReport>& reports() const { return reports_; }
+  uint64_t steps() const { return steps_; }
+  const std::string& abort_reason() const { return abort_reason_; }
+  // Writes the process status file DIR/status/<process>.json.
+  void WriteStatus(int exit_code) const;
+
+ private:
+  struct Entry;
+  struct DoneState;
+  class BeginSink;
+  class DoneSink;
+  class FanOut;
+
+  using Clock = std::chrono::steady_clock;
+  void CreateEndpoints();
+  bool WaitMatched();
+  bool WaitReady();
+  bool WaitBegin(uint64_t k, msg::StepBegin& out);
+  bool InputsComplete(const Entry& e, uint64_t k, std::string* missing) const;
+  int64_t RequiredStep(int producer, int consumer, uint64_t k) const;
+  bool RunNode(Entry& e, const msg::StepBegin& sb);
+  int ClockFinishStep(const msg::StepBegin& sb);
+  void PublishBegin(uint64_t k, int64_t t_ns, int64_t prev_t_ns, int state, const std::vector<std::string>& active,
+                    const std::string& reason);
+  void PublishDone(const std::string& node, uint64_t k, int64_t t_ns, int64_t next, int state,
+                   const std::string& detail, const Entry* e);
+  void Finish(const std::string& status, const std::string& detail);
+  void WriteProgress(int64_t t_ns, uint64_t k, bool force);
+  int IndexOf(const std::string& name) const;
+  std::string Describe(const std::string& node) const;
+
+  const Scenario& scenario_;
+  Bus& bus_;
+  HostOptions options_;
+  std::vector<std::unique_ptr<Node>> nodes_;
+  std::vector<Entry> entries_;
+  std::map<std::string, int> index_;
+  std::map<std::string, std::vector<int>> producers_;    // topic -> producer node indices
+  std::map<std::string, std::set<std::string>> consumer_processes_;
+  bool is_clock_ = false;
+  bool paced_ = false;
+  std::unique_ptr<BeginSink> begin_sink_;
+  std::unique_ptr<DoneSink> done_sink_;
+  std::vector<std::unique_ptr<FanOut>> fanouts_;
+  std::vector<std::unique_ptr<BusWriter>> writers_;
+  std::vector<std::pair<std::unique_ptr<BusWriter>, int>> expected_writers_;   // writer, expected readers
+  std::vector<std::pair<std::unique_ptr<BusReader>, int>> readers_;          // reader, expected writers
+  BusWriter* begin_writer_ = nullptr;
+  BusWriter* done_writer_ = nullptr;
+  std::map<std::string, NodeReport> reports_;
+  uint64_t steps_ = 0;
+  std::string abort_reason_;
+  Clock::time_point last_progress_{};
+  Clock::time_point paced_start_{};
+};
+
+}  // namespace satsim::runtime

@@ -1,0 +1,235 @@
+// A node: a block with declared input and output ports and a schedule (Drake system / F Prime
+// component style). It runs wired in-process or behind DDS; nothing in a node knows which.
+//
+//   class MyNode : public Node {
+//    public:
+//     MyNode(...) : Node(name, spacecraft_id) {
+//       truth_ = &DeclareInput<msg::PlantTruth>("truth", topics::kPlantTruth);
+//       out_ = &DeclareOutput<msg::FswStatus>("status", topics::kFswStatus);
+//     }
+//     int64_t Step(const StepContext& ctx) override {   // read inputs, call the algorithm, write
+//       for (const auto& s : truth_->samples()) ...;
+//       out_->Write(status);
+//       return ctx.t_ns + period_ns_;                      // the next time this node must run
+//     }
+//   };
+//
+// Input delivery rule (docs/runtime.md): at step k a node receives every sample written at a step
+// j < k, and the samples written at step k by nodes that come before it in the execution order and
+// have no lookahead. Samples are delivered in (step, producer order, write order).
+#pragma once
+
+#include <nlohmann/json.hpp>
+
+#include <cstdint>
+#include <deque>
+#include <functional>
+#include <limits>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <vector>
+
+#include "satsim/runtime/bus.h"
+#include "satsim/runtime/message_traits.h"
+
+namespace satsim::runtime {
+
+inline constexpr int64_t kNever = std::numeric_limits<int64_t>::max();
+
+struct StepContext {
+  int64_t t_ns = 0;         // [ns] sim time of this step
+  uint64_t step = 0;        // step number
+  int64_t prev_t_ns = -1;   // [ns] sim time of the previous step of the run (-1 at step 0)
+  double t() const { return static_cast<double>(t_ns) * 1e-9; }
+};
+
+struct InitContext {
+  std::string out_dir;      // the run's output folder ("" when none)
+  int64_t duration_ns = 0;  // [ns] scenario length
+  bool distributed = false;
+};
+
+class Node;
+
+// ---------------------------------------------------------------------------------------- inputs
+class InputBase : public SampleSink {
+ public:
+  InputBase(std::string port, std::string topic, const TypeOps& ops, QosKind qos)
+      : port_(std::move(port)), topic_(std::move(topic)), ops_(ops), qos_(qos) {}
+  const std::string& port() const { return port_; }
+  const std::string& topic() const { return topic_; }
+  const TypeOps& ops() const { return ops_; }
+  QosKind qos() const { return qos_; }
+
+  // Host side. The eligibility predicate gets (source node, step) and answers kDeliver, kKeep
+  // (not yet: stays pending) or kDrop (e.g. a sample from a node the scenario does not know).
+  enum Verdict { kKeep, kDeliver, kDrop };
+  using Eligible = std::function<Verdict(const std::string& source, uint64_t step)>;
+  using Order = std::function<int(const std::string& source)>;
+  virtual void Release(const Eligible& eligible, const Order& order) = 0;
+  uint64_t received_from(const std::string& source) const {
+    std::lock_guard<std::mutex> lock(mutex_);
+    auto it = received_.find(source);
+    return it == received_.end() ? 0 : it->second;
+  }
+
+ protected:
+  void CountReceived(const std::string& source) { ++received_[source]; }
+  mutable std::mutex mutex_;
+
+ private:
+  std::string port_, topic_;
+  const TypeOps& ops_;
+  QosKind qos_;
+  std::map<std::string, uint64_t> received_;
+};
+
+template <class T>
+class Input final : public InputBase {
+ public:
+  Input(std::string port, std::string topic, QosKind qos)
+      : InputBase(std::move(port), std::move(topic), MessageTraits<T>::Ops(), qos) {}
+
+  // The samples delivered for the present step, in delivery order.
+  const std::vector<T>& samples() const { return ready_; }
+  // The most recent sample ever delivered (nullptr before the first).
+  const T* latest() const { return has_latest_ ? &latest_ : nullptr; }
+
+  void OnSample(const void* sample) override {
+    const T& s = *static_cast<const T*>(sample);
+    std::lock_guard<std::mutex> lock(mutex_);
+    pending_.push_back(s);
+    CountReceived(s.header().source_node().to_string());
+  }
+
+  void Release(const Eligible& eligible, const Order& order) override {
+    ready_.clear();
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      for (auto it = pending_.begin(); it != pending_.end();) {
+        const Verdict v = eligible(it->header().source_node().to_string(), it->header().step());
+        if (v == kDeliver) ready_.push_back(std::move(*it));
+        if (v == kKeep) {
+          ++it;
+        } else {
+          it = pending_.erase(it);
+        }
+      }
+    }
+    std::stable_sort(ready_.begin(), ready_.end(), [&](const T& a, const T& b) {
+      if (a.header().step() != b.header().step()) return a.header().step() < b.header().step();
+      return order(a.header().source_node().to_string()) < order(b.header().source_node().to_string());
+    });
+    if (!ready_.empty()) {
+      latest_ = ready_.back();
+      has_latest_ = true;
+    }
+  }
+
+ private:
+  std::deque<T> pending_;
+  std::vector<T> ready_;
+  T latest_;
+  bool has_latest_ = false;
+};
+
+// --------------------------------------------------------------------------------------- outputs
+class OutputBase {
+ public:
+  OutputBase(std::string port, std::string topic, const TypeOps& ops, QosKind qos)
+      : port_(std::move(port)), topic_(std::move(topic)), ops_(ops), qos_(qos) {}
+  virtual ~OutputBase() = default;
+  const std::string& port() const { return port_; }
+  const std::string& topic() const { return topic_; }
+  const TypeOps& ops() const { return ops_; }
+  QosKind qos() const { return qos_; }
+  uint64_t written() const { return written_; }
+  void Attach(BusWriter* writer) { writer_ = writer; }
+  bool attached() const { return writer_ != nullptr; }
+
+ protected:
+  void WriteRaw(const void* sample) {
+    if (writer_) writer_->Write(sample);
+    ++written_;
+  }
+
+ private:
+  std::string port_, topic_;
+  const TypeOps& ops_;
+  QosKind qos_;
+  BusWriter* writer_ = nullptr;
+  uint64_t written_ = 0;
+};
+
+template <class T>
+class Output final : public OutputBase {
+ public:
+  Output(const Node& owner, std::string port, std::string topic, QosKind qos)
+      : OutputBase(std::move(port), std::move(topic), MessageTraits<T>::Ops(), qos), owner_(owner) {}
+  // Stamps the key and header (spacecraft id, sim time, step, source node) and writes.
+  void Write(T sample);
+
+ private:
+  const Node& owner_;
+};
+
+// ------------------------------------------------------------------------------------------ node
+class Node {
+ public:
+  Node(std::string name, uint16_t spacecraft_id) : name_(std::move(name)), spacecraft_id_(spacecraft_id) {}
+  virtual ~Node() = default;
+  Node(const Node&) = delete;
+  Node& operator=(const Node&) = delete;
+
+  const std::string& name() const { return name_; }
+  uint16_t spacecraft_id() const { return spacecraft_id_; }
+
+  // Heavy set-up (files, models); called once in the process that runs the node.
+  virtual void Initialize(const InitContext&) {}
+  // Reads inputs, writes outputs; returns the next sim time [ns] the node must run (> ctx.t_ns),
+  // or kNever. Throws on a failure: the host reports it and the run aborts.
+  virtual int64_t Step(const StepContext& ctx) = 0;
+  // After the last step: the node's figures of merit for summary.json.
+  virtual void Finalize(nlohmann::json& metrics) {}
+
+  const std::vector<std::unique_ptr<InputBase>>& inputs() const { return inputs_; }
+  const std::vector<std::unique_ptr<OutputBase>>& outputs() const { return outputs_; }
+  const StepContext& context() const { return context_; }
+  void SetContext(const StepContext& ctx) { context_ = ctx; }
+
+ protected:
+  template <class T>
+  Input<T>& DeclareInput(const std::string& port, const std::string& topic, QosKind qos = QosKind::kData) {
+    auto p = std::make_unique<Input<T>>(port, topic, qos);
+    Input<T>& ref = *p;
+    inputs_.push_back(std::move(p));
+    return ref;
+  }
+  template <class T>
+  Output<T>& DeclareOutput(const std::string& port, const std::string& topic, QosKind qos = QosKind::kData) {
+    auto p = std::make_unique<Output<T>>(*this, port, topic, qos);
+    Output<T>& ref = *p;
+    outputs_.push_back(std::move(p));
+    return ref;
+  }
+
+ private:
+  std::string name_;
+  uint16_t spacecraft_id_;
+  std::vector<std::unique_ptr<InputBase>> inputs_;
+  std::vector<std::unique_ptr<OutputBase>> outputs_;
+  StepContext context_;
+};
+
+template <class T>
+void Output<T>::Write(T sample) {
+  sample.spacecraft_id(owner_.spacecraft_id());
+  sample.header().sim_time_ns(owner_.context().t_ns);
+  sample.header().step(owner_.context().step);
+  sample.header().source_node(owner_.name());
+  WriteRaw(&sample);
+}
+
+}  // namespace satsim::runtime

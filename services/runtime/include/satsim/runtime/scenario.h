@@ -1,0 +1,57 @@
+// A scenario file (docs/scenario.md): what runs, for how long, on which processes, with what DDS set-up.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "satsim/runtime/config.h"
+
+namespace satsim::runtime {
+
+enum class TimeMode { kLockstep, kPaced };
+enum class LossPolicy { kHalt, kContinue };
+
+struct NodeSpec {
+  std::string name;      // unique, [a-z0-9_-], at most 31 characters
+  std::string kind;      // plant, magnetometer, fsw_monitor, ...
+  std::string process;   // the process that hosts it (default: the node's name)
+  bool lookahead = false;   // outputs take effect at the next step (runs in parallel with its consumers)
+  LossPolicy on_loss = LossPolicy::kHalt;
+  YAML::Node config;     // the whole node mapping; the node's factory reads its own fields
+};
+
+struct DdsSettings {
+  int domain_id = 0;             // 0..232; SATSIM_DOMAIN_ID overrides it
+  std::string discovery = "peers";   // peers | server
+  std::string server_host = "127.0.0.1";
+  int server_port = 11811;
+};
+
+struct Scenario {
+  std::string file;
+  std::string name;
+  std::string description;
+  std::string epoch_utc;
+  int64_t duration_ns = 0;
+  uint16_t spacecraft_id = 1;
+  TimeMode mode = TimeMode::kLockstep;
+  double pace = 1.0;             // paced mode: sim seconds per wall second
+  double paced_step_s = 1.0;     // paced mode: the clock's step
+  double node_timeout_s = 5.0;   // a node silent this long (wall time) is lost
+  DdsSettings dds;
+  std::vector<NodeSpec> nodes;   // in execution order
+  YAML::Node root;
+
+  const NodeSpec* FindNode(const std::string& name) const;
+  // The node that owns time (kind "plant"; exactly one per scenario).
+  const NodeSpec& ClockNode() const;
+  std::vector<std::string> Processes() const;   // in order of first appearance
+};
+
+// Loads and validates the top level of a scenario; throws ScenarioError naming file, line and field.
+Scenario LoadScenario(const std::string& path);
+// The domain id in force: SATSIM_DOMAIN_ID when set (validated), else the scenario's.
+int EffectiveDomainId(const Scenario& s);
+
+}  // namespace satsim::runtime

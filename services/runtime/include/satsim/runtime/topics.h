@@ -1,0 +1,31 @@
+// Topic names (docs/icd.md is the contract; keep both in step).
+#pragma once
+
+namespace satsim::topics {
+
+inline constexpr const char* kStepBegin = "satsim/clock/step_begin";
+inline constexpr const char* kStepDone = "satsim/clock/step_done";
+inline constexpr const char* kPlantTruth = "satsim/plant/truth";
+inline constexpr const char* kEnvironment = "satsim/plant/environment";
+inline constexpr const char* kOrbitEvent = "satsim/plant/event";
+inline constexpr const char* kMagnetometerMeas = "satsim/dev/magnetometer/meas";
+inline constexpr const char* kGnssMeas = "satsim/dev/gnss/meas";
+inline constexpr const char* kMtbCommand = "satsim/dev/mtb/cmd";
+inline constexpr const char* kMtbStatus = "satsim/dev/mtb/status";
+inline constexpr const char* kMtbActuation = "satsim/act/mtb";
+inline constexpr const char* kCmgCommand = "satsim/dev/cmg/cmd";
+inline constexpr const char* kCmgStatus = "satsim/dev/cmg/status";
+inline constexpr const char* kCmgActuation = "satsim/act/cmg";
+inline constexpr const char* kSadCommand = "satsim/dev/sad/cmd";
+inline constexpr const char* kSadStatus = "satsim/dev/sad/status";
+inline constexpr const char* kSadActuation = "satsim/act/sad";
+inline constexpr const char* kThrusterCommand = "satsim/dev/thruster/cmd";
+inline constexpr const char* kThrusterStatus = "satsim/dev/thruster/status";
+inline constexpr const char* kThrusterActuation = "satsim/act/thruster";
+inline constexpr const char* kFswStatus = "satsim/fsw/status";
+inline constexpr const char* kFswTelemetry = "satsim/fsw/telemetry";
+inline constexpr const char* kTelecommand = "satsim/tc";
+inline constexpr const char* kTelecommandAck = "satsim/tc/ack";
+inline constexpr const char* kCorrectionPlan = "satsim/ground/plan";
+
+}  // namespace satsim::topics

@@ -1,0 +1,250 @@
+#include "satsim/runtime/dds_bus.h"
+
+#include <fastdds/dds/domain/DomainParticipant.hpp>
+#include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+#include <fastdds/dds/publisher/DataWriter.hpp>
+#include <fastdds/dds/publisher/Publisher.hpp>
+#include <fastdds/dds/subscriber/DataReader.hpp>
+#include <fastdds/dds/subscriber/DataReaderListener.hpp>
+#include <fastdds/dds/subscriber/SampleInfo.hpp>
+#include <fastdds/dds/subscriber/Subscriber.hpp>
+#include <fastdds/dds/topic/Topic.hpp>
+#include <fastdds/dds/topic/TypeSupport.hpp>
+#include <fastdds/rtps/attributes/ServerAttributes.h>
+#include <fastrtps/utils/IPLocator.h>
+#include <spdlog/spdlog.h>
+#include <unistd.h>
+
+#include <cstdlib>
+#include <mutex>
+#include <stdexcept>
+
+#ifndef SATSIM_INSTALLED_PROFILE
+#define SATSIM_INSTALLED_PROFILE ""
+#endif
+#ifndef SATSIM_SOURCE_PROFILE
+#define SATSIM_SOURCE_PROFILE ""
+#endif
+
+namespace satsim::runtime {
+
+using namespace eprosima::fastdds::dds;
+using eprosima::fastrtps::types::ReturnCode_t;
+
+namespace {
+
+// The discovery server's GUID prefix for server id 0 (Fast DDS convention, see DDS-NOTES).
+constexpr const char* kServerPrefix = "44.53.00.5f.45.50.52.4f.53.49.4d.41";
+
+bool Readable(const std::string& p) { return !p.empty() && access(p.c_str(), R_OK) == 0; }
+
+void LoadProfilesOnce() {
+  static std::once_flag once;
+  std::call_once(once, [] {
+    // Never pick up a DEFAULT_FASTRTPS_PROFILES.xml from the working directory.
+    setenv("SKIP_DEFAULT_XML_FILE", "1", 1);
+    const std::string path = DdsProfilePath();
+    if (DomainParticipantFactory::get_instance()->load_XML_profiles_file(path) != ReturnCode_t::RETCODE_OK) {
+      throw std::runtime_error("cannot load the satsim DDS profile file " + path);
+    }
+  });
+}
+
+DataWriterQos WriterQos(QosKind kind, bool paced) {
+  DataWriterQos q = DATAWRITER_QOS_DEFAULT;
+  q.reliability().kind = RELIABLE_RELIABILITY_QOS;
+  q.reliability().max_blocking_time = eprosima::fastrtps::Duration_t(30, 0);
+  q.durability().kind = VOLATILE_DURABILITY_QOS;
+  q.history().kind = KEEP_ALL_HISTORY_QOS;
+  q.resource_limits().max_samples = 200000;
+  q.resource_limits().allocated_samples = 64;
+  q.resource_limits().max_instances = 4;
+  q.resource_limits().max_samples_per_instance = 50000;
+  // Synchronous publication: the sample is on the wire when write() returns (lowest latency).
+  q.publish_mode().kind = SYNCHRONOUS_PUBLISH_MODE;
+  if (kind == QosKind::kData && paced) {
+    q.reliability().kind = BEST_EFFORT_RELIABILITY_QOS;
+    q.history().kind = KEEP_LAST_HISTORY_QOS;
+    q.history().depth = 4;
+  }
+  if (kind == QosKind::kState) {
+    q.durability().kind = TRANSIENT_LOCAL_DURABILITY_QOS;
+    q.history().kind = KEEP_LAST_HISTORY_QOS;
+    q.history().depth = 1;
+  }
+  return q;
+}
+
+DataReaderQos ReaderQos(QosKind kind, bool paced) {
+  DataReaderQos q = DATAREADER_QOS_DEFAULT;
+  q.reliability().kind = RELIABLE_RELIABILITY_QOS;
+  q.durability().kind = VOLATILE_DURABILITY_QOS;
+  q.history().kind = KEEP_ALL_HISTORY_QOS;
+  q.resource_limits().max_samples = 200000;
+  q.resource_limits().allocated_samples = 64;
+  q.resource_limits().max_instances = 4;
+  q.resource_limits().max_samples_per_instance = 50000;
+  if (kind == QosKind::kData && paced) {
+    q.reliability().kind = BEST_EFFORT_RELIABILITY_QOS;
+    q.history().kind = KEEP_LAST_HISTORY_QOS;
+    q.history().depth = 4;
+  }
+  if (kind == QosKind::kState) {
+    q.durability().kind = TRANSIENT_LOCAL_DURABILITY_QOS;
+    q.history().kind = KEEP_LAST_HISTORY_QOS;
+    q.history().depth = 1;
+  }
+  return q;
+}
+
+class DdsWriter final : public BusWriter {
+ public:
+  DdsWriter(Publisher* pub, DataWriter* w) : pub_(pub), w_(w) {}
+  ~DdsWriter() override { pub_->delete_datawriter(w_); }
+  void Write(const void* sample) override {
+    if (!w_->write(const_cast<void*>(sample))) {
+      throw std::runtime_error("DDS write failed on topic " + w_->get_topic()->get_name());
+    }
+  }
+  int matched() const override {
+    PublicationMatchedStatus st;
+    w_->get_publication_matched_status(st);
+    return st.current_count;
+  }
+
+ private:
+  Publisher* pub_;
+  DataWriter* w_;
+};
+
+class DdsReader final : public BusReader, public DataReaderListener {
+ public:
+  DdsReader(Bus& bus, const TypeOps& type, SampleSink* sink)
+      : bus_(bus), type_(type), sink_(sink), scratch_(type.create()) {}
+  ~DdsReader() override {
+    if (r_) {
+      r_->set_listener(nullptr);
+      sub_->delete_datareader(r_);
+    }
+    type_.destroy(scratch_);
+  }
+  void Attach(Subscriber* sub, DataReader* r) { sub_ = sub; r_ = r; }
+  int matched() const override {
+    SubscriptionMatchedStatus st;
+    r_->get_subscription_matched_status(st);
+    return st.current_count;
+  }
+  void on_data_available(DataReader* reader) override {
+    SampleInfo info;
+    bool any = false;
+    std::lock_guard<std::mutex> lock(take_mutex_);
+    while (reader->take_next_sample(scratch_, &info) == ReturnCode_t::RETCODE_OK) {
+      if (info.valid_data) {
+        sink_->OnSample(scratch_);
+        any = true;
+      }
+    }
+    if (any) {
+      { std::lock_guard<std::mutex> l(bus_.mutex()); }
+      bus_.cv().notify_all();
+    }
+  }
+  void on_subscription_matched(DataReader*, const SubscriptionMatchedStatus&) override {
+    { std::lock_guard<std::mutex> l(bus_.mutex()); }
+    bus_.cv().notify_all();
+  }
+
+ private:
+  Bus& bus_;
+  const TypeOps& type_;
+  SampleSink* sink_;
+  void* scratch_;
+  std::mutex take_mutex_;
+  Subscriber* sub_ = nullptr;
+  DataReader* r_ = nullptr;
+};
+
+}  // namespace
+
+std::string DdsProfilePath() {
+  if (const char* env = std::getenv("SATSIM_DDS_PROFILE"); env && *env) return env;
+  if (Readable(SATSIM_INSTALLED_PROFILE)) return SATSIM_INSTALLED_PROFILE;
+  return SATSIM_SOURCE_PROFILE;
+}
+
+DdsBus::DdsBus(const DdsOptions& options) : options_(options) {
+  LoadProfilesOnce();
+  auto* factory = DomainParticipantFactory::get_instance();
+  const std::string profile = options.discovery == "server" ? "satsim_client" : "satsim_peers";
+  DomainParticipantQos qos;
+  if (factory->get_participant_qos_from_profile(profile, qos) != ReturnCode_t::RETCODE_OK) {
+    throw std::runtime_error("DDS profile '" + profile + "' is missing from " + DdsProfilePath());
+  }
+  qos.name(options.participant_name);
+  if (options.discovery == "server") {
+    auto& servers = qos.wire_protocol().builtin.discovery_config.m_DiscoveryServers;
+    servers.clear();
+    eprosima::fastdds::rtps::RemoteServerAttributes server;
+    server.ReadguidPrefix(kServerPrefix);
+    eprosima::fastrtps::rtps::Locator_t loc;
+    eprosima::fastrtps::rtps::IPLocator::setIPv4(loc, options.server_host);
+    loc.port = static_cast<uint32_t>(options.server_port);
+    loc.kind = LOCATOR_KIND_UDPv4;
+    server.metatrafficUnicastLocatorList.push_back(loc);
+    servers.push_back(server);
+  }
+  participant_ = factory->create_participant(options.domain_id, qos, nullptr, StatusMask::none());
+  if (!participant_) throw std::runtime_error("cannot create the DDS participant (domain " +
+                                              std::to_string(options.domain_id) + ")");
+  publisher_ = participant_->create_publisher(PUBLISHER_QOS_DEFAULT);
+  subscriber_ = participant_->create_subscriber(SUBSCRIBER_QOS_DEFAULT);
+  spdlog::debug("DDS participant '{}' on domain {} ({} discovery)", options.participant_name, options.domain_id,
+                options.discovery);
+}
+
+DdsBus::~DdsBus() {
+  if (participant_) {
+    participant_->delete_contained_entities();
+    DomainParticipantFactory::get_instance()->delete_participant(participant_);
+  }
+}
+
+Topic* DdsBus::GetTopic(const std::string& name, const TypeOps& type) {
+  auto it = topics_.find(name);
+  if (it != topics_.end()) {
+    if (it->second->get_type_name() != type.type_name) {
+      throw std::invalid_argument("topic '" + name + "' is used with two types");
+    }
+    return it->second;
+  }
+  if (participant_->find_type(type.type_name).empty()) {
+    TypeSupport ts(type.make_dds_type());
+    if (ts.register_type(participant_) != ReturnCode_t::RETCODE_OK) {
+      throw std::runtime_error(std::string("cannot register DDS type ") + type.type_name);
+    }
+  }
+  Topic* t = participant_->create_topic(name, type.type_name, TOPIC_QOS_DEFAULT);
+  if (!t) throw std::runtime_error("cannot create DDS topic " + name);
+  topics_[name] = t;
+  return t;
+}
+
+std::unique_ptr<BusWriter> DdsBus::CreateWriter(const std::string& topic, const TypeOps& type, QosKind qos) {
+  Topic* t = GetTopic(topic, type);
+  DataWriter* w = publisher_->create_datawriter(t, WriterQos(qos, options_.paced), nullptr, StatusMask::none());
+  if (!w) throw std::runtime_error("cannot create DDS writer on " + topic);
+  return std::make_unique<DdsWriter>(publisher_, w);
+}
+
+std::unique_ptr<BusReader> DdsBus::CreateReader(const std::string& topic, const TypeOps& type, QosKind qos,
+                                                SampleSink* sink) {
+  Topic* t = GetTopic(topic, type);
+  auto reader = std::make_unique<DdsReader>(*this, type, sink);
+  DataReader* r = subscriber_->create_datareader(t, ReaderQos(qos, options_.paced), reader.get(),
+                                                 StatusMask::data_available() << StatusMask::subscription_matched());
+  if (!r) throw std::runtime_error("cannot create DDS reader on " + topic);
+  reader->Attach(subscriber_, r);
+  return reader;
+}
+
+}  // namespace satsim::runtime

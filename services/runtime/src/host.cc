@@ -1,0 +1,658 @@
+#include "satsim/runtime/host.h"
+
+#include <spdlog/spdlog.h>
+
+#include <algorithm>
+#include <deque>
+#include <filesystem>
+#include <fstream>
+#include <thread>
+
+#include "satsim/runtime/log.h"
+#include "satsim/runtime/topics.h"
+
+namespace satsim::runtime {
+
+namespace fs = std::filesystem;
+
+namespace {
+// Logs a message from a node that the scenario does not know, once per name and place.
+void ReportUnknownSource(const std::string& source, const std::string& where, const std::string& file) {
+  static std::mutex mutex;
+  static std::set<std::string> seen;
+  std::lock_guard<std::mutex> lock(mutex);
+  if (seen.insert(where + "|" + source).second) {
+    spdlog::error("{}: message from unknown node '{}' (not in scenario {}): dropped", where, source, file);
+  }
+}
+}  // namespace
+
+struct Host::Entry {
+  std::string name;
+  std::string process;
+  int order = 0;
+  bool lookahead = false;
+  LossPolicy on_loss = LossPolicy::kHalt;
+  bool local = false;
+  Node* node = nullptr;
+};
+
+struct Host::DoneState {
+  int64_t last_step = -1;                 // latest StepDone received (steps arrive in order)
+  std::map<std::string, uint64_t> counts; // its cumulative per-topic counts
+  int64_t next_time_ns = 0;
+  bool ready = false;
+  bool failed = false;
+  bool lost = false;
+  std::string detail;
+  int64_t last_active = -1;               // the two latest steps at which the node was active
+  int64_t prev_active = -1;
+  Clock::time_point last_heard = Clock::now();
+};
+
+// Received clock messages, shared with the bus's delivery threads (guarded by the bus mutex).
+class Host::BeginSink final : public SampleSink {
+ public:
+  explicit BeginSink(Bus& bus) : bus_(bus) {}
+  void OnSample(const void* s) override {
+    std::lock_guard<std::mutex> lock(bus_.mutex());
+    queue.push_back(*static_cast<const msg::StepBegin*>(s));
+  }
+  std::deque<msg::StepBegin> queue;
+
+ private:
+  Bus& bus_;
+};
+
+class Host::DoneSink final : public SampleSink {
+ public:
+  DoneSink(Bus& bus, Host& host) : bus_(bus), host_(host) {}
+  void OnSample(const void* s) override {
+    const auto& d = *static_cast<const msg::StepDone*>(s);
+    std::lock_guard<std::mutex> lock(bus_.mutex());
+    const std::string source = d.header().source_node().to_string();
+    auto it = states.find(source);
+    if (it == states.end()) {
+      ReportUnknownSource(source, topics::kStepDone, host_.scenario_.file);
+      return;
+    }
+    DoneState& st = it->second;
+    st.last_heard = Clock::now();
+    switch (d.state()) {
+      case msg::NODE_READY:
+        st.ready = true;
+        return;
+      case msg::NODE_LOST:
+        st.lost = true;
+        st.detail = d.detail();
+        return;
+      case msg::NODE_FAILED:
+        st.failed = true;
+        st.detail = d.detail();
+        break;
+      case msg::NODE_OK:
+        break;
+    }
+    st.last_step = static_cast<int64_t>(d.header().step());
+    st.next_time_ns = d.next_time_ns();
+    for (const auto& c : d.written()) st.counts[c.topic().to_string()] = c.count();
+  }
+  std::map<std::string, DoneState> states;
+
+ private:
+  Bus& bus_;
+  Host& host_;
+};
+
+// One reader per topic and process; fans samples out to every local input of that topic.
+class Host::FanOut final : public SampleSink {
+ public:
+  void OnSample(const void* s) override {
+    for (InputBase* in : inputs) in->OnSample(s);
+  }
+  std::vector<InputBase*> inputs;
+};
+
+Host::Host(const Scenario& scenario, std::vector<std::unique_ptr<Node>> nodes, const std::set<std::string>& local,
+           Bus& bus, const HostOptions& options)
+    : scenario_(scenario), bus_(bus), options_(options), nodes_(std::move(nodes)) {
+  paced_ = scenario.mode == TimeMode::kPaced;
+  begin_sink_ = std::make_unique<BeginSink>(bus_);
+  done_sink_ = std::make_unique<DoneSink>(bus_, *this);
+  for (size_t i = 0; i < nodes_.size(); ++i) {
+    const NodeSpec* spec = scenario.FindNode(nodes_[i]->name());
+    if (!spec) throw std::invalid_argument("node '" + nodes_[i]->name() + "' is not in the scenario");
+    Entry e;
+    e.name = spec->name;
+    e.process = spec->process;
+    e.order = static_cast<int>(i);
+    e.lookahead = spec->lookahead;
+    e.on_loss = spec->on_loss;
+    e.local = local.count(e.name) > 0;
+    e.node = nodes_[i].get();
+    if (e.local && spec->kind == "plant") is_clock_ = true;
+    index_[e.name] = e.order;
+    entries_.push_back(e);
+    done_sink_->states[e.name];
+    reports_[e.name];
+    for (const auto& out : nodes_[i]->outputs()) producers_[out->topic()].push_back(e.order);
+    for (const auto& in : nodes_[i]->inputs()) consumer_processes_[in->topic()].insert(e.process);
+  }
+  for (const auto& e : entries_) {
+    for (const auto& in : e.node->inputs()) {
+      for (int p : producers_[in->topic()]) {
+        if (p == e.order) throw std::invalid_argument("node '" + e.name + "' reads its own output " + in->topic());
+      }
+    }
+  }
+  CreateEndpoints();
+}
+
+Host::~Host() = default;
+
+int Host::IndexOf(const std::string& name) const {
+  auto it = index_.find(name);
+  return it == index_.end() ? -1 : it->second;
+}
+
+std::string Host::Describe(const std::string& node) const {
+  const int i = IndexOf(node);
+  return i < 0 ? "'" + node + "'" : "'" + node + "' (process " + entries_[i].process + ")";
+}
+
+void Host::CreateEndpoints() {
+  const int n_processes = static_cast<int>(scenario_.Processes().size());
+  // Clock topics: every process reads both; the clock writes step_begin; every process writes step_done.
+  {
+    auto r = bus_.CreateReader(topics::kStepBegin, MessageTraits<msg::StepBegin>::Ops(), QosKind::kClock,
+                               begin_sink_.get());
+    readers_.emplace_back(std::move(r), 1);
+    auto rd = bus_.CreateReader(topics::kStepDone, MessageTraits<msg::StepDone>::Ops(), QosKind::kClock,
+                                done_sink_.get());
+    readers_.emplace_back(std::move(rd), n_processes);
+    if (is_clock_) {
+      auto w = bus_.CreateWriter(topics::kStepBegin, MessageTraits<msg::StepBegin>::Ops(), QosKind::kClock);
+      begin_writer_ = w.get();
+      expected_writers_.emplace_back(std::move(w), n_processes);
+    }
+    auto wd = bus_.CreateWriter(topics::kStepDone, MessageTraits<msg::StepDone>::Ops(), QosKind::kClock);
+    done_writer_ = wd.get();
+    expected_writers_.emplace_back(std::move(wd), n_processes);
+  }
+  std::map<std::string, FanOut*> fan_by_topic;
+  for (auto& e : entries_) {
+    if (!e.local) continue;
+    for (const auto& out : e.node->outputs()) {
+      auto w = bus_.CreateWriter(out->topic(), out->ops(), out->qos());
+      out->Attach(w.get());
+      expected_writers_.emplace_back(std::move(w), static_cast<int>(consumer_processes_[out->topic()].size()));
+    }
+    for (const auto& in : e.node->inputs()) {
+      FanOut*& fan = fan_by_topic[in->topic()];
+      if (!fan) {
+        fanouts_.push_back(std::make_unique<FanOut>());
+        fan = fanouts_.back().get();
+        auto r = bus_.CreateReader(in->topic(), in->ops(), in->qos(), fan);
+        readers_.emplace_back(std::move(r), static_cast<int>(producers_[in->topic()].size()));
+      }
+      fan->inputs.push_back(in.get());
+    }
+  }
+}
+
+bool Host::WaitMatched() {
+  const auto deadline = Clock::now() + std::chrono::duration<double>(std::max(20.0, 4 * scenario_.node_timeout_s));
+  std::unique_lock<std::mutex> lock(bus_.mutex());
+  while (true) {
+    std::string missing;
+    for (const auto& [w, n] : expected_writers_) {
+      if (w->matched() < n) missing += " writer(" + std::to_string(w->matched()) + "/" + std::to_string(n) + ")";
+    }
+    for (const auto& [r, n] : readers_) {
+      if (r->matched() < n) missing += " reader(" + std::to_string(r->matched()) + "/" + std::to_string(n) + ")";
+    }
+    if (missing.empty()) return true;
+    if (Clock::now() > deadline) {
+      abort_reason_ = "DDS discovery did not complete: unmatched endpoints" + missing +
+                      " (is every process of the scenario running, on the same domain?)";
+      return false;
+    }
+    bus_.cv().wait_for(lock, std::chrono::milliseconds(50));
+  }
+}
+
+bool Host::WaitReady() {
+  const auto deadline = Clock::now() + std::chrono::duration<double>(std::max(20.0, 4 * scenario_.node_timeout_s));
+  std::unique_lock<std::mutex> lock(bus_.mutex());
+  while (true) {
+    std::string missing;
+    for (const auto& e : entries_) {
+      if (!done_sink_->states[e.name].ready) missing += (missing.empty() ? "" : ", ") + Describe(e.name);
+    }
+    if (missing.empty()) return true;
+    if (Clock::now() > deadline) {
+      abort_reason_ = "start-up: no ready signal from " + missing;
+      return false;
+    }
+    bus_.cv().wait_for(lock, std::chrono::milliseconds(50));
+  }
+}
+
+bool Host::WaitBegin(uint64_t k, msg::StepBegin& out) {
+  const double timeout_s = (k == 0 ? std::max(20.0, 4 * scenario_.node_timeout_s) : 2 * scenario_.node_timeout_s);
+  const auto deadline = Clock::now() + std::chrono::duration<double>(timeout_s);
+  std::unique_lock<std::mutex> lock(bus_.mutex());
+  while (true) {
+    auto& q = begin_sink_->queue;
+    while (!q.empty() && q.front().header().step() < k && q.front().state() == msg::RUN_RUNNING) q.pop_front();
+    if (!q.empty()) {
+      out = q.front();
+      q.pop_front();
+      return true;
+    }
+    if (Clock::now() > deadline) return false;
+    bus_.cv().wait_until(lock, deadline);
+  }
+}
+
+int64_t Host::RequiredStep(int p, int c, uint64_t k) const {
+  const DoneState& st = done_sink_->states.at(entries_[p].name);
+  if (st.lost) return -1;
+  const bool same_step = p < c && !entries_[p].lookahead;
+  if (same_step) return st.last_active;
+  return st.last_active == static_cast<int64_t>(k) ? st.prev_active : st.last_active;
+}
+
+// Caller holds the bus mutex.
+bool Host::InputsComplete(const Entry& e, uint64_t k, std::string* missing) const {
+  bool complete = true;
+  for (const auto& in : e.node->inputs()) {
+    auto it = producers_.find(in->topic());
+    if (it == producers_.end()) continue;
+    for (int p : it->second) {
+      const int64_t j = RequiredStep(p, e.order, k);
+      if (j < 0) continue;
+      const DoneState& st = done_sink_->states.at(entries_[p].name);
+      bool ok = st.last_step >= j;
+      if (ok) {
+        auto c = st.counts.find(in->topic());
+        ok = c == st.counts.end() || in->received_from(entries_[p].name) >= c->second;
+      }
+      if (!ok) {
+        complete = false;
+        if (missing) *missing += (missing->empty() ? "" : ", ") + entries_[p].name + " (" + in->topic() + ")";
+      }
+    }
+  }
+  return complete;
+}
+
+bool Host::RunNode(Entry& e, const msg::StepBegin& sb) {
+  const uint64_t k = sb.header().step();
+  if (!paced_) {
+    const auto deadline = Clock::now() + std::chrono::duration<double>(scenario_.node_timeout_s * 2);
+    std::unique_lock<std::mutex> lock(bus_.mutex());
+    std::string missing;
+    while (!InputsComplete(e, k, nullptr)) {
+      if (Clock::now() > deadline) {
+        InputsComplete(e, k, &missing);
+        abort_reason_ = "node '" + e.name + "' waited " + std::to_string(scenario_.node_timeout_s * 2) +
+                        " s for inputs of step " + std::to_string(k) + " from: " + missing;
+        return false;
+      }
+      bus_.cv().wait_until(lock, deadline);
+    }
+  }
+  const int c = e.order;
+  const auto eligible = [&](const std::string& source, uint64_t step) {
+    const int p = IndexOf(source);
+    if (p < 0) {
+      ReportUnknownSource(source, "node '" + e.name + "'", scenario_.file);
+      return InputBase::kDrop;
+    }
+    if (paced_) return InputBase::kDeliver;
+    const bool now = step < k || (step == k && p < c && !entries_[p].lookahead);
+    return now ? InputBase::kDeliver : InputBase::kKeep;
+  };
+  const auto order = [&](const std::string& source) { return IndexOf(source); };
+  for (const auto& in : e.node->inputs()) in->Release(eligible, order);
+
+  StepContext ctx;
+  ctx.t_ns = sb.header().sim_time_ns();
+  ctx.step = k;
+  ctx.prev_t_ns = sb.prev_time_ns();
+  e.node->SetContext(ctx);
+  SetLogSimTime(ctx.t_ns, k);
+  int64_t next = kNever;
+  NodeReport& report = reports_[e.name];
+  try {
+    next = e.node->Step(ctx);
+    if (next <= ctx.t_ns) {
+      throw std::logic_error("asked for next time " + std::to_string(next) + " ns, not after the present step");
+    }
+  } catch (const std::exception& ex) {
+    const std::string detail = std::string("node '") + e.name + "' failed at step " + std::to_string(k) + ": " +
+                               ex.what();
+    spdlog::error("{}", detail);
+    report.status = "failed";
+    report.detail = detail;
+    PublishDone(e.name, k, ctx.t_ns, kNever, msg::NODE_FAILED, detail, &e);
+    return false;
+  }
+  ++report.steps;
+  PublishDone(e.name, k, ctx.t_ns, next, msg::NODE_OK, "", &e);
+  return true;
+}
+
+void Host::PublishBegin(uint64_t k, int64_t t_ns, int64_t prev_t_ns, int state,
+                        const std::vector<std::string>& active, const std::string& reason) {
+  msg::StepBegin sb;
+  sb.spacecraft_id(0);
+  sb.header().sim_time_ns(t_ns);
+  sb.header().step(k);
+  sb.header().source_node(scenario_.ClockNode().name);
+  sb.prev_time_ns(prev_t_ns);
+  sb.state(static_cast<msg::RunState>(state));
+  for (const auto& a : active) sb.active_nodes().push_back(a);
+  sb.reason(reason.substr(0, 255));
+  begin_writer_->Write(&sb);
+}
+
+void Host::PublishDone(const std::string& node, uint64_t k, int64_t t_ns, int64_t next, int state,
+                       const std::string& detail, const Entry* e) {
+  msg::StepDone d;
+  d.spacecraft_id(0);
+  d.header().sim_time_ns(t_ns);
+  d.header().step(k);
+  d.header().source_node(node);
+  d.next_time_ns(next);
+  d.state(static_cast<msg::NodeState>(state));
+  d.detail(detail.substr(0, 255));
+  if (e) {
+    for (const auto& out : e->node->outputs()) {
+      msg::TopicCount c;
+      c.topic(out->topic());
+      c.count(out->written());
+      d.written().push_back(c);
+    }
+  }
+  done_writer_->Write(&d);
+}
+
+void Host::WriteProgress(int64_t t_ns, uint64_t k, bool force) {
+  if (options_.out_dir.empty()) return;
+  const auto now = Clock::now();
+  if (!force && now - last_progress_ < std::chrono::milliseconds(250)) return;
+  last_progress_ = now;
+  const std::string tmp = options_.out_dir + "/progress.tmp";
+  {
+    std::ofstream f(tmp);
+    f << t_ns << " " << scenario_.duration_ns << " " << k << "\n";
+  }
+  fs::rename(tmp, options_.out_dir + "/progress");
+}
+
+// The clock's end of step k: wait for every active node, then announce k+1 (or the end).
+// Returns -1 to go on, or an exit code.
+int Host::ClockFinishStep(const msg::StepBegin& sb) {
+  const uint64_t k = sb.header().step();
+  const int64_t t_k = sb.header().sim_time_ns();
+  std::set<std::string> active;
+  for (const auto& a : sb.active_nodes()) active.insert(a.to_string());
+  std::unique_lock<std::mutex> lock(bus_.mutex());
+  auto& states = done_sink_->states;
+  if (!paced_) {
+    auto deadline = Clock::now() + std::chrono::duration<double>(scenario_.node_timeout_s);
+    while (true) {
+      std::vector<int> missing;
+      for (const auto& e : entries_) {
+        const DoneState& st = states[e.name];
+        if (active.count(e.name) && !st.lost && !st.failed && st.last_step < static_cast<int64_t>(k)) {
+          missing.push_back(e.order);
+        }
+      }
+      if (missing.empty()) break;
+      if (Clock::now() < deadline) {
+        bus_.cv().wait_until(lock, deadline);
+        continue;
+      }
+      // Blame the silent nodes that were not themselves waiting for another silent node.
+      std::vector<int> blamed;
+      for (int m : missing) {
+        bool waits_on_missing = false;
+        for (const auto& in : entries_[m].node->inputs()) {
+          for (int p : producers_[in->topic()]) {
+            if (std::find(missing.begin(), missing.end(), p) != missing.end() && RequiredStep(p, m, k) >= 0 &&
+                RequiredStep(p, m, k) == static_cast<int64_t>(k)) {
+              waits_on_missing = true;
+            }
+          }
+        }
+        if (!waits_on_missing) blamed.push_back(m);
+      }
+      if (blamed.empty()) blamed = missing;
+      bool halt = false;
+      std::string names;
+      for (int b : blamed) {
+        const Entry& e = entries_[b];
+        names += (names.empty() ? "" : ", ") + Describe(e.name);
+        const std::string msg = "node " + Describe(e.name) + " stopped answering: no step-done for step " +
+                                std::to_string(k) + " within " + std::to_string(scenario_.node_timeout_s) + " s";
+        if (e.on_loss == LossPolicy::kContinue) {
+          spdlog::warn("{}; the scenario says continue without it", msg);
+          states[e.name].lost = true;
+          reports_[e.name].status = "lost";
+          reports_[e.name].detail = msg;
+          lock.unlock();
+          PublishDone(e.name, k, t_k, kNever, msg::NODE_LOST, msg, nullptr);
+          lock.lock();
+        } else {
+          spdlog::error("{}", msg);
+          reports_[e.name].status = "lost";
+          reports_[e.name].detail = msg;
+          halt = true;
+        }
+      }
+      if (halt) {
+        abort_reason_ = "node " + names + " stopped answering at step " + std::to_string(k) + " (t=" +
+                        std::to_string(t_k * 1e-9) + " s)";
+        lock.unlock();
+        PublishBegin(k + 1, t_k, t_k, msg::RUN_ABORTED, {}, abort_reason_);
+        return 2;
+      }
+      deadline = Clock::now() + std::chrono::duration<double>(scenario_.node_timeout_s);
+    }
+  } else {
+    for (const auto& e : entries_) {
+      DoneState& st = states[e.name];
+      if (st.lost || e.local) continue;
+      if (Clock::now() - st.last_heard > std::chrono::duration<double>(scenario_.node_timeout_s)) {
+        const std::string msg = "node " + Describe(e.name) + " silent for more than " +
+                                std::to_string(scenario_.node_timeout_s) + " s (paced mode)";
+        reports_[e.name].status = "lost";
+        reports_[e.name].detail = msg;
+        if (e.on_loss == LossPolicy::kContinue) {
+          spdlog::warn("{}; continuing without it", msg);
+          st.lost = true;
+        } else {
+          abort_reason_ = msg;
+          lock.unlock();
+          PublishBegin(k + 1, t_k, t_k, msg::RUN_ABORTED, {}, abort_reason_);
+          return 2;
+        }
+      }
+    }
+  }
+  for (const auto& e : entries_) {
+    if (states[e.name].failed) {
+      abort_reason_ = states[e.name].detail;
+      lock.unlock();
+      PublishBegin(k + 1, t_k, t_k, msg::RUN_ABORTED, {}, abort_reason_);
+      return 1;
+    }
+  }
+  // The next step: the earliest requested time (lockstep), or one paced step on.
+  if (t_k >= scenario_.duration_ns) {
+    lock.unlock();
+    WriteProgress(t_k, k, true);
+    PublishBegin(k + 1, t_k, t_k, msg::RUN_COMPLETE, {}, "");
+    return -1;
+  }
+  int64_t t_next = scenario_.duration_ns;
+  if (paced_) {
+    t_next = std::min(t_next, t_k + static_cast<int64_t>(std::llround(scenario_.paced_step_s * 1e9)));
+  } else {
+    for (const auto& e : entries_) {
+      const DoneState& st = states[e.name];
+      if (!st.lost) t_next = std::min(t_next, st.next_time_ns);
+    }
+  }
+  std::vector<std::string> next_active;
+  for (const auto& e : entries_) {
+    const DoneState& st = states[e.name];
+    if (st.lost) continue;
+    const bool due = paced_ ? st.next_time_ns <= t_next : st.next_time_ns == t_next;
+    if (e.order == IndexOf(scenario_.ClockNode().name) || due) next_active.push_back(e.name);
+  }
+  lock.unlock();
+  WriteProgress(t_next, k + 1, false);
+  if (paced_) {
+    const auto wall = paced_start_ + std::chrono::duration_cast<Clock::duration>(
+                                         std::chrono::duration<double>(t_next * 1e-9 / scenario_.pace));
+    std::this_thread::sleep_until(wall);
+  }
+  PublishBegin(k + 1, t_next, t_k, msg::RUN_RUNNING, next_active, "");
+  return -1;
+}
+
+void Host::Finish(const std::string& status, const std::string& detail) {
+  for (auto& e : entries_) {
+    if (!e.local) continue;
+    NodeReport& r = reports_[e.name];
+    if (r.status == "not-run" || r.status == "completed") {
+      r.status = status;
+      if (!detail.empty()) r.detail = detail;
+    }
+    try {
+      e.node->Finalize(r.metrics);
+    } catch (const std::exception& ex) {
+      spdlog::error("node '{}' failed to finalize: {}", e.name, ex.what());
+      r.status = "failed";
+      r.detail = ex.what();
+    }
+  }
+}
+
+int Host::Run() {
+  InitContext init;
+  init.out_dir = options_.out_dir;
+  init.duration_ns = scenario_.duration_ns;
+  init.distributed = bus_.distributed();
+  for (auto& e : entries_) {
+    if (!e.local) continue;
+    try {
+      e.node->Initialize(init);
+    } catch (const std::exception& ex) {
+      abort_reason_ = "node '" + e.name + "' failed to initialize: " + ex.what();
+      spdlog::error("{}", abort_reason_);
+      reports_[e.name].status = "failed";
+      reports_[e.name].detail = abort_reason_;
+      return 1;
+    }
+  }
+  if (bus_.distributed()) {
+    spdlog::info("waiting for discovery of every process of the scenario");
+    if (!WaitMatched()) {
+      spdlog::error("{}", abort_reason_);
+      return 3;
+    }
+    for (auto& e : entries_) {
+      if (e.local) PublishDone(e.name, 0, 0, 0, msg::NODE_READY, "", nullptr);
+    }
+    if (is_clock_ && !WaitReady()) {
+      spdlog::error("{}", abort_reason_);
+      PublishBegin(0, 0, -1, msg::RUN_ABORTED, {}, abort_reason_);
+      return 3;
+    }
+  }
+  if (is_clock_) {
+    std::vector<std::string> all;
+    for (const auto& e : entries_) all.push_back(e.name);
+    spdlog::info("run starts: {} nodes on {} processes, {} mode, {:.3f} s of sim time", entries_.size(),
+                 scenario_.Processes().size(), paced_ ? "paced" : "lockstep", scenario_.duration_ns * 1e-9);
+    paced_start_ = Clock::now();
+    PublishBegin(0, 0, -1, msg::RUN_RUNNING, all, "");
+  }
+  uint64_t k = 0;
+  while (true) {
+    msg::StepBegin sb;
+    if (!WaitBegin(k, sb)) {
+      abort_reason_ = "the clock (" + Describe(scenario_.ClockNode().name) + ") stopped answering: no step " +
+                      std::to_string(k) + " within the timeout";
+      spdlog::error("{}", abort_reason_);
+      Finish("aborted", abort_reason_);
+      return 2;
+    }
+    if (sb.state() == msg::RUN_COMPLETE) {
+      spdlog::info("run complete after {} steps", k);
+      Finish("completed", "");
+      return 0;
+    }
+    if (sb.state() == msg::RUN_ABORTED) {
+      if (abort_reason_.empty()) abort_reason_ = sb.reason().to_string();
+      spdlog::error("run aborted: {}", sb.reason());
+      Finish("aborted", sb.reason().to_string());
+      return is_clock_ ? 1 : 1;
+    }
+    k = sb.header().step();
+    steps_ = k + 1;
+    SetLogSimTime(sb.header().sim_time_ns(), k);
+    {
+      std::lock_guard<std::mutex> lock(bus_.mutex());
+      for (const auto& name : sb.active_nodes()) {
+        auto it = done_sink_->states.find(name.to_string());
+        if (it == done_sink_->states.end()) continue;
+        it->second.prev_active = it->second.last_active;
+        it->second.last_active = static_cast<int64_t>(k);
+      }
+    }
+    std::set<std::string> active;
+    for (const auto& a : sb.active_nodes()) active.insert(a.to_string());
+    for (auto& e : entries_) {
+      if (!e.local || !active.count(e.name)) continue;
+      if (!RunNode(e, sb)) {
+        if (is_clock_ && abort_reason_.empty()) break;   // a failed node: the clock aborts below
+        if (!is_clock_) {
+          // Our node failed (reported in its StepDone) or its inputs never came: wait for the clock's verdict.
+          continue;
+        }
+      }
+    }
+    if (is_clock_) {
+      const int rc = ClockFinishStep(sb);
+      if (rc >= 0) {
+        Finish("aborted", abort_reason_);
+        return rc;
+      }
+    }
+    ++k;
+  }
+}
+
+void Host::WriteStatus(int exit_code) const {
+  if (options_.out_dir.empty()) return;
+  nlohmann::json j;
+  j["process"] = options_.process_name;
+  j["exit_code"] = exit_code;
+  j["steps"] = steps_;
+  j["reason"] = abort_reason_;
+  for (const auto& e : entries_) {
+    if (!e.local) continue;
+    const NodeReport& r = reports_.at(e.name);
+    j["nodes"][e.name] = {{"steps", r.steps}, {"status", r.status}, {"detail", r.detail}, {"metrics", r.metrics}};
+  }
+  fs::create_directories(options_.out_dir + "/status");
+  std::ofstream(options_.out_dir + "/status/" + options_.process_name + ".json") << j.dump(2) << "\n";
+}
+
+}  // namespace satsim::runtime

@@ -1,0 +1,128 @@
+#include "satsim/runtime/scenario.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdlib>
+#include <set>
+
+#include "satsim/plant/epoch.h"
+
+namespace satsim::runtime {
+namespace {
+
+bool ValidName(const std::string& n) {
+  if (n.empty() || n.size() > 31) return false;
+  return std::all_of(n.begin(), n.end(), [](char c) {
+    return (c >= 'a' && c <= 'z') || (c >= '0' && c <= '9') || c == '_' || c == '-';
+  });
+}
+
+}  // namespace
+
+const NodeSpec* Scenario::FindNode(const std::string& n) const {
+  for (const auto& s : nodes) {
+    if (s.name == n) return &s;
+  }
+  return nullptr;
+}
+
+const NodeSpec& Scenario::ClockNode() const {
+  for (const auto& s : nodes) {
+    if (s.kind == "plant") return s;
+  }
+  throw ScenarioError(file + ": no node of kind 'plant' (the plant owns sim time)");
+}
+
+std::vector<std::string> Scenario::Processes() const {
+  std::vector<std::string> out;
+  for (const auto& s : nodes) {
+    if (std::find(out.begin(), out.end(), s.process) == out.end()) out.push_back(s.process);
+  }
+  return out;
+}
+
+Scenario LoadScenario(const std::string& path) {
+  Scenario s;
+  s.file = path;
+  try {
+    s.root = YAML::LoadFile(path);
+  } catch (const YAML::BadFile&) {
+    throw ScenarioError(path + ": cannot open the scenario file");
+  } catch (const YAML::ParserException& e) {
+    throw ScenarioError(path + ":" + std::to_string(e.mark.line + 1) + ":" + std::to_string(e.mark.column + 1) +
+                        ": YAML syntax error: " + e.msg);
+  }
+  if (!s.root.IsMap()) throw ScenarioError(path + ": the scenario must be a YAML mapping");
+  ConfigReader top(s.root, "", path);
+
+  ConfigReader sc = top.Child("scenario");
+  s.name = sc.String("name");
+  s.description = sc.String("description", "");
+  s.epoch_utc = sc.String("epoch_utc");
+  try {
+    plant::Epoch::FromIsoUtc(s.epoch_utc);
+  } catch (const std::invalid_argument& e) {
+    sc.Fail("epoch_utc", std::string("is not valid: ") + e.what());
+  }
+  const double duration_s = sc.Number("duration_s", 1e-3, 50.0 * 365.25 * 86400.0);
+  s.duration_ns = static_cast<int64_t>(std::llround(duration_s * 1e9));
+  s.spacecraft_id = static_cast<uint16_t>(sc.Integer("spacecraft_id", 1, 65535, 1));
+  sc.Finish();
+
+  ConfigReader rt = top.OptionalChild("runtime");
+  s.mode = rt.Choice("mode", {"lockstep", "paced"}, "lockstep") == "paced" ? TimeMode::kPaced : TimeMode::kLockstep;
+  s.pace = rt.Number("pace", 1e-3, 1e4, 1.0);
+  s.paced_step_s = rt.Number("paced_step_s", 1e-3, 3600.0, 1.0);
+  s.node_timeout_s = rt.Number("node_timeout_s", 0.1, 3600.0, 5.0);
+  rt.Finish();
+
+  ConfigReader dds = top.OptionalChild("dds");
+  s.dds.domain_id = static_cast<int>(dds.Integer("domain_id", 0, 232, 0));
+  s.dds.discovery = dds.Choice("discovery", {"peers", "server"}, "peers");
+  s.dds.server_host = dds.String("server_host", "127.0.0.1");
+  s.dds.server_port = static_cast<int>(dds.Integer("server_port", 1024, 65535, 11811));
+  dds.Finish();
+
+  std::set<std::string> names;
+  int plants = 0;
+  for (const ConfigReader& n : top.Sequence("nodes")) {
+    NodeSpec spec;
+    spec.config = n.node();
+    spec.name = n.String("name");
+    if (!ValidName(spec.name)) n.Fail("name", "= '" + spec.name + "' must be 1..31 characters of [a-z0-9_-]");
+    if (!names.insert(spec.name).second) n.Fail("name", "= '" + spec.name + "' is used by another node");
+    spec.kind = n.String("kind");
+    spec.process = n.String("process", spec.name);
+    if (!ValidName(spec.process)) n.Fail("process", "= '" + spec.process + "' must be 1..31 characters of [a-z0-9_-]");
+    spec.lookahead = n.Bool("lookahead", false);
+    spec.on_loss = n.Choice("on_loss", {"halt", "continue"}, "halt") == "continue" ? LossPolicy::kContinue
+                                                                                   : LossPolicy::kHalt;
+    if (spec.kind == "plant") {
+      ++plants;
+      if (spec.lookahead) n.Fail("lookahead", "cannot be set on the plant: it owns time");
+      if (spec.on_loss == LossPolicy::kContinue) n.Fail("on_loss", "cannot be 'continue' for the plant");
+    }
+    s.nodes.push_back(std::move(spec));
+  }
+  if (plants != 1) top.Fail("nodes", "must contain exactly one node of kind 'plant' (found " + std::to_string(plants) + ")");
+  if (s.nodes.front().kind != "plant") top.Fail("nodes", "must start with the plant: it runs first in every step");
+  if (s.nodes.size() > 60) top.Fail("nodes", "has more than 60 nodes");
+  // Figures and metrics are read by later tools; accept them here.
+  top.Has("figures");
+  top.Has("metrics");
+  top.Finish();
+  return s;
+}
+
+int EffectiveDomainId(const Scenario& s) {
+  const char* env = std::getenv("SATSIM_DOMAIN_ID");
+  if (!env || !*env) return s.dds.domain_id;
+  char* end = nullptr;
+  const long v = std::strtol(env, &end, 10);
+  if (*end != '\0' || v < 0 || v > 232) {
+    throw ScenarioError(std::string("SATSIM_DOMAIN_ID = '") + env + "' is out of range [0, 232]");
+  }
+  return static_cast<int>(v);
+}
+
+}  // namespace satsim::runtime
