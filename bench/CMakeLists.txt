@@ -1,1 +1,3 @@
-
+# Benchmarks: programs that print figures (never timed assertions in tests).
+add_executable(satsim-bench-lockstep lockstep_bench.cc)
+target_link_libraries(satsim-bench-lockstep PRIVATE satsim_runtime CLI11::CLI11)

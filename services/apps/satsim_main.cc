@@ -147,6 +147,7 @@ struct Outcome {
   std::string error;
   uint64_t steps = 0;
   double wall_s = 0;
+  double loop_wall_s = 0;   // the clock's step loop only (start-up and shut-down excluded)
   nlohmann::json nodes = nlohmann::json::object();
   nlohmann::json metrics = nlohmann::json::object();
 };
@@ -162,6 +163,7 @@ void MergeStatus(const nlohmann::json& st, const std::string& process, const std
     }
   }
   out.steps = std::max<uint64_t>(out.steps, st.value("steps", 0));
+  out.loop_wall_s = std::max(out.loop_wall_s, st.value("loop_wall_s", 0.0));
 }
 
 void WriteSummary(const runtime::Scenario& sc, const std::string& dir, const std::string& mode, const Outcome& o) {
@@ -176,7 +178,8 @@ void WriteSummary(const runtime::Scenario& sc, const std::string& dir, const std
   j["steps"] = o.steps;
   j["wall_s"] = o.wall_s;
   j["real_time_factor"] = o.wall_s > 0 ? sim_s / o.wall_s : 0.0;
-  j["steps_per_second"] = o.wall_s > 0 ? o.steps / o.wall_s : 0.0;
+  j["loop_wall_s"] = o.loop_wall_s;
+  j["loop_steps_per_second"] = o.loop_wall_s > 0 ? o.steps / o.loop_wall_s : 0.0;
   j["nodes"] = o.nodes;
   j["metrics"] = o.metrics;
   std::ofstream(dir + "/summary.json") << j.dump(2) << "\n";
@@ -185,9 +188,9 @@ void WriteSummary(const runtime::Scenario& sc, const std::string& dir, const std
 void PrintSummary(const runtime::Scenario& sc, const std::string& dir, const std::string& mode, const Outcome& o) {
   std::printf("\n%s (%s): %s\n", sc.name.c_str(), mode.c_str(), o.ok ? "completed" : "FAILED");
   if (!o.error.empty()) std::printf("  error: %s\n", o.error.c_str());
-  std::printf("  %.1f s of sim time in %llu steps, %.2f s wall (%.0fx real time, %.0f steps/s)\n",
+  std::printf("  %.1f s of sim time in %llu steps, %.2f s wall (%.0fx real time); step loop %.0f steps/s\n",
               sc.duration_ns * 1e-9, static_cast<unsigned long long>(o.steps), o.wall_s,
-              o.wall_s > 0 ? sc.duration_ns * 1e-9 / o.wall_s : 0.0, o.wall_s > 0 ? o.steps / o.wall_s : 0.0);
+              o.wall_s > 0 ? sc.duration_ns * 1e-9 / o.wall_s : 0.0, o.loop_wall_s > 0 ? o.steps / o.loop_wall_s : 0.0);
   for (auto& [name, n] : o.nodes.items()) {
     std::printf("  node %-14s %-10s %8llu steps  %s\n", name.c_str(), n.value("status", "").c_str(),
                 static_cast<unsigned long long>(n.value("steps", 0)), n.value("exit_status", "").c_str());

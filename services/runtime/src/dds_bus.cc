@@ -106,6 +106,12 @@ class DdsWriter final : public BusWriter {
       throw std::runtime_error("DDS write failed on topic " + w_->get_topic()->get_name());
     }
   }
+  bool Flush(double timeout_s) override {
+    const int64_t ns = static_cast<int64_t>(timeout_s * 1e9);
+    return w_->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(static_cast<int32_t>(ns / 1000000000),
+                                                                        static_cast<uint32_t>(ns % 1000000000))) ==
+           ReturnCode_t::RETCODE_OK;
+  }
   int matched() const override {
     PublicationMatchedStatus st;
     w_->get_publication_matched_status(st);

@@ -53,15 +53,13 @@ struct Host::DoneState {
 // Received clock messages, shared with the bus's delivery threads (guarded by the bus mutex).
 class Host::BeginSink final : public SampleSink {
  public:
-  explicit BeginSink(Bus& bus) : bus_(bus) {}
-  void OnSample(const void* s) override {
-    std::lock_guard<std::mutex> lock(bus_.mutex());
-    queue.push_back(*static_cast<const msg::StepBegin*>(s));
-  }
+  BeginSink(Bus& bus, Host& host) : bus_(bus), host_(host) {}
+  void OnSample(const void* s) override;
   std::deque<msg::StepBegin> queue;
 
  private:
   Bus& bus_;
+  Host& host_;
 };
 
 class Host::DoneSink final : public SampleSink {
@@ -104,6 +102,19 @@ class Host::DoneSink final : public SampleSink {
   Host& host_;
 };
 
+// A step announcement also carries the clock node's StepDone for that step.
+void Host::BeginSink::OnSample(const void* s) {
+  const auto& sb = *static_cast<const msg::StepBegin*>(s);
+  std::lock_guard<std::mutex> lock(bus_.mutex());
+  queue.push_back(sb);
+  if (sb.state() != msg::RUN_RUNNING) return;
+  DoneState& st = host_.done_sink_->states[host_.clock_name_];
+  st.last_heard = Clock::now();
+  st.last_step = static_cast<int64_t>(sb.header().step());
+  st.next_time_ns = sb.clock_next_time_ns();
+  for (const auto& c : sb.clock_written()) st.counts[c.topic().to_string()] = c.count();
+}
+
 // One reader per topic and process; fans samples out to every local input of that topic.
 class Host::FanOut final : public SampleSink {
  public:
@@ -117,7 +128,9 @@ Host::Host(const Scenario& scenario, std::vector<std::unique_ptr<Node>> nodes, c
            Bus& bus, const HostOptions& options)
     : scenario_(scenario), bus_(bus), options_(options), nodes_(std::move(nodes)) {
   paced_ = scenario.mode == TimeMode::kPaced;
-  begin_sink_ = std::make_unique<BeginSink>(bus_);
+  begin_sink_ = std::make_unique<BeginSink>(bus_, *this);
+  clock_name_ = scenario.ClockNode().name;
+  clock_process_ = scenario.ClockNode().process;
   done_sink_ = std::make_unique<DoneSink>(bus_, *this);
   for (size_t i = 0; i < nodes_.size(); ++i) {
     const NodeSpec* spec = scenario.FindNode(nodes_[i]->name());
@@ -160,24 +173,54 @@ std::string Host::Describe(const std::string& node) const {
   return i < 0 ? "'" + node + "'" : "'" + node + "' (process " + entries_[i].process + ")";
 }
 
-void Host::CreateEndpoints() {
-  const int n_processes = static_cast<int>(scenario_.Processes().size());
-  // Clock topics: every process reads both; the clock writes step_begin; every process writes step_done.
-  {
-    auto r = bus_.CreateReader(topics::kStepBegin, MessageTraits<msg::StepBegin>::Ops(), QosKind::kClock,
-                               begin_sink_.get());
-    readers_.emplace_back(std::move(r), 1);
-    auto rd = bus_.CreateReader(topics::kStepDone, MessageTraits<msg::StepDone>::Ops(), QosKind::kClock,
-                                done_sink_.get());
-    readers_.emplace_back(std::move(rd), n_processes);
-    if (is_clock_) {
-      auto w = bus_.CreateWriter(topics::kStepBegin, MessageTraits<msg::StepBegin>::Ops(), QosKind::kClock);
-      begin_writer_ = w.get();
-      expected_writers_.emplace_back(std::move(w), n_processes);
+std::string Host::DoneTopic(const std::string& process) { return std::string(topics::kStepDone) + "/" + process; }
+
+// Whether a process needs the StepDone messages of another: the clock needs everyone's, everyone
+// needs the clock process's (its other nodes, and LOST notices), and a consumer needs its producers'.
+bool Host::NeedsDonesOf(const std::string& reader_process, const std::string& writer_process) const {
+  if (reader_process == clock_process_ || writer_process == clock_process_) return true;
+  for (const auto& c : entries_) {
+    if (c.process != reader_process) continue;
+    for (const auto& in : c.node->inputs()) {
+      auto it = producers_.find(in->topic());
+      if (it == producers_.end()) continue;
+      for (int p : it->second) {
+        if (entries_[p].process == writer_process) return true;
+      }
     }
-    auto wd = bus_.CreateWriter(topics::kStepDone, MessageTraits<msg::StepDone>::Ops(), QosKind::kClock);
-    done_writer_ = wd.get();
-    expected_writers_.emplace_back(std::move(wd), n_processes);
+  }
+  return false;
+}
+
+void Host::CreateEndpoints() {
+  const std::vector<std::string> processes = scenario_.Processes();
+  std::set<std::string> local_processes;
+  for (const auto& e : entries_) {
+    if (e.local) local_processes.insert(e.process);
+  }
+  // Clock topics: the clock writes step_begin, every process reads it; each process writes its own
+  // step_done topic, read by the processes that need it (NeedsDonesOf).
+  readers_.emplace_back(bus_.CreateReader(topics::kStepBegin, MessageTraits<msg::StepBegin>::Ops(), QosKind::kClock,
+                                          begin_sink_.get()),
+                        1);
+  if (is_clock_) {
+    auto w = bus_.CreateWriter(topics::kStepBegin, MessageTraits<msg::StepBegin>::Ops(), QosKind::kClock);
+    begin_writer_ = w.get();
+    expected_writers_.emplace_back(std::move(w), static_cast<int>(processes.size()));
+  }
+  std::set<std::string> done_topics_read;
+  for (const auto& mine : local_processes) {
+    int readers = 0;
+    for (const auto& other : processes) readers += NeedsDonesOf(other, mine) ? 1 : 0;
+    auto w = bus_.CreateWriter(DoneTopic(mine), MessageTraits<msg::StepDone>::Ops(), QosKind::kClock);
+    done_writers_[mine] = w.get();
+    expected_writers_.emplace_back(std::move(w), readers);
+    for (const auto& other : processes) {
+      if (!NeedsDonesOf(mine, other) || !done_topics_read.insert(other).second) continue;
+      readers_.emplace_back(bus_.CreateReader(DoneTopic(other), MessageTraits<msg::StepDone>::Ops(), QosKind::kClock,
+                                              done_sink_.get()),
+                            1);
+    }
   }
   std::map<std::string, FanOut*> fan_by_topic;
   for (auto& e : entries_) {
@@ -287,8 +330,7 @@ bool Host::InputsComplete(const Entry& e, uint64_t k, std::string* missing) cons
   return complete;
 }
 
-bool Host::RunNode(Entry& e, const msg::StepBegin& sb) {
-  const uint64_t k = sb.header().step();
+bool Host::RunNode(Entry& e, uint64_t k, int64_t t_ns, int64_t prev_t_ns, bool publish_done) {
   if (!paced_) {
     const auto deadline = Clock::now() + std::chrono::duration<double>(scenario_.node_timeout_s * 2);
     std::unique_lock<std::mutex> lock(bus_.mutex());
@@ -318,9 +360,9 @@ bool Host::RunNode(Entry& e, const msg::StepBegin& sb) {
   for (const auto& in : e.node->inputs()) in->Release(eligible, order);
 
   StepContext ctx;
-  ctx.t_ns = sb.header().sim_time_ns();
+  ctx.t_ns = t_ns;
   ctx.step = k;
-  ctx.prev_t_ns = sb.prev_time_ns();
+  ctx.prev_t_ns = prev_t_ns;
   e.node->SetContext(ctx);
   SetLogSimTime(ctx.t_ns, k);
   int64_t next = kNever;
@@ -336,16 +378,29 @@ bool Host::RunNode(Entry& e, const msg::StepBegin& sb) {
     spdlog::error("{}", detail);
     report.status = "failed";
     report.detail = detail;
-    PublishDone(e.name, k, ctx.t_ns, kNever, msg::NODE_FAILED, detail, &e);
+    if (publish_done) PublishDone(e.name, k, ctx.t_ns, kNever, msg::NODE_FAILED, detail, &e);
+    else abort_reason_ = detail;
     return false;
   }
   ++report.steps;
-  PublishDone(e.name, k, ctx.t_ns, next, msg::NODE_OK, "", &e);
+  last_next_ = next;
+  if (publish_done) PublishDone(e.name, k, ctx.t_ns, next, msg::NODE_OK, "", &e);
+  return true;
+}
+
+bool Host::ClockBeginStep(uint64_t k, int64_t t_ns, int64_t prev_t_ns, const std::vector<std::string>& active) {
+  Entry& clock = entries_[IndexOf(clock_name_)];
+  if (!RunNode(clock, k, t_ns, prev_t_ns, false)) {
+    PublishBegin(k, t_ns, prev_t_ns, msg::RUN_ABORTED, {}, abort_reason_);
+    return false;
+  }
+  PublishBegin(k, t_ns, prev_t_ns, msg::RUN_RUNNING, active, "", &clock, last_next_);
   return true;
 }
 
 void Host::PublishBegin(uint64_t k, int64_t t_ns, int64_t prev_t_ns, int state,
-                        const std::vector<std::string>& active, const std::string& reason) {
+                        const std::vector<std::string>& active, const std::string& reason, const Entry* clock_entry,
+                        int64_t clock_next) {
   msg::StepBegin sb;
   sb.spacecraft_id(0);
   sb.header().sim_time_ns(t_ns);
@@ -355,6 +410,15 @@ void Host::PublishBegin(uint64_t k, int64_t t_ns, int64_t prev_t_ns, int state,
   sb.state(static_cast<msg::RunState>(state));
   for (const auto& a : active) sb.active_nodes().push_back(a);
   sb.reason(reason.substr(0, 255));
+  sb.clock_next_time_ns(clock_next);
+  if (clock_entry) {
+    for (const auto& out : clock_entry->node->outputs()) {
+      msg::TopicCount c;
+      c.topic(out->topic());
+      c.count(out->written());
+      sb.clock_written().push_back(c);
+    }
+  }
   begin_writer_->Write(&sb);
 }
 
@@ -376,7 +440,8 @@ void Host::PublishDone(const std::string& node, uint64_t k, int64_t t_ns, int64_
       d.written().push_back(c);
     }
   }
-  done_writer_->Write(&d);
+  const Entry* owner = e ? e : &entries_[IndexOf(node)];
+  done_writers_.at(e ? owner->process : clock_process_)->Write(&d);
 }
 
 void Host::WriteProgress(int64_t t_ns, uint64_t k, bool force) {
@@ -521,11 +586,17 @@ int Host::ClockFinishStep(const msg::StepBegin& sb) {
                                          std::chrono::duration<double>(t_next * 1e-9 / scenario_.pace));
     std::this_thread::sleep_until(wall);
   }
-  PublishBegin(k + 1, t_next, t_k, msg::RUN_RUNNING, next_active, "");
+  if (!ClockBeginStep(k + 1, t_next, t_k, next_active)) return 1;
   return -1;
 }
 
 void Host::Finish(const std::string& status, const std::string& detail) {
+  // Deliver what is still in flight (the end of the run, the last StepDone) before the process exits.
+  const auto flush_deadline = Clock::now() + std::chrono::seconds(2);
+  for (auto& [w, n] : expected_writers_) {
+    const double left = std::chrono::duration<double>(flush_deadline - Clock::now()).count();
+    if (left > 0) w->Flush(left);
+  }
   for (auto& e : entries_) {
     if (!e.local) continue;
     NodeReport& r = reports_[e.name];
@@ -567,7 +638,7 @@ int Host::Run() {
       return 3;
     }
     for (auto& e : entries_) {
-      if (e.local) PublishDone(e.name, 0, 0, 0, msg::NODE_READY, "", nullptr);
+      if (e.local) PublishDone(e.name, 0, 0, 0, msg::NODE_READY, "", &e);
     }
     if (is_clock_ && !WaitReady()) {
       spdlog::error("{}", abort_reason_);
@@ -581,7 +652,11 @@ int Host::Run() {
     spdlog::info("run starts: {} nodes on {} processes, {} mode, {:.3f} s of sim time", entries_.size(),
                  scenario_.Processes().size(), paced_ ? "paced" : "lockstep", scenario_.duration_ns * 1e-9);
     paced_start_ = Clock::now();
-    PublishBegin(0, 0, -1, msg::RUN_RUNNING, all, "");
+    loop_start_ = Clock::now();
+    if (!ClockBeginStep(0, 0, -1, all)) {
+      Finish("aborted", abort_reason_);
+      return 1;
+    }
   }
   uint64_t k = 0;
   while (true) {
@@ -593,6 +668,8 @@ int Host::Run() {
       Finish("aborted", abort_reason_);
       return 2;
     }
+    if (k == 0 && loop_start_ == Clock::time_point{}) loop_start_ = Clock::now();
+    loop_end_ = Clock::now();
     if (sb.state() == msg::RUN_COMPLETE) {
       spdlog::info("run complete after {} steps", k);
       Finish("completed", "");
@@ -619,8 +696,8 @@ int Host::Run() {
     std::set<std::string> active;
     for (const auto& a : sb.active_nodes()) active.insert(a.to_string());
     for (auto& e : entries_) {
-      if (!e.local || !active.count(e.name)) continue;
-      if (!RunNode(e, sb)) {
+      if (!e.local || !active.count(e.name) || e.name == clock_name_) continue;
+      if (!RunNode(e, k, sb.header().sim_time_ns(), sb.prev_time_ns(), true)) {
         if (is_clock_ && abort_reason_.empty()) break;   // a failed node: the clock aborts below
         if (!is_clock_) {
           // Our node failed (reported in its StepDone) or its inputs never came: wait for the clock's verdict.
@@ -639,6 +716,8 @@ int Host::Run() {
   }
 }
 
+double Host::loop_wall_s() const { return std::chrono::duration<double>(loop_end_ - loop_start_).count(); }
+
 void Host::WriteStatus(int exit_code) const {
   if (options_.out_dir.empty()) return;
   nlohmann::json j;
@@ -646,6 +725,7 @@ void Host::WriteStatus(int exit_code) const {
   j["exit_code"] = exit_code;
   j["steps"] = steps_;
   j["reason"] = abort_reason_;
+  j["loop_wall_s"] = loop_wall_s();
   for (const auto& e : entries_) {
     if (!e.local) continue;
     const NodeReport& r = reports_.at(e.name);

@@ -39,6 +39,8 @@ class BusWriter {
   virtual void Write(const void* sample) = 0;
   // Number of matched readers (DDS) or subscribers (in-process).
   virtual int matched() const = 0;
+  // Blocks until every matched reader has acknowledged every sample, or the timeout passes.
+  virtual bool Flush(double timeout_s) { return true; }
 };
 
 class BusReader {

@@ -50,6 +50,8 @@ class Host {
 
   const std::map<std::string, NodeReport>& reports() const { return reports_; }
   uint64_t steps() const { return steps_; }
+  // Wall time of the step loop, from the announcement of step 0 to the end (start-up excluded).
+  double loop_wall_s() const;
   const std::string& abort_reason() const { return abort_reason_; }
   // Writes the process status file DIR/status/<process>.json.
   void WriteStatus(int exit_code) const;
@@ -68,10 +70,14 @@ class Host {
   bool WaitBegin(uint64_t k, msg::StepBegin& out);
   bool InputsComplete(const Entry& e, uint64_t k, std::string* missing) const;
   int64_t RequiredStep(int producer, int consumer, uint64_t k) const;
-  bool RunNode(Entry& e, const msg::StepBegin& sb);
+  bool RunNode(Entry& e, uint64_t k, int64_t t_ns, int64_t prev_t_ns, bool publish_done);
   int ClockFinishStep(const msg::StepBegin& sb);
+  // Runs the clock's node (the plant) for step k, then announces the step with its StepDone.
+  bool ClockBeginStep(uint64_t k, int64_t t_ns, int64_t prev_t_ns, const std::vector<std::string>& active);
   void PublishBegin(uint64_t k, int64_t t_ns, int64_t prev_t_ns, int state, const std::vector<std::string>& active,
-                    const std::string& reason);
+                    const std::string& reason, const Entry* clock_entry = nullptr, int64_t clock_next = 0);
+  static std::string DoneTopic(const std::string& process);
+  bool NeedsDonesOf(const std::string& reader_process, const std::string& writer_process) const;
   void PublishDone(const std::string& node, uint64_t k, int64_t t_ns, int64_t next, int state,
                    const std::string& detail, const Entry* e);
   void Finish(const std::string& status, const std::string& detail);
@@ -96,12 +102,15 @@ class Host {
   std::vector<std::pair<std::unique_ptr<BusWriter>, int>> expected_writers_;   // writer, expected readers
   std::vector<std::pair<std::unique_ptr<BusReader>, int>> readers_;          // reader, expected writers
   BusWriter* begin_writer_ = nullptr;
-  BusWriter* done_writer_ = nullptr;
+  std::map<std::string, BusWriter*> done_writers_;   // process -> its StepDone writer
+  std::string clock_name_, clock_process_;
+  int64_t last_next_ = 0;   // the next time the node just run asked for
   std::map<std::string, NodeReport> reports_;
   uint64_t steps_ = 0;
   std::string abort_reason_;
   Clock::time_point last_progress_{};
   Clock::time_point paced_start_{};
+  Clock::time_point loop_start_{}, loop_end_{};
 };
 
 }  // namespace satsim::runtime

@@ -1,0 +1,203 @@
+// Lockstep benchmark: the bare DDS limit and the lockstep step rate of tumble.yaml, in one run.
+//
+//   satsim-bench-lockstep [--scenario scenarios/tumble.yaml] [--steps 5000]
+//
+// 1. Bare chain: three processes (plant, device, fsw roles) pass one small message around
+//    plant -> device -> fsw -> device -> plant with no other work, over the project's DDS profile
+//    (RELIABLE, KEEP_ALL, the same QoS as the lockstep data). Reports steps/s and the round trip.
+// 2. Lockstep: `satsim run SCENARIO` distributed (plant, device, fsw processes); reports the step
+//    loop's rate from summary.json (start-up excluded).
+// Prints both and their ratio.
+#include <CLI/CLI.hpp>
+#include <sys/prctl.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <csignal>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <thread>
+#include <vector>
+
+#include "satsim/runtime/dds_bus.h"
+#include "satsim/runtime/message_traits.h"
+
+using namespace satsim;
+using Clock = std::chrono::steady_clock;
+namespace fs = std::filesystem;
+
+namespace {
+
+// Counts received samples of one hop and remembers the last sequence number.
+class Counter final : public runtime::SampleSink {
+ public:
+  explicit Counter(runtime::Bus& bus) : bus_(bus) {}
+  void OnSample(const void* s) override {
+    const auto& m = *static_cast<const msg::MagnetorquerActuation*>(s);
+    {
+      std::lock_guard<std::mutex> l(bus_.mutex());
+      last = static_cast<int64_t>(m.header().step());
+    }
+    bus_.cv().notify_all();
+  }
+  int64_t last = -1;
+
+ private:
+  runtime::Bus& bus_;
+};
+
+bool WaitFor(runtime::Bus& bus, Counter& c, int64_t seq, double timeout_s = 10.0) {
+  std::unique_lock<std::mutex> l(bus.mutex());
+  return bus.cv().wait_for(l, std::chrono::duration<double>(timeout_s), [&] { return c.last >= seq; });
+}
+
+bool WaitMatched(runtime::Bus& bus, const std::vector<runtime::BusWriter*>& ws, const std::vector<runtime::BusReader*>& rs) {
+  const auto deadline = Clock::now() + std::chrono::seconds(20);
+  while (Clock::now() < deadline) {
+    bool ok = true;
+    for (auto* w : ws) ok &= w->matched() >= 1;
+    for (auto* r : rs) ok &= r->matched() >= 1;
+    if (ok) return true;
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  return false;
+}
+
+// role: 0 plant (a out, d in), 1 device (a in -> b out, c in -> d out), 2 fsw (b in -> c out)
+int RunRole(int role, int domain, int steps, const std::string& result_file) {
+  prctl(PR_SET_PDEATHSIG, SIGKILL);
+  runtime::DdsOptions o;
+  o.domain_id = domain;
+  o.participant_name = std::string("satsim-bench-chain:") + (role == 0 ? "plant" : role == 1 ? "device" : "fsw");
+  runtime::DdsBus bus(o);
+  const auto& ops = runtime::MessageTraits<msg::MagnetorquerActuation>::Ops();
+  auto topic = [](const char* n) { return std::string("satsim/bench/") + n; };
+  std::vector<std::unique_ptr<runtime::BusWriter>> ws;
+  std::vector<std::unique_ptr<runtime::BusReader>> rs;
+  Counter in1(bus), in2(bus);
+  runtime::BusWriter *out1 = nullptr, *out2 = nullptr;
+  const auto K = runtime::QosKind::kData;
+  if (role == 0) {
+    ws.push_back(bus.CreateWriter(topic("a"), ops, K)); out1 = ws.back().get();
+    rs.push_back(bus.CreateReader(topic("d"), ops, K, &in1));
+  } else if (role == 1) {
+    rs.push_back(bus.CreateReader(topic("a"), ops, K, &in1));
+    rs.push_back(bus.CreateReader(topic("c"), ops, K, &in2));
+    ws.push_back(bus.CreateWriter(topic("b"), ops, K)); out1 = ws.back().get();
+    ws.push_back(bus.CreateWriter(topic("d"), ops, K)); out2 = ws.back().get();
+  } else {
+    rs.push_back(bus.CreateReader(topic("b"), ops, K, &in1));
+    ws.push_back(bus.CreateWriter(topic("c"), ops, K)); out1 = ws.back().get();
+  }
+  std::vector<runtime::BusWriter*> wp;
+  std::vector<runtime::BusReader*> rp;
+  for (auto& w : ws) wp.push_back(w.get());
+  for (auto& r : rs) rp.push_back(r.get());
+  if (!WaitMatched(bus, wp, rp)) return 3;
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));   // every other side matched too
+  msg::MagnetorquerActuation m;
+  m.header().source_node("bench");
+  const int warmup = 500;
+  std::vector<double> rtt;
+  Clock::time_point t0{};
+  for (int64_t k = 0; k < warmup + steps; ++k) {
+    m.header().step(static_cast<uint64_t>(k));
+    if (role == 0) {
+      if (k == warmup) t0 = Clock::now();
+      const auto s = Clock::now();
+      out1->Write(&m);
+      if (!WaitFor(bus, in1, k)) return 4;
+      if (k >= warmup) rtt.push_back(std::chrono::duration<double, std::micro>(Clock::now() - s).count());
+    } else if (role == 1) {
+      if (!WaitFor(bus, in1, k)) return 4;
+      out1->Write(&m);
+      if (!WaitFor(bus, in2, k)) return 4;
+      out2->Write(&m);
+    } else {
+      if (!WaitFor(bus, in1, k)) return 4;
+      out1->Write(&m);
+    }
+  }
+  if (role == 0) {
+    const double wall = std::chrono::duration<double>(Clock::now() - t0).count();
+    std::sort(rtt.begin(), rtt.end());
+    std::ofstream(result_file) << nlohmann::json{{"steps_per_second", steps / wall},
+                                                 {"chain_p50_us", rtt[rtt.size() / 2]},
+                                                 {"chain_p99_us", rtt[rtt.size() * 99 / 100]}}
+                                      .dump();
+  }
+  std::this_thread::sleep_for(std::chrono::milliseconds(200));
+  return 0;
+}
+
+std::string SelfPath() { return fs::read_symlink("/proc/self/exe").string(); }
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"satsim lockstep benchmark: bare DDS chain vs the lockstep loop"};
+  std::string scenario = "scenarios/tumble.yaml";
+  int steps = 5000, role = -1, domain = 0;
+  std::string result;
+  app.add_option("--scenario", scenario, "scenario run distributed for the lockstep figure");
+  app.add_option("--steps", steps, "chain round trips to time");
+  app.add_option("--role", role)->group("");
+  app.add_option("--domain", domain)->group("");
+  app.add_option("--result", result)->group("");
+  CLI11_PARSE(app, argc, argv);
+  if (role >= 0) return RunRole(role, domain, steps, result);
+
+  const char* env_domain = std::getenv("SATSIM_DOMAIN_ID");
+  domain = env_domain ? std::atoi(env_domain) : 77;
+  const std::string tmp = fs::temp_directory_path() / ("satsim-bench-" + std::to_string(getpid()));
+  fs::create_directories(tmp);
+  const std::string result_file = tmp + "/chain.json";
+  std::vector<pid_t> pids;
+  for (int r = 0; r < 3; ++r) {
+    const pid_t pid = fork();
+    if (pid == 0) {
+      const std::string self = SelfPath();
+      execl(self.c_str(), self.c_str(), "--role", std::to_string(r).c_str(), "--domain", std::to_string(domain).c_str(),
+            "--steps", std::to_string(steps).c_str(), "--result", result_file.c_str(), nullptr);
+      _exit(127);
+    }
+    pids.push_back(pid);
+  }
+  int failures = 0;
+  for (pid_t p : pids) {
+    int st = 0;
+    waitpid(p, &st, 0);
+    if (!WIFEXITED(st) || WEXITSTATUS(st) != 0) ++failures;
+  }
+  if (failures) {
+    std::fprintf(stderr, "bare chain failed (%d processes)\n", failures);
+    return 1;
+  }
+  const auto chain = nlohmann::json::parse(std::ifstream(result_file));
+
+  const std::string bin = fs::path(SelfPath()).parent_path().string();
+  const std::string run_dir = tmp + "/run";
+  const std::string cmd = "SATSIM_DOMAIN_ID=" + std::to_string(domain) + " " + bin + "/satsim run " + scenario +
+                          " --out " + run_dir + " > " + tmp + "/run.txt 2>&1";
+  if (std::system(cmd.c_str()) != 0) {
+    std::fprintf(stderr, "lockstep run failed: see %s/run.txt\n", tmp.c_str());
+    return 1;
+  }
+  const auto summary = nlohmann::json::parse(std::ifstream(run_dir + "/summary.json"));
+  const double bare = chain["steps_per_second"];
+  const double lock = summary["loop_steps_per_second"];
+  std::printf("bare DDS chain (plant->device->fsw->device->plant, %d round trips): %.0f steps/s, "
+              "round trip p50 %.0f us, p99 %.0f us\n",
+              steps, bare, chain["chain_p50_us"].get<double>(), chain["chain_p99_us"].get<double>());
+  std::printf("lockstep loop (%s distributed, %llu steps): %.0f steps/s\n", scenario.c_str(),
+              static_cast<unsigned long long>(summary["steps"].get<uint64_t>()), lock);
+  std::printf("ratio lockstep / bare: %.2f (target >= 0.75)\n", lock / bare);
+  fs::remove_all(tmp);
+  return 0;
+}
