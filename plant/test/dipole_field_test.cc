@@ -13,7 +13,7 @@ TEST(TiltedDipole, AxisAndEquatorFieldsFollowTheDipoleLaw) {
   TiltedDipoleField f;
   const Vec3 m = f.dipole_unit_E();
   const double b0 = f.b0();
-  EXPECT_NEAR(b0, 29829e-9, 5e-9);                     // |B| at the equator at r = a, ~29.8 uT (2020)
+  EXPECT_NEAR(b0, 29806e-9, 1e-9);   // |(g10, g11, h11)| of IGRF-13 2020 = 29,806 nT
   const Vec3 on_axis = f.FieldE(kIgrf13_RefRadius * m);
   EXPECT_NEAR((on_axis - 2.0 * b0 * m).norm(), 0.0, 1e-15);
   const Vec3 perp = m.unitOrthogonal();

@@ -470,6 +470,9 @@ int Host::ClockFinishStep(const msg::StepBegin& sb) {
     auto deadline = Clock::now() + std::chrono::duration<double>(scenario_.node_timeout_s);
     while (true) {
       std::vector<int> missing;
+      bool any_failed = false;
+      for (const auto& e : entries_) any_failed |= states[e.name].failed;
+      if (any_failed) break;   // no point waiting: the run aborts below
       for (const auto& e : entries_) {
         const DoneState& st = states[e.name];
         if (active.count(e.name) && !st.lost && !st.failed && st.last_step < static_cast<int64_t>(k)) {

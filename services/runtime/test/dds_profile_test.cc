@@ -1,1 +1,143 @@
+// The DDS profile keeps every participant on loopback, and the bus QoS delivers everything.
+#include <dirent.h>
 #include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <fastdds/dds/domain/DomainParticipant.hpp>
+#include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+#include <fstream>
+#include <set>
+#include <sstream>
+#include <thread>
+
+#include <fastrtps/utils/IPLocator.h>
+
+#include "satsim/runtime/dds_bus.h"
+#include "satsim/runtime/message_traits.h"
+
+using namespace satsim;
+using namespace eprosima::fastdds::dds;
+
+namespace {
+
+int TestDomain() {
+  const char* d = std::getenv("SATSIM_DOMAIN_ID");
+  return d ? std::atoi(d) : 201;
+}
+
+// Socket inodes held by this process.
+std::set<std::string> SocketInodes() {
+  std::set<std::string> out;
+  DIR* dir = opendir("/proc/self/fd");
+  while (dirent* e = readdir(dir)) {
+    char buf[256];
+    const std::string p = std::string("/proc/self/fd/") + e->d_name;
+    const ssize_t n = readlink(p.c_str(), buf, sizeof buf - 1);
+    if (n <= 0) continue;
+    buf[n] = 0;
+    const std::string l(buf);
+    if (l.rfind("socket:[", 0) == 0) out.insert(l.substr(8, l.size() - 9));
+  }
+  closedir(dir);
+  return out;
+}
+
+// Local addresses (hex, as /proc/net/udp prints them) of this process's sockets in a /proc/net table.
+std::vector<std::string> LocalAddresses(const std::string& table, const std::set<std::string>& inodes) {
+  std::vector<std::string> out;
+  std::ifstream f(table);
+  std::string line;
+  std::getline(f, line);
+  while (std::getline(f, line)) {
+    std::istringstream s(line);
+    std::string sl, local, remote, st, txrx, trtm, retr, uid, timeout, inode;
+    s >> sl >> local >> remote >> st >> txrx >> trtm >> retr >> uid >> timeout >> inode;
+    if (inodes.count(inode)) out.push_back(local.substr(0, local.find(':')));
+  }
+  return out;
+}
+
+class Collector final : public runtime::SampleSink {
+ public:
+  explicit Collector(runtime::Bus& bus) : bus_(bus) {}
+  void OnSample(const void* s) override {
+    std::lock_guard<std::mutex> l(bus_.mutex());
+    steps.push_back(static_cast<const msg::MagnetorquerActuation*>(s)->header().step());
+  }
+  std::vector<uint64_t> steps;
+
+ private:
+  runtime::Bus& bus_;
+};
+
+}  // namespace
+
+TEST(DdsProfile, ParticipantProfilesDisableBuiltinTransportsAndMulticast) {
+  runtime::DdsOptions o;
+  o.domain_id = TestDomain();
+  o.participant_name = "profile_test";
+  runtime::DdsBus bus(o);   // loads the profile file
+  for (const char* profile : {"satsim_peers", "satsim_client"}) {
+    DomainParticipantQos qos;
+    ASSERT_EQ(DomainParticipantFactory::get_instance()->get_participant_qos_from_profile(profile, qos),
+              eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK)
+        << profile;
+    EXPECT_FALSE(qos.transport().use_builtin_transports) << profile;
+    EXPECT_EQ(qos.transport().user_transports.size(), 2u) << profile;
+    EXPECT_TRUE(qos.wire_protocol().builtin.metatrafficMulticastLocatorList.empty()) << profile;
+    for (const auto& loc : qos.wire_protocol().builtin.metatrafficUnicastLocatorList) {
+      EXPECT_EQ(eprosima::fastrtps::rtps::IPLocator::toIPv4string(loc), "127.0.0.1") << profile;
+    }
+    for (const auto& loc : qos.wire_protocol().builtin.initialPeersList) {
+      EXPECT_EQ(eprosima::fastrtps::rtps::IPLocator::toIPv4string(loc), "127.0.0.1") << profile;
+    }
+  }
+}
+
+TEST(DdsProfile, EverySocketOfAParticipantIsOnLoopback) {
+  runtime::DdsOptions o;
+  o.domain_id = TestDomain();
+  o.participant_name = "socket_test";
+  runtime::DdsBus bus(o);
+  auto w = bus.CreateWriter("satsim/test/sockets", runtime::MessageTraits<msg::MagnetorquerActuation>::Ops(),
+                            runtime::QosKind::kData);
+  std::this_thread::sleep_for(std::chrono::milliseconds(200));
+  const auto inodes = SocketInodes();
+  const auto v4 = LocalAddresses("/proc/net/udp", inodes);
+  EXPECT_FALSE(v4.empty()) << "the participant should have UDP sockets on 127.0.0.1";
+  for (const auto& a : v4) EXPECT_EQ(a, "0100007F") << "UDP socket bound to a non-loopback address";
+  EXPECT_TRUE(LocalAddresses("/proc/net/udp6", inodes).empty()) << "no IPv6 sockets expected";
+  for (const auto& a : LocalAddresses("/proc/net/tcp", inodes)) EXPECT_EQ(a, "0100007F");
+}
+
+// RELIABLE + KEEP_ALL (the lockstep data QoS): a burst of 20,000 samples arrives complete and in order.
+TEST(DdsProfile, ReliableKeepAllDeliversEverySampleInOrder) {
+  runtime::DdsOptions o;
+  o.domain_id = TestDomain();
+  o.participant_name = "qos_writer";
+  runtime::DdsBus wbus(o);
+  o.participant_name = "qos_reader";
+  runtime::DdsBus rbus(o);
+  Collector c(rbus);
+  const auto& ops = runtime::MessageTraits<msg::MagnetorquerActuation>::Ops();
+  auto r = rbus.CreateReader("satsim/test/burst", ops, runtime::QosKind::kData, &c);
+  auto w = wbus.CreateWriter("satsim/test/burst", ops, runtime::QosKind::kData);
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(10);
+  while ((w->matched() < 1 || r->matched() < 1) && std::chrono::steady_clock::now() < deadline) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  ASSERT_GE(w->matched(), 1);
+  const int n = 20000;
+  msg::MagnetorquerActuation m;
+  m.header().source_node("qos_writer");
+  for (int i = 0; i < n; ++i) {
+    m.header().step(static_cast<uint64_t>(i));
+    w->Write(&m);
+  }
+  EXPECT_TRUE(w->Flush(20.0));
+  std::unique_lock<std::mutex> l(rbus.mutex());
+  rbus.cv().wait_for(l, std::chrono::seconds(10), [&] { return c.steps.size() >= static_cast<size_t>(n); });
+  ASSERT_EQ(c.steps.size(), static_cast<size_t>(n));
+  for (int i = 0; i < n; ++i) ASSERT_EQ(c.steps[i], static_cast<uint64_t>(i));
+}

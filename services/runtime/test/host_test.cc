@@ -1,1 +1,212 @@
+// The step protocol on the in-process bus: delivery order, lookahead, multi-rate schedules, failures.
+// (The same Host runs over DDS in tests/integration.)
 #include <gtest/gtest.h>
+
+#include <map>
+
+#include "satsim/runtime/host.h"
+#include "satsim/runtime/inprocess_bus.h"
+
+using namespace satsim;
+using namespace satsim::runtime;
+
+namespace {
+
+constexpr int64_t kSec = 1'000'000'000LL;
+constexpr const char* kTopicP = "test/p";
+constexpr const char* kTopicC = "test/c";
+
+// Writes one sample per run (value = its step) on `topic`, every `period` seconds.
+class Producer : public Node {
+ public:
+  Producer(std::string name, const char* topic, int64_t period) : Node(std::move(name), 1), period_(period) {
+    out_ = &DeclareOutput<msg::MagnetorquerActuation>("out", topic);
+  }
+  int64_t Step(const StepContext& ctx) override {
+    times.push_back(ctx.t_ns);
+    msg::MagnetorquerActuation m;
+    m.m_B()[0] = static_cast<double>(ctx.step);
+    out_->Write(m);
+    if (throw_at >= 0 && ctx.step == static_cast<uint64_t>(throw_at)) throw std::runtime_error("sensor on fire");
+    return ctx.t_ns + period_;
+  }
+  std::vector<int64_t> times;
+  int64_t throw_at = -1;
+
+ private:
+  int64_t period_;
+  Output<msg::MagnetorquerActuation>* out_;
+};
+
+// Records, at each of its steps, the steps of the samples it received.
+class Consumer : public Node {
+ public:
+  Consumer(std::string name, const char* topic, int64_t period) : Node(std::move(name), 1), period_(period) {
+    in_ = &DeclareInput<msg::MagnetorquerActuation>("in", topic);
+  }
+  int64_t Step(const StepContext& ctx) override {
+    auto& seen = received[ctx.step];
+    for (const auto& s : in_->samples()) seen.push_back(s.header().step());
+    return ctx.t_ns + period_;
+  }
+  std::map<uint64_t, std::vector<uint64_t>> received;
+
+ private:
+  int64_t period_;
+  Input<msg::MagnetorquerActuation>* in_;
+};
+
+NodeSpec Spec(const std::string& name, const std::string& kind, bool lookahead = false) {
+  NodeSpec s;
+  s.name = name;
+  s.kind = kind;
+  s.process = name;
+  s.lookahead = lookahead;
+  return s;
+}
+
+Scenario MakeScenario(std::vector<NodeSpec> nodes, int64_t duration_ns) {
+  Scenario s;
+  s.file = "host_test";
+  s.name = "host_test";
+  s.duration_ns = duration_ns;
+  s.nodes = std::move(nodes);
+  return s;
+}
+
+struct Run {
+  Scenario scenario;
+  InProcessBus bus;
+  std::unique_ptr<Host> host;
+  int rc = -1;
+};
+
+std::unique_ptr<Run> Execute(Scenario sc, std::vector<std::unique_ptr<Node>> nodes) {
+  auto run = std::make_unique<Run>();
+  run->scenario = std::move(sc);
+  std::set<std::string> all;
+  for (const auto& n : run->scenario.nodes) all.insert(n.name);
+  run->host = std::make_unique<Host>(run->scenario, std::move(nodes), all, run->bus, HostOptions{"test", ""});
+  run->rc = run->host->Run();
+  return run;
+}
+
+}  // namespace
+
+// A consumer after its producer sees the producer's sample of the same step.
+TEST(Host, ProducerBeforeConsumerDeliversWithinTheStep) {
+  auto clock = std::make_unique<Producer>("plant", "test/clock", kSec);
+  auto p = std::make_unique<Producer>("p", kTopicP, kSec);
+  auto c = std::make_unique<Consumer>("c", kTopicP, kSec);
+  Consumer* cp = c.get();
+  std::vector<std::unique_ptr<Node>> nodes;
+  nodes.push_back(std::move(clock));
+  nodes.push_back(std::move(p));
+  nodes.push_back(std::move(c));
+  auto run = Execute(MakeScenario({Spec("plant", "plant"), Spec("p", "x"), Spec("c", "y")}, 5 * kSec), std::move(nodes));
+  ASSERT_EQ(run->rc, 0) << run->host->abort_reason();
+  ASSERT_EQ(cp->received.size(), 6u);
+  for (uint64_t k = 0; k <= 5; ++k) EXPECT_EQ(cp->received[k], std::vector<uint64_t>{k}) << "step " << k;
+}
+
+// With lookahead the producer's outputs take effect at the next step.
+TEST(Host, LookaheadProducerDeliversAtTheNextStep) {
+  std::vector<std::unique_ptr<Node>> nodes;
+  nodes.push_back(std::make_unique<Producer>("plant", "test/clock", kSec));
+  nodes.push_back(std::make_unique<Producer>("p", kTopicP, kSec));
+  auto c = std::make_unique<Consumer>("c", kTopicP, kSec);
+  Consumer* cp = c.get();
+  nodes.push_back(std::move(c));
+  auto run = Execute(MakeScenario({Spec("plant", "plant"), Spec("p", "x", true), Spec("c", "y")}, 5 * kSec),
+                     std::move(nodes));
+  ASSERT_EQ(run->rc, 0) << run->host->abort_reason();
+  EXPECT_TRUE(cp->received[0].empty());
+  for (uint64_t k = 1; k <= 5; ++k) EXPECT_EQ(cp->received[k], std::vector<uint64_t>{k - 1}) << "step " << k;
+}
+
+// A consumer placed before its producer in the order gets the previous step's sample.
+TEST(Host, ConsumerBeforeProducerSeesThePreviousStep) {
+  std::vector<std::unique_ptr<Node>> nodes;
+  nodes.push_back(std::make_unique<Producer>("plant", "test/clock", kSec));
+  auto c = std::make_unique<Consumer>("c", kTopicP, kSec);
+  Consumer* cp = c.get();
+  nodes.push_back(std::move(c));
+  nodes.push_back(std::make_unique<Producer>("p", kTopicP, kSec));
+  auto run = Execute(MakeScenario({Spec("plant", "plant"), Spec("c", "y"), Spec("p", "x")}, 3 * kSec), std::move(nodes));
+  ASSERT_EQ(run->rc, 0) << run->host->abort_reason();
+  EXPECT_TRUE(cp->received[0].empty());
+  for (uint64_t k = 1; k <= 3; ++k) EXPECT_EQ(cp->received[k], std::vector<uint64_t>{k - 1});
+}
+
+// The clock steps only at the times some node asked for: the plant asks for 10 s after each of its
+// steps (it runs at every step), the controller every 16 s, the run lasts 64 s.
+TEST(Host, MultiRateSchedulesCostOnlyTheStepsTheyNeed) {
+  auto clock = std::make_unique<Producer>("plant", "test/clock", 10 * kSec);
+  Producer* clock_p = clock.get();
+  auto slow = std::make_unique<Producer>("slow", kTopicP, 16 * kSec);
+  Producer* slow_p = slow.get();
+  auto c = std::make_unique<Consumer>("c", kTopicP, 1000 * kSec);   // runs at 0 only, then at the end? never
+  std::vector<std::unique_ptr<Node>> nodes;
+  nodes.push_back(std::move(clock));
+  nodes.push_back(std::move(slow));
+  nodes.push_back(std::move(c));
+  auto run = Execute(MakeScenario({Spec("plant", "plant"), Spec("slow", "x"), Spec("c", "y")}, 64 * kSec),
+                     std::move(nodes));
+  ASSERT_EQ(run->rc, 0) << run->host->abort_reason();
+  const std::vector<int64_t> expected_clock = {0, 10, 16, 26, 32, 42, 48, 58, 64};
+  std::vector<int64_t> clock_s, slow_s;
+  for (int64_t t : clock_p->times) clock_s.push_back(t / kSec);
+  for (int64_t t : slow_p->times) slow_s.push_back(t / kSec);
+  EXPECT_EQ(clock_s, expected_clock);
+  EXPECT_EQ(slow_s, (std::vector<int64_t>{0, 16, 32, 48, 64}));
+  EXPECT_EQ(run->host->steps(), expected_clock.size());
+}
+
+// Samples written between two runs of a slow consumer queue up: none is dropped, order kept.
+TEST(Host, NothingIsDroppedBetweenRunsOfASlowConsumer) {
+  std::vector<std::unique_ptr<Node>> nodes;
+  nodes.push_back(std::make_unique<Producer>("plant", "test/clock", kSec));
+  nodes.push_back(std::make_unique<Producer>("p", kTopicP, kSec));
+  auto c = std::make_unique<Consumer>("c", kTopicP, 4 * kSec);
+  Consumer* cp = c.get();
+  nodes.push_back(std::move(c));
+  auto run = Execute(MakeScenario({Spec("plant", "plant"), Spec("p", "x"), Spec("c", "y")}, 8 * kSec), std::move(nodes));
+  ASSERT_EQ(run->rc, 0) << run->host->abort_reason();
+  EXPECT_EQ(cp->received[0], (std::vector<uint64_t>{0}));
+  EXPECT_EQ(cp->received[4], (std::vector<uint64_t>{1, 2, 3, 4}));
+  EXPECT_EQ(cp->received[8], (std::vector<uint64_t>{5, 6, 7, 8}));
+}
+
+TEST(Host, AFailingNodeAbortsTheRunWithItsReason) {
+  std::vector<std::unique_ptr<Node>> nodes;
+  nodes.push_back(std::make_unique<Producer>("plant", "test/clock", kSec));
+  auto p = std::make_unique<Producer>("p", kTopicP, kSec);
+  p->throw_at = 3;
+  nodes.push_back(std::move(p));
+  nodes.push_back(std::make_unique<Consumer>("c", kTopicP, kSec));
+  auto run = Execute(MakeScenario({Spec("plant", "plant"), Spec("p", "x"), Spec("c", "y")}, 10 * kSec),
+                     std::move(nodes));
+  EXPECT_EQ(run->rc, 1);
+  EXPECT_NE(run->host->abort_reason().find("node 'p' failed at step 3: sensor on fire"), std::string::npos)
+      << run->host->abort_reason();
+  EXPECT_EQ(run->host->reports().at("p").status, "failed");
+  EXPECT_LE(run->host->steps(), 4u);
+}
+
+// A sample from a node the scenario does not know is dropped (and logged), the run goes on.
+TEST(Host, SamplesFromUnknownNodesAreDropped) {
+  Scenario sc = MakeScenario({Spec("plant", "plant"), Spec("c", "y")}, 2 * kSec);
+  InProcessBus bus;
+  std::vector<std::unique_ptr<Node>> nodes;
+  nodes.push_back(std::make_unique<Producer>("plant", kTopicC, kSec));
+  auto c = std::make_unique<Consumer>("c", kTopicP, kSec);
+  Consumer* cp = c.get();
+  nodes.push_back(std::move(c));
+  Host host(sc, std::move(nodes), {"plant", "c"}, bus, HostOptions{"test", ""});
+  auto intruder = bus.CreateWriter(kTopicP, MessageTraits<msg::MagnetorquerActuation>::Ops(), QosKind::kData);
+  msg::MagnetorquerActuation m;
+  m.header().source_node("intruder");
+  intruder->Write(&m);
+  EXPECT_EQ(host.Run(), 0) << host.abort_reason();
+  for (const auto& [k, v] : cp->received) EXPECT_TRUE(v.empty()) << "step " << k;
+}
