@@ -154,7 +154,7 @@ int main(int argc, char** argv) {
   if (role >= 0) return RunRole(role, domain, steps, result);
 
   const char* env_domain = std::getenv("SATSIM_DOMAIN_ID");
-  domain = env_domain ? std::atoi(env_domain) : 77;
+  domain = env_domain ? std::atoi(env_domain) : 27;
   const std::string tmp = fs::temp_directory_path() / ("satsim-bench-" + std::to_string(getpid()));
   fs::create_directories(tmp);
   const std::string result_file = tmp + "/chain.json";

@@ -107,9 +107,12 @@ void ShowProgress(const std::string& dir, Clock::time_point start, bool final_li
 
 void StopAll(std::vector<Child>& children) {
   for (auto& c : children) {
-    if (!c.exited && c.pid > 0) kill(c.pid, SIGTERM);
+    if (!c.exited && c.pid > 0) {
+      kill(c.pid, SIGTERM);
+      kill(c.pid, SIGCONT);   // a stopped (hung) process handles SIGTERM only once continued
+    }
   }
-  const auto deadline = Clock::now() + std::chrono::seconds(3);
+  const auto deadline = Clock::now() + std::chrono::milliseconds(1500);
   for (auto& c : children) {
     while (!c.exited && Clock::now() < deadline) {
       int status = 0;
@@ -287,7 +290,7 @@ int RunDistributed(const runtime::Scenario& sc, const std::string& dir, const st
   }
   // After a failure, give the others a moment to report the clock's verdict, then stop them.
   if (!error.empty() && !interrupted) {
-    const auto grace = Clock::now() + std::chrono::seconds(2);
+    const auto grace = Clock::now() + std::chrono::seconds(1);
     while (Clock::now() < grace) {
       bool all_done = true;
       for (auto& c : children) {

@@ -200,13 +200,13 @@ void Host::CreateEndpoints() {
   }
   // Clock topics: the clock writes step_begin, every process reads it; each process writes its own
   // step_done topic, read by the processes that need it (NeedsDonesOf).
-  readers_.emplace_back(bus_.CreateReader(topics::kStepBegin, MessageTraits<msg::StepBegin>::Ops(), QosKind::kClock,
-                                          begin_sink_.get()),
-                        1);
+  readers_.push_back({bus_.CreateReader(topics::kStepBegin, MessageTraits<msg::StepBegin>::Ops(), QosKind::kClock,
+                                       begin_sink_.get()),
+                      1, topics::kStepBegin});
   if (is_clock_) {
     auto w = bus_.CreateWriter(topics::kStepBegin, MessageTraits<msg::StepBegin>::Ops(), QosKind::kClock);
     begin_writer_ = w.get();
-    expected_writers_.emplace_back(std::move(w), static_cast<int>(processes.size()));
+    expected_writers_.push_back({std::move(w), static_cast<int>(processes.size()), topics::kStepBegin});
   }
   std::set<std::string> done_topics_read;
   for (const auto& mine : local_processes) {
@@ -214,12 +214,12 @@ void Host::CreateEndpoints() {
     for (const auto& other : processes) readers += NeedsDonesOf(other, mine) ? 1 : 0;
     auto w = bus_.CreateWriter(DoneTopic(mine), MessageTraits<msg::StepDone>::Ops(), QosKind::kClock);
     done_writers_[mine] = w.get();
-    expected_writers_.emplace_back(std::move(w), readers);
+    expected_writers_.push_back({std::move(w), readers, DoneTopic(mine)});
     for (const auto& other : processes) {
       if (!NeedsDonesOf(mine, other) || !done_topics_read.insert(other).second) continue;
-      readers_.emplace_back(bus_.CreateReader(DoneTopic(other), MessageTraits<msg::StepDone>::Ops(), QosKind::kClock,
-                                              done_sink_.get()),
-                            1);
+      readers_.push_back({bus_.CreateReader(DoneTopic(other), MessageTraits<msg::StepDone>::Ops(), QosKind::kClock,
+                                           done_sink_.get()),
+                          1, DoneTopic(other)});
     }
   }
   std::map<std::string, FanOut*> fan_by_topic;
@@ -228,7 +228,7 @@ void Host::CreateEndpoints() {
     for (const auto& out : e.node->outputs()) {
       auto w = bus_.CreateWriter(out->topic(), out->ops(), out->qos());
       out->Attach(w.get());
-      expected_writers_.emplace_back(std::move(w), static_cast<int>(consumer_processes_[out->topic()].size()));
+      expected_writers_.push_back({std::move(w), static_cast<int>(consumer_processes_[out->topic()].size()), out->topic()});
     }
     for (const auto& in : e.node->inputs()) {
       FanOut*& fan = fan_by_topic[in->topic()];
@@ -236,7 +236,7 @@ void Host::CreateEndpoints() {
         fanouts_.push_back(std::make_unique<FanOut>());
         fan = fanouts_.back().get();
         auto r = bus_.CreateReader(in->topic(), in->ops(), in->qos(), fan);
-        readers_.emplace_back(std::move(r), static_cast<int>(producers_[in->topic()].size()));
+        readers_.push_back({std::move(r), static_cast<int>(producers_[in->topic()].size()), in->topic()});
       }
       fan->inputs.push_back(in.get());
     }
@@ -245,16 +245,25 @@ void Host::CreateEndpoints() {
 
 bool Host::WaitMatched() {
   const auto deadline = Clock::now() + std::chrono::duration<double>(std::max(20.0, 4 * scenario_.node_timeout_s));
+  auto next_report = Clock::now() + std::chrono::seconds(5);
   std::unique_lock<std::mutex> lock(bus_.mutex());
   while (true) {
     std::string missing;
-    for (const auto& [w, n] : expected_writers_) {
-      if (w->matched() < n) missing += " writer(" + std::to_string(w->matched()) + "/" + std::to_string(n) + ")";
+    for (const auto& s : expected_writers_) {
+      if (s.w->matched() < s.expected) {
+        missing += " writer " + s.topic + " (" + std::to_string(s.w->matched()) + "/" + std::to_string(s.expected) + ")";
+      }
     }
-    for (const auto& [r, n] : readers_) {
-      if (r->matched() < n) missing += " reader(" + std::to_string(r->matched()) + "/" + std::to_string(n) + ")";
+    for (const auto& s : readers_) {
+      if (s.r->matched() < s.expected) {
+        missing += " reader " + s.topic + " (" + std::to_string(s.r->matched()) + "/" + std::to_string(s.expected) + ")";
+      }
     }
     if (missing.empty()) return true;
+    if (Clock::now() > next_report) {
+      spdlog::info("still waiting for discovery:{}", missing);
+      next_report = Clock::now() + std::chrono::seconds(5);
+    }
     if (Clock::now() > deadline) {
       abort_reason_ = "DDS discovery did not complete: unmatched endpoints" + missing +
                       " (is every process of the scenario running, on the same domain?)";
@@ -595,10 +604,11 @@ int Host::ClockFinishStep(const msg::StepBegin& sb) {
 
 void Host::Finish(const std::string& status, const std::string& detail) {
   // Deliver what is still in flight (the end of the run, the last StepDone) before the process exits.
-  const auto flush_deadline = Clock::now() + std::chrono::seconds(2);
-  for (auto& [w, n] : expected_writers_) {
+  // After an abort a reader may be gone or hung: do not wait long for its acknowledgement.
+  const auto flush_deadline = Clock::now() + std::chrono::milliseconds(status == "completed" ? 2000 : 300);
+  for (auto& s : expected_writers_) {
     const double left = std::chrono::duration<double>(flush_deadline - Clock::now()).count();
-    if (left > 0) w->Flush(left);
+    if (left > 0) s.w->Flush(left);
   }
   for (auto& e : entries_) {
     if (!e.local) continue;
@@ -640,8 +650,17 @@ int Host::Run() {
       spdlog::error("{}", abort_reason_);
       return 3;
     }
-    for (auto& e : entries_) {
-      if (e.local) PublishDone(e.name, 0, 0, 0, msg::NODE_READY, "", &e);
+    // READY says: every endpoint of this process is matched. A VOLATILE reader that matches a
+    // writer after a sample was written never gets that sample, so READY is repeated until the
+    // clock announces step 0 (the clock's reader may match our writer a little later than we match it).
+    const auto deadline = Clock::now() + std::chrono::duration<double>(std::max(20.0, 4 * scenario_.node_timeout_s));
+    while (true) {
+      for (auto& e : entries_) {
+        if (e.local) PublishDone(e.name, 0, 0, 0, msg::NODE_READY, "", &e);
+      }
+      if (is_clock_ || Clock::now() > deadline) break;
+      std::unique_lock<std::mutex> lock(bus_.mutex());
+      if (bus_.cv().wait_for(lock, std::chrono::milliseconds(200), [&] { return !begin_sink_->queue.empty(); })) break;
     }
     if (is_clock_ && !WaitReady()) {
       spdlog::error("{}", abort_reason_);

@@ -77,7 +77,9 @@ Scenario LoadScenario(const std::string& path) {
   rt.Finish();
 
   ConfigReader dds = top.OptionalChild("dds");
-  s.dds.domain_id = static_cast<int>(dds.Integer("domain_id", 0, 232, 0));
+  // Domains above 100 put Fast DDS ports (7400 + 250 d + ...) into Linux's ephemeral range (32768+),
+  // where any socket may already hold them.
+  s.dds.domain_id = static_cast<int>(dds.Integer("domain_id", 0, 100, 0));
   s.dds.discovery = dds.Choice("discovery", {"peers", "server"}, "peers");
   s.dds.server_host = dds.String("server_host", "127.0.0.1");
   s.dds.server_port = static_cast<int>(dds.Integer("server_port", 1024, 65535, 11811));
@@ -119,8 +121,8 @@ int EffectiveDomainId(const Scenario& s) {
   if (!env || !*env) return s.dds.domain_id;
   char* end = nullptr;
   const long v = std::strtol(env, &end, 10);
-  if (*end != '\0' || v < 0 || v > 232) {
-    throw ScenarioError(std::string("SATSIM_DOMAIN_ID = '") + env + "' is out of range [0, 232]");
+  if (*end != '\0' || v < 0 || v > 100) {
+    throw ScenarioError(std::string("SATSIM_DOMAIN_ID = '") + env + "' is out of range [0, 100] (higher domains use ports in the ephemeral range)");
   }
   return static_cast<int>(v);
 }

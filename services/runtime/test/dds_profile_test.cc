@@ -23,7 +23,7 @@ namespace {
 
 int TestDomain() {
   const char* d = std::getenv("SATSIM_DOMAIN_ID");
-  return d ? std::atoi(d) : 201;
+  return d ? std::atoi(d) : 21;
 }
 
 // Socket inodes held by this process.

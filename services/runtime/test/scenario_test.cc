@@ -15,7 +15,7 @@ namespace {
 
 std::string SourceDir() {
   const char* s = std::getenv("SATSIM_SOURCE_DIR");
-  return s ? s : ".";
+  return s ? s : SATSIM_SOURCE_DIR_DEFAULT;
 }
 
 std::string WriteTemp(const std::string& name, const std::string& text) {

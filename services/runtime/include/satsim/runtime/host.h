@@ -99,8 +99,10 @@ class Host {
   std::unique_ptr<DoneSink> done_sink_;
   std::vector<std::unique_ptr<FanOut>> fanouts_;
   std::vector<std::unique_ptr<BusWriter>> writers_;
-  std::vector<std::pair<std::unique_ptr<BusWriter>, int>> expected_writers_;   // writer, expected readers
-  std::vector<std::pair<std::unique_ptr<BusReader>, int>> readers_;          // reader, expected writers
+  struct WriterSlot { std::unique_ptr<BusWriter> w; int expected; std::string topic; };
+  struct ReaderSlot { std::unique_ptr<BusReader> r; int expected; std::string topic; };
+  std::vector<WriterSlot> expected_writers_;   // each writer with the readers it must match
+  std::vector<ReaderSlot> readers_;            // each reader with the writers it must match
   BusWriter* begin_writer_ = nullptr;
   std::map<std::string, BusWriter*> done_writers_;   // process -> its StepDone writer
   std::string clock_name_, clock_process_;

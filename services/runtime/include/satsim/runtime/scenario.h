@@ -22,7 +22,7 @@ struct NodeSpec {
 };
 
 struct DdsSettings {
-  int domain_id = 0;             // 0..232; SATSIM_DOMAIN_ID overrides it
+  int domain_id = 0;             // 0..100; SATSIM_DOMAIN_ID overrides it
   std::string discovery = "peers";   // peers | server
   std::string server_host = "127.0.0.1";
   int server_port = 11811;

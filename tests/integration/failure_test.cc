@@ -1,0 +1,187 @@
+// Failures: a killed or hung node is named, the run ends non-zero within the timeout and leaves no
+// process behind; a bad scenario is refused with its line; every socket of a run is on loopback.
+#include <dirent.h>
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <unistd.h>
+
+#include <fstream>
+#include <set>
+#include <sstream>
+#include <thread>
+
+#include "harness.h"
+
+using namespace satsim::test;
+
+namespace {
+
+std::string LongTumble(const std::string& dir, double timeout_s) {
+  return ScenarioVariant("scenarios/tumble.yaml", dir + "/long.yaml", [&](YAML::Node& r) {
+    r["scenario"]["duration_s"] = 86400 * 10;
+    r["runtime"]["node_timeout_s"] = timeout_s;
+  });
+}
+
+pid_t FindProcess(const std::string& out_dir, const std::string& exe) {
+  for (pid_t p : ProcessesWith("--out " + out_dir)) {
+    if (CommandLine(p).find(exe) != std::string::npos) return p;
+  }
+  return -1;
+}
+
+void ExpectNothingLeft(const std::string& out_dir) {
+  // The launcher has exited; its children must be gone too.
+  for (int i = 0; i < 100 && !ProcessesWith("--out " + out_dir).empty(); ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  EXPECT_TRUE(ProcessesWith("--out " + out_dir).empty()) << "processes left behind";
+}
+
+}  // namespace
+
+TEST(Failure, KilledNodeIsNamedAndNothingIsLeftBehind) {
+  const std::string dir = TestDir("kill");
+  const std::string out = dir + "/run";
+  Launcher l({"run", LongTumble(dir, 5.0), "--out", out}, 40, dir + "/run.txt");
+  ASSERT_TRUE(WaitForStep(out, 200, 60)) << ReadFile(dir + "/run.txt");
+  const pid_t fsw = FindProcess(out, "satsim-fsw");
+  ASSERT_GT(fsw, 0);
+  const double t_kill = Now();
+  kill(fsw, SIGKILL);
+  const Result r = l.Wait(60);
+  const double detect_s = Now() - t_kill;
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_LT(detect_s, 5.0 + 3.0) << "not detected within the node timeout";
+  const auto s = ReadJson(out + "/summary.json");
+  ASSERT_TRUE(s.is_object()) << r.output;
+  EXPECT_EQ(s["result"], "failed");
+  const std::string error = s["error"];
+  EXPECT_NE(error.find("process 'fsw'"), std::string::npos) << error;
+  EXPECT_NE(error.find("signal 9"), std::string::npos) << error;
+  EXPECT_NE(r.output.find("FAILED"), std::string::npos);
+  ExpectNothingLeft(out);
+}
+
+TEST(Failure, HungNodeIsDetectedWithinTheTimeoutAndNamed) {
+  const std::string dir = TestDir("hang");
+  const std::string out = dir + "/run";
+  Launcher l({"run", LongTumble(dir, 2.0), "--out", out}, 41, dir + "/run.txt");
+  ASSERT_TRUE(WaitForStep(out, 200, 60)) << ReadFile(dir + "/run.txt");
+  const pid_t fsw = FindProcess(out, "satsim-fsw");
+  ASSERT_GT(fsw, 0);
+  const double t_stop = Now();
+  kill(fsw, SIGSTOP);   // alive but not answering
+  const Result r = l.Wait(60);
+  const double detect_s = Now() - t_stop;
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_LT(detect_s, 2.0 + 4.0);
+  const auto s = ReadJson(out + "/summary.json");
+  ASSERT_TRUE(s.is_object()) << r.output;
+  const std::string error = s["error"];
+  EXPECT_NE(error.find("'fsw'"), std::string::npos) << error;
+  EXPECT_NE(error.find("stopped answering"), std::string::npos) << error;
+  EXPECT_EQ(s["nodes"]["fsw"]["status"], "no-status");   // it never wrote its status: it was stopped
+  ExpectNothingLeft(out);
+}
+
+// With on_loss: continue the run goes on without the node; the summary still says it was lost.
+TEST(Failure, ContinuePolicyGoesOnWithoutTheNode) {
+  const std::string dir = TestDir("continue");
+  const std::string out = dir + "/run";
+  const std::string scenario = ScenarioVariant("scenarios/tumble.yaml", dir + "/cont.yaml", [](YAML::Node& r) {
+    r["scenario"]["duration_s"] = 3000;
+    r["runtime"]["node_timeout_s"] = 1.0;
+    NodeNamed(r, "fsw")["on_loss"] = "continue";
+  });
+  Launcher l({"run", scenario, "--out", out}, 42, dir + "/run.txt");
+  ASSERT_TRUE(WaitForStep(out, 100, 60)) << ReadFile(dir + "/run.txt");
+  const pid_t fsw = FindProcess(out, "satsim-fsw");
+  ASSERT_GT(fsw, 0);
+  kill(fsw, SIGKILL);
+  const Result r = l.Wait(120);
+  const auto s = ReadJson(out + "/summary.json");
+  ASSERT_TRUE(s.is_object()) << r.output;
+  EXPECT_EQ(s["steps"], 3001) << r.output;                  // the plant reached the end
+  EXPECT_EQ(s["nodes"]["plant"]["status"], "completed");
+  EXPECT_EQ(s["nodes"]["magnetometer"]["status"], "completed");
+  EXPECT_NE(r.exit_code, 0);                                 // not every node ended cleanly
+  ExpectNothingLeft(out);
+}
+
+TEST(Failure, SigtermStopsEverythingCleanly) {
+  const std::string dir = TestDir("sigterm");
+  const std::string out = dir + "/run";
+  Launcher l({"run", LongTumble(dir, 5.0), "--out", out}, 43, dir + "/run.txt");
+  ASSERT_TRUE(WaitForStep(out, 100, 60));
+  kill(l.pid(), SIGTERM);
+  const Result r = l.Wait(30);
+  EXPECT_EQ(r.exit_code, 130);
+  const auto s = ReadJson(out + "/summary.json");
+  ASSERT_TRUE(s.is_object());
+  EXPECT_NE(s["error"].get<std::string>().find("interrupted"), std::string::npos);
+  ExpectNothingLeft(out);
+}
+
+TEST(Validate, BadScenarioIsRefusedWithItsLineAndNothingRuns) {
+  const std::string dir = TestDir("validate");
+  const std::string bad = ScenarioVariant("scenarios/tumble.yaml", dir + "/bad.yaml", [](YAML::Node& r) {
+    NodeNamed(r, "magnetometer")["rate_hz"] = -1;
+  });
+  const Result v = RunSatsim({"validate", bad}, 44, dir + "/v.txt");
+  EXPECT_EQ(v.exit_code, 2);
+  EXPECT_NE(v.output.find("bad.yaml:"), std::string::npos) << v.output;
+  EXPECT_NE(v.output.find("nodes.magnetometer.rate_hz = -1 is out of range"), std::string::npos) << v.output;
+  const Result run = RunSatsim({"run", bad, "--out", dir + "/run"}, 44, dir + "/r.txt");
+  EXPECT_EQ(run.exit_code, 2);
+  EXPECT_TRUE(ReadJson(dir + "/run/summary.json").is_null());
+  const Result good = RunSatsim({"validate", SourceDir() + "/scenarios/tumble.yaml"}, 44, dir + "/g.txt");
+  EXPECT_EQ(good.exit_code, 0) << good.output;
+}
+
+// During a run no socket of the project's processes is bound to anything but 127.0.0.1.
+TEST(Network, EverySocketOfARunIsOnLoopback) {
+  const std::string dir = TestDir("sockets");
+  const std::string out = dir + "/run";
+  Launcher l({"run", LongTumble(dir, 5.0), "--out", out}, 45, dir + "/run.txt");
+  ASSERT_TRUE(WaitForStep(out, 300, 60));
+  std::set<std::string> inodes;
+  const auto pids = ProcessesWith("--out " + out);
+  ASSERT_GE(pids.size(), 4u);   // launcher + 3 processes
+  for (pid_t p : pids) {
+    const std::string fd_dir = "/proc/" + std::to_string(p) + "/fd";
+    DIR* d = opendir(fd_dir.c_str());
+    if (!d) continue;
+    while (dirent* e = readdir(d)) {
+      char buf[128];
+      const ssize_t n = readlink((fd_dir + "/" + e->d_name).c_str(), buf, sizeof buf - 1);
+      if (n <= 0) continue;
+      buf[n] = 0;
+      const std::string link(buf);
+      if (link.rfind("socket:[", 0) == 0) inodes.insert(link.substr(8, link.size() - 9));
+    }
+    closedir(d);
+  }
+  int udp = 0;
+  for (const char* table : {"/proc/net/udp", "/proc/net/tcp", "/proc/net/udp6", "/proc/net/tcp6"}) {
+    std::ifstream f(table);
+    std::string line;
+    std::getline(f, line);
+    while (std::getline(f, line)) {
+      std::istringstream s(line);
+      std::string sl, local, remote, st, q, tm, retr, uid, timeout, inode;
+      s >> sl >> local >> remote >> st >> q >> tm >> retr >> uid >> timeout >> inode;
+      if (!inodes.count(inode)) continue;
+      const std::string t(table);
+      EXPECT_TRUE(t.find('6') == std::string::npos) << "IPv6 socket in " << table;
+      EXPECT_EQ(local.substr(0, local.find(':')), "0100007F") << table << ": " << line;
+      const std::string raddr = remote.substr(0, remote.find(':'));
+      EXPECT_TRUE(raddr == "00000000" || raddr == "0100007F") << table << ": " << line;
+      if (t == "/proc/net/udp") ++udp;
+    }
+  }
+  EXPECT_GE(udp, 3) << "every participant has UDP sockets on 127.0.0.1";
+  kill(l.pid(), SIGTERM);
+  l.Wait(30);
+  ExpectNothingLeft(out);
+}

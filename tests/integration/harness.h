@@ -1,0 +1,58 @@
+// Helpers for integration tests: run the launcher, write scenario variants, find processes.
+#pragma once
+
+#include <nlohmann/json.hpp>
+#include <sys/types.h>
+#include <yaml-cpp/yaml.h>
+
+#include <functional>
+#include <string>
+#include <vector>
+
+namespace satsim::test {
+
+std::string SourceDir();
+std::string BinDir();
+// A fresh folder for one test's outputs.
+std::string TestDir(const std::string& name);
+
+// Writes a copy of a repository scenario with `edit` applied to its YAML tree; returns the path.
+std::string ScenarioVariant(const std::string& repo_scenario, const std::string& out_path,
+                            const std::function<void(YAML::Node&)>& edit);
+YAML::Node NodeNamed(YAML::Node& root, const std::string& name);
+
+struct Result {
+  int exit_code = -1;
+  double wall_s = 0;
+  std::string output;   // stdout + stderr
+};
+
+// Starts `satsim ARGS...` with SATSIM_DOMAIN_ID = domain; Wait() collects it.
+class Launcher {
+ public:
+  Launcher(const std::vector<std::string>& args, int domain, const std::string& log_path);
+  ~Launcher();
+  pid_t pid() const { return pid_; }
+  Result Wait(double timeout_s = 600);
+  bool running();
+
+ private:
+  pid_t pid_ = -1;
+  std::string log_path_;
+  double start_ = 0;
+  bool waited_ = false;
+  Result result_;
+};
+
+Result RunSatsim(const std::vector<std::string>& args, int domain, const std::string& log_path);
+
+// Processes whose command line contains `needle` (e.g. a run's output folder).
+std::vector<pid_t> ProcessesWith(const std::string& needle);
+std::string CommandLine(pid_t pid);
+// Waits until the run in `dir` reports at least `step` steps (progress file); false on timeout.
+bool WaitForStep(const std::string& dir, uint64_t step, double timeout_s);
+nlohmann::json ReadJson(const std::string& path);
+std::string ReadFile(const std::string& path);
+double Now();
+
+}  // namespace satsim::test

@@ -1,0 +1,105 @@
+// tumble.yaml over real processes: the distributed run equals the in-process run to the bit;
+// lookahead changes the delivery order as documented and stays repeatable; runs on different domain
+// ids do not see each other; paced mode keeps to its pace.
+#include <gtest/gtest.h>
+
+#include <thread>
+
+#include "harness.h"
+
+using namespace satsim::test;
+
+namespace {
+
+void ExpectCompleted(const Result& r, const std::string& dir) {
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const auto s = ReadJson(dir + "/summary.json");
+  ASSERT_TRUE(s.is_object()) << r.output;
+  EXPECT_EQ(s["result"], "completed");
+  for (auto& [name, n] : s["nodes"].items()) EXPECT_EQ(n["status"], "completed") << name;
+}
+
+}  // namespace
+
+TEST(Tumble, DistributedAndInProcessGiveBitIdenticalTruth) {
+  const std::string dir = TestDir("identical");
+  const std::string scenario = SourceDir() + "/scenarios/tumble.yaml";
+  const Result dist = RunSatsim({"run", scenario, "--out", dir + "/dist"}, 30, dir + "/dist.txt");
+  ExpectCompleted(dist, dir + "/dist");
+  const Result inproc = RunSatsim({"run", scenario, "--out", dir + "/inproc", "--inprocess"}, 30, dir + "/in.txt");
+  ExpectCompleted(inproc, dir + "/inproc");
+
+  const std::string truth_d = ReadFile(dir + "/dist/truth.csv");
+  const std::string truth_i = ReadFile(dir + "/inproc/truth.csv");
+  EXPECT_GT(truth_d.size(), 5940u * 100u);   // one line per step, 5,941 steps
+  EXPECT_TRUE(truth_d == truth_i) << "truth differs between distributed and in-process runs";
+
+  const auto sd = ReadJson(dir + "/dist/summary.json");
+  const auto si = ReadJson(dir + "/inproc/summary.json");
+  EXPECT_EQ(sd["mode"], "distributed");
+  EXPECT_EQ(si["mode"], "inprocess");
+  EXPECT_EQ(sd["steps"], 5941);
+  EXPECT_EQ(sd["metrics"], si["metrics"]);   // FSW and device figures too, to the bit
+  EXPECT_EQ(sd["metrics"]["fsw_measurements_received"], 5941);
+  for (const char* node : {"plant", "magnetometer", "fsw"}) {
+    EXPECT_EQ(sd["nodes"][node]["steps"], 5941) << node;
+    EXPECT_EQ(sd["nodes"][node]["exit_status"], "exit 0") << node;
+  }
+  EXPECT_EQ(sd["nodes"]["magnetometer"]["process"], "devices");
+  // Every process left its log.
+  for (const char* log : {"plant", "devices", "fsw", "launcher"}) {
+    EXPECT_FALSE(ReadFile(dir + "/dist/logs/" + std::string(log) + ".log").empty()) << log;
+  }
+}
+
+// A magnetometer with lookahead: its sample of step k reaches the FSW at step k+1. Both modes agree.
+TEST(Tumble, LookaheadDelaysDeliveryByOneStepInBothModes) {
+  const std::string dir = TestDir("lookahead");
+  const std::string scenario = ScenarioVariant("scenarios/tumble.yaml", dir + "/tumble_la.yaml", [](YAML::Node& r) {
+    r["scenario"]["duration_s"] = 600;
+    NodeNamed(r, "magnetometer")["lookahead"] = true;
+  });
+  const Result dist = RunSatsim({"run", scenario, "--out", dir + "/dist"}, 31, dir + "/dist.txt");
+  ExpectCompleted(dist, dir + "/dist");
+  const Result inproc = RunSatsim({"run", scenario, "--out", dir + "/inproc", "--inprocess"}, 31, dir + "/in.txt");
+  ExpectCompleted(inproc, dir + "/inproc");
+  const auto sd = ReadJson(dir + "/dist/summary.json");
+  const auto si = ReadJson(dir + "/inproc/summary.json");
+  EXPECT_EQ(sd["metrics"], si["metrics"]);
+  // 601 samples written, the last one after the FSW's last step: 600 consumed.
+  EXPECT_EQ(sd["metrics"]["magnetometer_samples"], 601);
+  EXPECT_EQ(sd["metrics"]["fsw_measurements_received"], 600);
+  EXPECT_TRUE(ReadFile(dir + "/dist/truth.csv") == ReadFile(dir + "/inproc/truth.csv"));
+}
+
+TEST(Tumble, TwoRunsOnDifferentDomainsDoNotInterfere) {
+  const std::string dir = TestDir("domains");
+  const std::string scenario = ScenarioVariant("scenarios/tumble.yaml", dir + "/short.yaml",
+                                               [](YAML::Node& r) { r["scenario"]["duration_s"] = 1500; });
+  Launcher a({"run", scenario, "--out", dir + "/a"}, 32, dir + "/a.txt");
+  Launcher b({"run", scenario, "--out", dir + "/b"}, 33, dir + "/b.txt");
+  const Result ra = a.Wait();
+  const Result rb = b.Wait();
+  ExpectCompleted(ra, dir + "/a");
+  ExpectCompleted(rb, dir + "/b");
+  EXPECT_EQ(ReadJson(dir + "/a/summary.json")["steps"], 1501);
+  EXPECT_EQ(ReadJson(dir + "/b/summary.json")["steps"], 1501);
+  EXPECT_TRUE(ReadFile(dir + "/a/truth.csv") == ReadFile(dir + "/b/truth.csv"));
+}
+
+// Paced mode: the clock cannot run ahead of pace x wall time.
+TEST(Tumble, PacedModeKeepsToItsPace) {
+  const std::string dir = TestDir("paced");
+  const std::string scenario = ScenarioVariant("scenarios/tumble.yaml", dir + "/paced.yaml", [](YAML::Node& r) {
+    r["scenario"]["duration_s"] = 20;
+    r["runtime"]["mode"] = "paced";
+    r["runtime"]["pace"] = 10.0;
+    r["runtime"]["paced_step_s"] = 0.5;
+  });
+  const Result res = RunSatsim({"run", scenario, "--out", dir + "/run"}, 34, dir + "/run.txt");
+  ExpectCompleted(res, dir + "/run");
+  const auto s = ReadJson(dir + "/run/summary.json");
+  EXPECT_EQ(s["steps"], 41);   // 0 .. 20 s every 0.5 s
+  EXPECT_GE(s["loop_wall_s"].get<double>(), 0.9 * 20.0 / 10.0);
+  EXPECT_GT(s["metrics"]["fsw_measurements_received"].get<int>(), 10);
+}
