@@ -1,6 +1,6 @@
 // Lockstep benchmark: the bare DDS limit and the lockstep step rate of tumble.yaml, in one run.
 //
-//   satsim-bench-lockstep [--scenario scenarios/tumble.yaml] [--steps 5000]
+//   satsim-bench-lockstep [--scenario scenarios/tumble.yaml] [--steps 5000] [--rounds 3]
 //
 // 1. Bare chain: three processes (plant, device, fsw roles) pass one small message around
 //    plant -> device -> fsw -> device -> plant with no other work, over the project's DDS profile
@@ -100,7 +100,6 @@ int RunRole(int role, int domain, int steps, const std::string& result_file) {
   for (auto& w : ws) wp.push_back(w.get());
   for (auto& r : rs) rp.push_back(r.get());
   if (!WaitMatched(bus, wp, rp)) return 3;
-  std::this_thread::sleep_for(std::chrono::milliseconds(300));   // every other side matched too
   msg::MagnetorquerActuation m;
   m.header().source_node("bench");
   const int warmup = 500;
@@ -112,6 +111,9 @@ int RunRole(int role, int domain, int steps, const std::string& result_file) {
       if (k == warmup) t0 = Clock::now();
       const auto s = Clock::now();
       out1->Write(&m);
+      // The first message may reach a reader that has not matched this writer yet (VOLATILE):
+      // repeat it until the chain answers.
+      for (int tries = 0; k == 0 && !WaitFor(bus, in1, 0, 0.1) && tries < 100; ++tries) out1->Write(&m);
       if (!WaitFor(bus, in1, k)) return 4;
       if (k >= warmup) rtt.push_back(std::chrono::duration<double, std::micro>(Clock::now() - s).count());
     } else if (role == 1) {
@@ -143,10 +145,11 @@ std::string SelfPath() { return fs::read_symlink("/proc/self/exe").string(); }
 int main(int argc, char** argv) {
   CLI::App app{"satsim lockstep benchmark: bare DDS chain vs the lockstep loop"};
   std::string scenario = "scenarios/tumble.yaml";
-  int steps = 5000, role = -1, domain = 0;
+  int steps = 5000, role = -1, domain = 0, rounds = 3;
   std::string result;
   app.add_option("--scenario", scenario, "scenario run distributed for the lockstep figure");
   app.add_option("--steps", steps, "chain round trips to time");
+  app.add_option("--rounds", rounds, "alternating rounds of both measurements (medians reported)");
   app.add_option("--role", role)->group("");
   app.add_option("--domain", domain)->group("");
   app.add_option("--result", result)->group("");
@@ -157,47 +160,60 @@ int main(int argc, char** argv) {
   domain = env_domain ? std::atoi(env_domain) : 27;
   const std::string tmp = fs::temp_directory_path() / ("satsim-bench-" + std::to_string(getpid()));
   fs::create_directories(tmp);
-  const std::string result_file = tmp + "/chain.json";
-  std::vector<pid_t> pids;
-  for (int r = 0; r < 3; ++r) {
-    const pid_t pid = fork();
-    if (pid == 0) {
-      const std::string self = SelfPath();
-      execl(self.c_str(), self.c_str(), "--role", std::to_string(r).c_str(), "--domain", std::to_string(domain).c_str(),
-            "--steps", std::to_string(steps).c_str(), "--result", result_file.c_str(), nullptr);
-      _exit(127);
-    }
-    pids.push_back(pid);
-  }
-  int failures = 0;
-  for (pid_t p : pids) {
-    int st = 0;
-    waitpid(p, &st, 0);
-    if (!WIFEXITED(st) || WEXITSTATUS(st) != 0) ++failures;
-  }
-  if (failures) {
-    std::fprintf(stderr, "bare chain failed (%d processes)\n", failures);
-    return 1;
-  }
-  const auto chain = nlohmann::json::parse(std::ifstream(result_file));
-
   const std::string bin = fs::path(SelfPath()).parent_path().string();
-  const std::string run_dir = tmp + "/run";
-  const std::string cmd = "SATSIM_DOMAIN_ID=" + std::to_string(domain) + " " + bin + "/satsim run " + scenario +
-                          " --out " + run_dir + " > " + tmp + "/run.txt 2>&1";
-  if (std::system(cmd.c_str()) != 0) {
-    std::fprintf(stderr, "lockstep run failed: see %s/run.txt\n", tmp.c_str());
-    return 1;
+  // The machine is shared and noisy: alternate the two measurements and report medians.
+  std::vector<double> bare, lock, p50;
+  for (int round = 0; round < rounds; ++round) {
+    const std::string result_file = tmp + "/chain.json";
+    std::vector<pid_t> pids;
+    for (int r = 0; r < 3; ++r) {
+      const pid_t pid = fork();
+      if (pid == 0) {
+        const std::string self = SelfPath();
+        execl(self.c_str(), self.c_str(), "--role", std::to_string(r).c_str(), "--domain",
+              std::to_string(domain).c_str(), "--steps", std::to_string(steps).c_str(), "--result",
+              result_file.c_str(), nullptr);
+        _exit(127);
+      }
+      pids.push_back(pid);
+    }
+    int failures = 0;
+    for (pid_t p : pids) {
+      int st = 0;
+      waitpid(p, &st, 0);
+      if (!WIFEXITED(st) || WEXITSTATUS(st) != 0) ++failures;
+    }
+    if (failures) {
+      std::fprintf(stderr, "bare chain failed (%d processes)\n", failures);
+      return 1;
+    }
+    const auto chain = nlohmann::json::parse(std::ifstream(result_file));
+    const std::string run_dir = tmp + "/run";
+    const std::string cmd = "SATSIM_DOMAIN_ID=" + std::to_string(domain) + " " + bin + "/satsim run " + scenario +
+                            " --out " + run_dir + " > " + tmp + "/run.txt 2>&1";
+    if (std::system(cmd.c_str()) != 0) {
+      std::fprintf(stderr, "lockstep run failed: see %s/run.txt\n", tmp.c_str());
+      return 1;
+    }
+    const auto summary = nlohmann::json::parse(std::ifstream(run_dir + "/summary.json"));
+    bare.push_back(chain["steps_per_second"]);
+    p50.push_back(chain["chain_p50_us"]);
+    lock.push_back(summary["loop_steps_per_second"]);
+    std::printf("round %d: bare chain %.0f steps/s (round trip p50 %.0f us, p99 %.0f us), lockstep %.0f steps/s, "
+                "ratio %.2f\n",
+                round + 1, bare.back(), p50.back(), chain["chain_p99_us"].get<double>(), lock.back(),
+                lock.back() / bare.back());
   }
-  const auto summary = nlohmann::json::parse(std::ifstream(run_dir + "/summary.json"));
-  const double bare = chain["steps_per_second"];
-  const double lock = summary["loop_steps_per_second"];
-  std::printf("bare DDS chain (plant->device->fsw->device->plant, %d round trips): %.0f steps/s, "
-              "round trip p50 %.0f us, p99 %.0f us\n",
-              steps, bare, chain["chain_p50_us"].get<double>(), chain["chain_p99_us"].get<double>());
-  std::printf("lockstep loop (%s distributed, %llu steps): %.0f steps/s\n", scenario.c_str(),
-              static_cast<unsigned long long>(summary["steps"].get<uint64_t>()), lock);
-  std::printf("ratio lockstep / bare: %.2f (target >= 0.75)\n", lock / bare);
+  auto median = [](std::vector<double> v) {
+    std::sort(v.begin(), v.end());
+    return v[v.size() / 2];
+  };
+  std::printf("bare DDS chain (plant->device->fsw->device->plant, %d round trips): median %.0f steps/s, "
+              "round trip p50 %.0f us\n",
+              steps, median(bare), median(p50));
+  std::printf("lockstep loop (%s distributed, plant + device + fsw): median %.0f steps/s\n", scenario.c_str(),
+              median(lock));
+  std::printf("ratio of medians lockstep / bare: %.2f (target >= 0.75)\n", median(lock) / median(bare));
   fs::remove_all(tmp);
   return 0;
 }

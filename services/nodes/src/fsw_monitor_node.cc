@@ -20,7 +20,7 @@ class FswMonitorNode final : public Node {
     monitor_ = fsw::FieldMonitor({r.Number("filter_time_constant_s", 0.0, 1e4, 0.0)});
     r.Finish();
     mag_ = &DeclareInput<msg::MagnetometerMeasurement>("magnetometer", topics::kMagnetometerMeas);
-    status_ = &DeclareOutput<msg::FswStatus>("status", topics::kFswStatus);
+    status_ = &DeclareOutput<msg::FswStatus>("status", topics::kFswStatus, QosKind::kData, OutputRate::kEveryStep);
   }
 
   int64_t Step(const StepContext& ctx) override {

@@ -58,7 +58,8 @@ class MagnetometerNode final : public Node {
     model_ = std::make_unique<devices::Magnetometer>(config_);
     period_ns_ = static_cast<int64_t>(std::llround(1e9 / config_.rate_hz));
     env_ = &DeclareInput<msg::Environment>("environment", topics::kEnvironment);
-    out_ = &DeclareOutput<msg::MagnetometerMeasurement>("meas", topics::kMagnetometerMeas);
+    out_ = &DeclareOutput<msg::MagnetometerMeasurement>("meas", topics::kMagnetometerMeas, QosKind::kData,
+                                                        OutputRate::kEveryStep);
   }
 
   int64_t Step(const StepContext& ctx) override {

@@ -61,8 +61,9 @@ class PlantNode final : public Node {
     r.Finish();
 
     mtb_ = &DeclareInput<msg::MagnetorquerActuation>("mtb", topics::kMtbActuation);
-    truth_out_ = &DeclareOutput<msg::PlantTruth>("truth", topics::kPlantTruth);
-    env_out_ = &DeclareOutput<msg::Environment>("environment", topics::kEnvironment);
+    truth_out_ = &DeclareOutput<msg::PlantTruth>("truth", topics::kPlantTruth, QosKind::kData, OutputRate::kEveryStep);
+    env_out_ = &DeclareOutput<msg::Environment>("environment", topics::kEnvironment, QosKind::kData,
+                                               OutputRate::kEveryStep);
   }
 
   ~PlantNode() override {

@@ -47,6 +47,7 @@ struct Host::DoneState {
   std::string detail;
   int64_t last_active = -1;               // the two latest steps at which the node was active
   int64_t prev_active = -1;
+  uint64_t active_count = 0;              // steps at which it was active so far (incl. last_active)
   Clock::time_point last_heard = Clock::now();
 };
 
@@ -163,6 +164,13 @@ Host::Host(const Scenario& scenario, std::vector<std::unique_ptr<Node>> nodes, c
 
 Host::~Host() = default;
 
+bool Host::EveryStep(int producer, const std::string& topic) const {
+  for (const auto& out : entries_[producer].node->outputs()) {
+    if (out->topic() == topic) return out->rate() == OutputRate::kEveryStep;
+  }
+  return false;
+}
+
 int Host::IndexOf(const std::string& name) const {
   auto it = index_.find(name);
   return it == index_.end() ? -1 : it->second;
@@ -185,7 +193,7 @@ bool Host::NeedsDonesOf(const std::string& reader_process, const std::string& wr
       auto it = producers_.find(in->topic());
       if (it == producers_.end()) continue;
       for (int p : it->second) {
-        if (entries_[p].process == writer_process) return true;
+        if (entries_[p].process == writer_process && !EveryStep(p, in->topic())) return true;
       }
     }
   }
@@ -325,10 +333,17 @@ bool Host::InputsComplete(const Entry& e, uint64_t k, std::string* missing) cons
       const int64_t j = RequiredStep(p, e.order, k);
       if (j < 0) continue;
       const DoneState& st = done_sink_->states.at(entries_[p].name);
-      bool ok = st.last_step >= j;
-      if (ok) {
-        auto c = st.counts.find(in->topic());
-        ok = c == st.counts.end() || in->received_from(entries_[p].name) >= c->second;
+      bool ok;
+      if (EveryStep(p, in->topic())) {
+        // One sample per active step: the count is known without the producer's StepDone.
+        const uint64_t expected = st.active_count - (j == st.last_active ? 0 : 1);
+        ok = in->received_from(entries_[p].name) >= expected;
+      } else {
+        ok = st.last_step >= j;
+        if (ok) {
+          auto c = st.counts.find(in->topic());
+          ok = c == st.counts.end() || in->received_from(entries_[p].name) >= c->second;
+        }
       }
       if (!ok) {
         complete = false;
@@ -377,9 +392,18 @@ bool Host::RunNode(Entry& e, uint64_t k, int64_t t_ns, int64_t prev_t_ns, bool p
   int64_t next = kNever;
   NodeReport& report = reports_[e.name];
   try {
+    std::vector<uint64_t> before;
+    for (const auto& out : e.node->outputs()) before.push_back(out->written());
     next = e.node->Step(ctx);
     if (next <= ctx.t_ns) {
       throw std::logic_error("asked for next time " + std::to_string(next) + " ns, not after the present step");
+    }
+    for (size_t i = 0; i < e.node->outputs().size(); ++i) {
+      const auto& out = e.node->outputs()[i];
+      if (out->rate() == OutputRate::kEveryStep && out->written() != before[i] + 1) {
+        throw std::logic_error("output '" + out->port() + "' is declared one sample per step but " +
+                               std::to_string(out->written() - before[i]) + " were written");
+      }
     }
   } catch (const std::exception& ex) {
     const std::string detail = std::string("node '") + e.name + "' failed at step " + std::to_string(k) + ": " +
@@ -713,6 +737,7 @@ int Host::Run() {
         if (it == done_sink_->states.end()) continue;
         it->second.prev_active = it->second.last_active;
         it->second.last_active = static_cast<int64_t>(k);
+        ++it->second.active_count;
       }
     }
     std::set<std::string> active;

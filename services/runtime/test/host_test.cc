@@ -210,3 +210,22 @@ TEST(Host, SamplesFromUnknownNodesAreDropped) {
   EXPECT_EQ(host.Run(), 0) << host.abort_reason();
   for (const auto& [k, v] : cp->received) EXPECT_TRUE(v.empty()) << "step " << k;
 }
+
+// An output declared one-sample-per-step that writes nothing fails the node (consumers rely on it).
+class Forgetful : public Node {
+ public:
+  Forgetful() : Node("f", 1) {
+    DeclareOutput<msg::MagnetorquerActuation>("out", kTopicP, QosKind::kData, OutputRate::kEveryStep);
+  }
+  int64_t Step(const StepContext& ctx) override { return ctx.t_ns + kSec; }
+};
+
+TEST(Host, EveryStepOutputsAreEnforced) {
+  std::vector<std::unique_ptr<Node>> nodes;
+  nodes.push_back(std::make_unique<Producer>("plant", "test/clock", kSec));
+  nodes.push_back(std::make_unique<Forgetful>());
+  auto run = Execute(MakeScenario({Spec("plant", "plant"), Spec("f", "x")}, 3 * kSec), std::move(nodes));
+  EXPECT_EQ(run->rc, 1);
+  EXPECT_NE(run->host->abort_reason().find("declared one sample per step but 0 were written"), std::string::npos)
+      << run->host->abort_reason();
+}

@@ -83,6 +83,8 @@ class Host {
   void Finish(const std::string& status, const std::string& detail);
   void WriteProgress(int64_t t_ns, uint64_t k, bool force);
   int IndexOf(const std::string& name) const;
+  // Whether the producer's output on `topic` is declared one sample per step.
+  bool EveryStep(int producer, const std::string& topic) const;
   std::string Describe(const std::string& node) const;
 
   const Scenario& scenario_;

@@ -136,15 +136,21 @@ class Input final : public InputBase {
 };
 
 // --------------------------------------------------------------------------------------- outputs
+// How many samples a port writes per step. kEveryStep (exactly one sample each time the node runs,
+// checked by the host) lets consumers know the count without waiting for the producer's StepDone:
+// the step protocol then costs one message less per hop.
+enum class OutputRate { kAsWritten, kEveryStep };
+
 class OutputBase {
  public:
-  OutputBase(std::string port, std::string topic, const TypeOps& ops, QosKind qos)
-      : port_(std::move(port)), topic_(std::move(topic)), ops_(ops), qos_(qos) {}
+  OutputBase(std::string port, std::string topic, const TypeOps& ops, QosKind qos, OutputRate rate)
+      : port_(std::move(port)), topic_(std::move(topic)), ops_(ops), qos_(qos), rate_(rate) {}
   virtual ~OutputBase() = default;
   const std::string& port() const { return port_; }
   const std::string& topic() const { return topic_; }
   const TypeOps& ops() const { return ops_; }
   QosKind qos() const { return qos_; }
+  OutputRate rate() const { return rate_; }
   uint64_t written() const { return written_; }
   void Attach(BusWriter* writer) { writer_ = writer; }
   bool attached() const { return writer_ != nullptr; }
@@ -159,6 +165,7 @@ class OutputBase {
   std::string port_, topic_;
   const TypeOps& ops_;
   QosKind qos_;
+  OutputRate rate_;
   BusWriter* writer_ = nullptr;
   uint64_t written_ = 0;
 };
@@ -166,8 +173,8 @@ class OutputBase {
 template <class T>
 class Output final : public OutputBase {
  public:
-  Output(const Node& owner, std::string port, std::string topic, QosKind qos)
-      : OutputBase(std::move(port), std::move(topic), MessageTraits<T>::Ops(), qos), owner_(owner) {}
+  Output(const Node& owner, std::string port, std::string topic, QosKind qos, OutputRate rate)
+      : OutputBase(std::move(port), std::move(topic), MessageTraits<T>::Ops(), qos, rate), owner_(owner) {}
   // Stamps the key and header (spacecraft id, sim time, step, source node) and writes.
   void Write(T sample);
 
@@ -208,8 +215,9 @@ class Node {
     return ref;
   }
   template <class T>
-  Output<T>& DeclareOutput(const std::string& port, const std::string& topic, QosKind qos = QosKind::kData) {
-    auto p = std::make_unique<Output<T>>(*this, port, topic, qos);
+  Output<T>& DeclareOutput(const std::string& port, const std::string& topic, QosKind qos = QosKind::kData,
+                           OutputRate rate = OutputRate::kAsWritten) {
+    auto p = std::make_unique<Output<T>>(*this, port, topic, qos, rate);
     Output<T>& ref = *p;
     outputs_.push_back(std::move(p));
     return ref;
