@@ -221,8 +221,59 @@ int RunInProcess(const runtime::Scenario& sc, const std::string& dir) {
   return rc;
 }
 
+// The discovery server's configuration for this run: UDP on the scenario's host and port only.
+std::string WriteDiscoveryServerProfile(const runtime::Scenario& sc, const std::string& dir) {
+  fs::create_directories(dir + "/dds");
+  const std::string path = dir + "/dds/discovery_server.xml";
+  std::ofstream f(path);
+  f << R"(<?xml version="1.0" encoding="UTF-8" ?>
+<!-- Written by satsim for this run: the Fast DDS discovery server on )" << sc.dds.server_host << ":"
+    << sc.dds.server_port << R"( only. -->
+<dds>
+  <profiles xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">
+    <transport_descriptors>
+      <transport_descriptor>
+        <transport_id>satsim_udp_server</transport_id>
+        <type>UDPv4</type>
+        <interfaceWhiteList><address>)" << sc.dds.server_host << R"(</address></interfaceWhiteList>
+      </transport_descriptor>
+    </transport_descriptors>
+    <participant profile_name="satsim_discovery_server" is_default_profile="true">
+      <rtps>
+        <prefix>44.53.00.5f.45.50.52.4f.53.49.4d.41</prefix>
+        <useBuiltinTransports>false</useBuiltinTransports>
+        <userTransports><transport_id>satsim_udp_server</transport_id></userTransports>
+        <builtin>
+          <discovery_config><discoveryProtocol>SERVER</discoveryProtocol></discovery_config>
+          <metatrafficUnicastLocatorList>
+            <locator><udpv4><address>)" << sc.dds.server_host << "</address><port>" << sc.dds.server_port
+    << R"(</port></udpv4></locator>
+          </metatrafficUnicastLocatorList>
+        </builtin>
+        <defaultUnicastLocatorList>
+          <locator><udpv4><address>)" << sc.dds.server_host << R"(</address></udpv4></locator>
+        </defaultUnicastLocatorList>
+      </rtps>
+    </participant>
+  </profiles>
+</dds>
+)";
+  return path;
+}
+
 int RunDistributed(const runtime::Scenario& sc, const std::string& dir, const std::string& scenario_path) {
   runtime::InitLogging("satsim", dir + "/logs/launcher.log", spdlog::level::info);
+  // Discovery through a Fast DDS discovery server: the launcher runs it for the run, unless
+  // SATSIM_EXTERNAL_DISCOVERY_SERVER=1 says one is already there (docker compose runs its own).
+  Child server;
+  const char* external = std::getenv("SATSIM_EXTERNAL_DISCOVERY_SERVER");
+  if (sc.dds.discovery == "server" && !(external && std::string(external) == "1")) {
+    server.process = "discovery-server";
+    server.executable = "fast-discovery-server";
+    const std::string xml = WriteDiscoveryServerProfile(sc, dir);
+    server.pid = Spawn("/usr/bin/fast-discovery-server", {"-x", xml}, dir + "/logs/discovery-server.log");
+    spdlog::info("started the discovery server on {}:{} (pid {})", sc.dds.server_host, sc.dds.server_port, server.pid);
+  }
   std::vector<Child> children;
   for (const auto& process : sc.Processes()) {
     Child c;
@@ -251,6 +302,12 @@ int RunDistributed(const runtime::Scenario& sc, const std::string& dir, const st
   while (true) {
     int status = 0;
     const pid_t pid = waitpid(-1, &status, WNOHANG);
+    if (pid > 0 && pid == server.pid) {
+      server.exited = true;
+      server.how = Describe(status, &server.exit_code);
+      if (error.empty()) error = "the discovery server ended with " + server.how + " (see logs/discovery-server.log)";
+      spdlog::error("{}", error);
+    }
     if (pid > 0) {
       for (auto& c : children) {
         if (c.pid != pid) continue;
@@ -306,6 +363,10 @@ int RunDistributed(const runtime::Scenario& sc, const std::string& dir, const st
     }
   }
   StopAll(children);
+  if (server.pid > 0) {
+    std::vector<Child> s{server};
+    StopAll(s);
+  }
   ShowProgress(dir, start, true);
   Outcome o;
   o.wall_s = std::chrono::duration<double>(Clock::now() - start).count();

@@ -103,3 +103,20 @@ TEST(Tumble, PacedModeKeepsToItsPace) {
   EXPECT_GE(s["loop_wall_s"].get<double>(), 0.9 * 20.0 / 10.0);
   EXPECT_GT(s["metrics"]["fsw_measurements_received"].get<int>(), 10);
 }
+
+// Discovery through a Fast DDS discovery server (started by the launcher on 127.0.0.1): same truth.
+TEST(Tumble, DiscoveryServerModeGivesTheSameTruth) {
+  const std::string dir = TestDir("server");
+  const std::string scenario = ScenarioVariant("scenarios/tumble.yaml", dir + "/server.yaml", [](YAML::Node& r) {
+    r["scenario"]["duration_s"] = 600;
+    r["dds"]["discovery"] = "server";
+    r["dds"]["server_port"] = 11960;
+  });
+  const Result dist = RunSatsim({"run", scenario, "--out", dir + "/dist"}, 36, dir + "/dist.txt");
+  ExpectCompleted(dist, dir + "/dist");
+  const Result inproc = RunSatsim({"run", scenario, "--out", dir + "/inproc", "--inprocess"}, 36, dir + "/in.txt");
+  ExpectCompleted(inproc, dir + "/inproc");
+  EXPECT_TRUE(ReadFile(dir + "/dist/truth.csv") == ReadFile(dir + "/inproc/truth.csv"));
+  EXPECT_NE(ReadFile(dir + "/dist/logs/discovery-server.log").find("127.0.0.1]:11960"), std::string::npos);
+  EXPECT_TRUE(ProcessesWith(dir + "/dist/dds/discovery_server.xml").empty()) << "discovery server left running";
+}

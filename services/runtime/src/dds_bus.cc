@@ -225,6 +225,12 @@ Topic* DdsBus::GetTopic(const std::string& name, const TypeOps& type) {
   }
   if (participant_->find_type(type.type_name).empty()) {
     TypeSupport ts(type.make_dds_type());
+    // Announce the type information (XTypes type identifiers) but not the full type object: Fast DDS
+    // 2.9's discovery server crashes (SIGSEGV in TypeObjectFactory::build_dynamic_type) when it
+    // receives the type objects of types with sequences. Tools that need a type's structure get it
+    // from the generated code (idl/satsim.idl).
+    ts->auto_fill_type_object(false);
+    ts->auto_fill_type_information(true);
     if (ts.register_type(participant_) != ReturnCode_t::RETCODE_OK) {
       throw std::runtime_error(std::string("cannot register DDS type ") + type.type_name);
     }
