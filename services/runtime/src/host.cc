@@ -431,6 +431,18 @@ bool Host::ClockBeginStep(uint64_t k, int64_t t_ns, int64_t prev_t_ns, const std
   return true;
 }
 
+// The cumulative per-topic counts of a node's outputs, as StepDone carries them.
+static std::vector<msg::TopicCount> OutputCounts(const Node& node) {
+  std::vector<msg::TopicCount> counts;
+  for (const auto& out : node.outputs()) {
+    msg::TopicCount c;
+    c.topic(out->topic());
+    c.count(out->written());
+    counts.push_back(c);
+  }
+  return counts;
+}
+
 void Host::PublishBegin(uint64_t k, int64_t t_ns, int64_t prev_t_ns, int state,
                         const std::vector<std::string>& active, const std::string& reason, const Entry* clock_entry,
                         int64_t clock_next) {
@@ -444,14 +456,7 @@ void Host::PublishBegin(uint64_t k, int64_t t_ns, int64_t prev_t_ns, int state,
   for (const auto& a : active) sb.active_nodes().push_back(a);
   sb.reason(reason.substr(0, 255));
   sb.clock_next_time_ns(clock_next);
-  if (clock_entry) {
-    for (const auto& out : clock_entry->node->outputs()) {
-      msg::TopicCount c;
-      c.topic(out->topic());
-      c.count(out->written());
-      sb.clock_written().push_back(c);
-    }
-  }
+  if (clock_entry) sb.clock_written(OutputCounts(*clock_entry->node));
   begin_writer_->Write(&sb);
 }
 
@@ -465,14 +470,7 @@ void Host::PublishDone(const std::string& node, uint64_t k, int64_t t_ns, int64_
   d.next_time_ns(next);
   d.state(static_cast<msg::NodeState>(state));
   d.detail(detail.substr(0, 255));
-  if (e) {
-    for (const auto& out : e->node->outputs()) {
-      msg::TopicCount c;
-      c.topic(out->topic());
-      c.count(out->written());
-      d.written().push_back(c);
-    }
-  }
+  if (e) d.written(OutputCounts(*e->node));
   const Entry* owner = e ? e : &entries_[IndexOf(node)];
   done_writers_.at(e ? owner->process : clock_process_)->Write(&d);
 }
