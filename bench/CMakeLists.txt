@@ -1,3 +1,5 @@
 # Benchmarks: programs that print figures (never timed assertions in tests).
 add_executable(satsim-bench-lockstep lockstep_bench.cc)
 target_link_libraries(satsim-bench-lockstep PRIVATE satsim_runtime CLI11::CLI11)
+add_executable(satsim-bench-plant propagator_bench.cc)
+target_link_libraries(satsim-bench-plant PRIVATE satsim_plant CLI11::CLI11)

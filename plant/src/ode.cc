@@ -17,6 +17,9 @@ struct OdeSolver::Impl {
   N_Vector abs_tol = nullptr;
   SUNNonlinearSolver nls = nullptr;
   Rhs rhs;
+  Roots roots;
+  int n_roots = 0;
+  std::vector<int> root_directions;
   bool initialized = false;
   Options options;
   long rhs_evals_before = 0;   // evaluations from earlier (re)initializations
@@ -25,6 +28,11 @@ struct OdeSolver::Impl {
   static int Callback(realtype t, N_Vector y, N_Vector y_dot, void* user) {
     auto* self = static_cast<Impl*>(user);
     self->rhs(t, N_VGetArrayPointer(y), N_VGetArrayPointer(y_dot));
+    return 0;
+  }
+  static int RootCallback(realtype t, N_Vector y, realtype* g, void* user) {
+    auto* self = static_cast<Impl*>(user);
+    self->roots(t, N_VGetArrayPointer(y), g);
     return 0;
   }
 };
@@ -71,6 +79,10 @@ void OdeSolver::Reset(double t0, const double* y0) {
     Check(CVodeSetNonlinearSolver(impl_->cvode, impl_->nls), "CVodeSetNonlinearSolver");
     Check(CVodeSetMaxNumSteps(impl_->cvode, impl_->options.max_steps_per_advance), "CVodeSetMaxNumSteps");
     Check(CVodeSetMaxOrd(impl_->cvode, impl_->options.max_order), "CVodeSetMaxOrd");
+    if (impl_->n_roots > 0) {
+      Check(CVodeRootInit(impl_->cvode, impl_->n_roots, &Impl::RootCallback), "CVodeRootInit");
+      Check(CVodeSetRootDirection(impl_->cvode, impl_->root_directions.data()), "CVodeSetRootDirection");
+    }
     impl_->initialized = true;
   } else {
     long evals = 0, steps = 0;
@@ -84,18 +96,45 @@ void OdeSolver::Reset(double t0, const double* y0) {
 
 void OdeSolver::SetState(const double* y) { Reset(t_, y); }
 
+void OdeSolver::SetRoots(int n, Roots g, const std::vector<int>& directions) {
+  if (impl_->initialized) throw std::logic_error("OdeSolver::SetRoots after Reset");
+  if (static_cast<int>(directions.size()) != n) throw std::invalid_argument("SetRoots: one direction per function");
+  impl_->n_roots = n;
+  impl_->roots = std::move(g);
+  impl_->root_directions = directions;
+}
+
+std::vector<int> OdeSolver::AdvanceUntilRoot(double t_out, double* y_out) {
+  if (!impl_->initialized) throw std::logic_error("OdeSolver::AdvanceUntilRoot before Reset");
+  std::vector<int> found;
+  if (t_out == t_) {
+    for (int i = 0; i < n_; ++i) y_out[i] = NV_Ith_S(impl_->y, i);
+    return found;
+  }
+  Check(CVodeSetStopTime(impl_->cvode, t_out), "CVodeSetStopTime");
+  realtype t_reached = t_;
+  const int flag = CVode(impl_->cvode, t_out, impl_->y, &t_reached, CV_NORMAL);
+  Check(flag, "CVode");
+  t_ = flag == CV_ROOT_RETURN ? t_reached : t_out;
+  for (int i = 0; i < n_; ++i) y_out[i] = NV_Ith_S(impl_->y, i);
+  if (flag == CV_ROOT_RETURN) {
+    std::vector<int> info(impl_->n_roots, 0);
+    CVodeGetRootInfo(impl_->cvode, info.data());
+    for (int i = 0; i < impl_->n_roots; ++i) {
+      if (info[i] != 0) found.push_back(i);
+    }
+  }
+  return found;
+}
+
 void OdeSolver::Advance(double t_out, double* y_out) {
   if (!impl_->initialized) throw std::logic_error("OdeSolver::Advance before Reset");
   if (t_out == t_) {
     for (int i = 0; i < n_; ++i) y_out[i] = NV_Ith_S(impl_->y, i);
     return;
   }
-  Check(CVodeSetStopTime(impl_->cvode, t_out), "CVodeSetStopTime");
-  realtype t_reached = t_;
-  const int flag = CVode(impl_->cvode, t_out, impl_->y, &t_reached, CV_NORMAL);
-  Check(flag, "CVode");
-  t_ = t_out;
-  for (int i = 0; i < n_; ++i) y_out[i] = NV_Ith_S(impl_->y, i);
+  // With event functions set, CVODE stops at each root: go on to t_out (events are then ignored).
+  while (t_ != t_out) AdvanceUntilRoot(t_out, y_out);
 }
 
 long OdeSolver::rhs_evaluations() const {

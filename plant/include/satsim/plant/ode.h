@@ -15,6 +15,8 @@ namespace satsim::plant {
 class OdeSolver {
  public:
   using Rhs = std::function<void(double t, const double* y, double* y_dot)>;
+  // Event functions g_i(t, y): CVODE finds their zero crossings (root finding) during integration.
+  using Roots = std::function<void(double t, const double* y, double* g)>;
   struct Options {
     double rel_tol = 1e-10;
     std::vector<double> abs_tol;   // one per state component (size n), or one value for all
@@ -32,6 +34,12 @@ class OdeSolver {
   // Integrates from the current time to t_out and writes the state there into y_out.
   // Throws std::runtime_error with CVODE's flag on failure.
   void Advance(double t_out, double* y_out);
+  // Event functions; direction per function: +1 rising only, -1 falling only, 0 both.
+  // Call before Reset().
+  void SetRoots(int n, Roots g, const std::vector<int>& directions);
+  // Integrates toward t_out but stops at the first zero crossing of an event function: returns the
+  // indices of the functions that crossed there (time() tells when), or nothing if t_out was reached.
+  std::vector<int> AdvanceUntilRoot(double t_out, double* y_out);
   // Overwrites the state at the current time (e.g. after a quaternion renormalization) and restarts.
   void SetState(const double* y);
 

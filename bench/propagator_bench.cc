@@ -1,0 +1,86 @@
+// Plant benchmarks (figures for the closing notes; not a test).
+//   satsim-bench-plant [--years 7] [--rel-tol 1e-11]
+// 1. Orbit: a Molniya orbit (a = 26,554 km, e = 0.72, i = 63.4 deg, w = 270 deg) for N years with
+//    J2..J6, Sun and Moon: wall time, right-hand-side evaluations, and the final position difference
+//    against the same run at rel_tol 1e-13.
+// 2. Attitude + orbit in-process (the rigid-body plant) stepping at 1 Hz for 15 orbits of the SSO
+//    720 km scenario: steps per second.
+#include <CLI/CLI.hpp>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+
+#include "satsim/plant/constants.h"
+#include "satsim/plant/kepler.h"
+#include "satsim/plant/orbit_propagator.h"
+#include "satsim/plant/rigid_body_plant.h"
+
+using namespace satsim::plant;
+using namespace satsim::constants;
+using Clock = std::chrono::steady_clock;
+
+namespace {
+
+struct OrbitRun {
+  Vec3 p_final;
+  Vec3 v_final;
+  double wall_s;
+  long rhs;
+};
+
+OrbitRun Molniya(double years, double rel_tol) {
+  const OrbitalElements el{26554e3, 0.72, 63.4 * kDegToRad, 0.0, 270 * kDegToRad, 0.0};
+  const CartesianState c = ElementsToCartesian(el, kEgm96_Mu);
+  const auto start = Clock::now();
+  OrbitPropagator prop({6, true, true}, Epoch::FromIsoUtc("2026-01-01T00:00:00Z"), {c.p_N, c.v_N, 1500.0},
+                       {rel_tol, 1e-3 * rel_tol / 1e-11, 1e-6 * rel_tol / 1e-11});
+  prop.PropagateTo(years * 365.25 * 86400.0);
+  return {prop.state().p_N, prop.state().v_N, std::chrono::duration<double>(Clock::now() - start).count(),
+          prop.rhs_evaluations()};
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"satsim plant benchmarks"};
+  double years = 7, rel_tol = 1e-11;
+  app.add_option("--years", years, "Molniya propagation length");
+  app.add_option("--rel-tol", rel_tol, "relative tolerance of the timed run");
+  CLI11_PARSE(app, argc, argv);
+
+  const OrbitRun run = Molniya(years, rel_tol);
+  const OrbitRun ref = Molniya(years, 1e-13);
+  std::printf("Molniya %.1f years, J2..J6 + Sun + Moon, rel_tol %.0e: %.2f s wall, %ld rhs evaluations\n", years,
+              rel_tol, run.wall_s, run.rhs);
+  const OrbitalElements a = CartesianToElements({run.p_final, run.v_final}, kEgm96_Mu);
+  const OrbitalElements b = CartesianToElements({ref.p_final, ref.v_final}, kEgm96_Mu);
+  const double hp_a = a.semi_major_axis * (1 - a.eccentricity), hp_b = b.semi_major_axis * (1 - b.eccentricity);
+  std::printf("  reference rel_tol 1e-13: %.2f s wall, %ld rhs evaluations\n", ref.wall_s, ref.rhs);
+  std::printf("  final difference against the reference: position %.1f km (mostly along track), perigee height "
+              "%.3f km, RAAN %.5f deg, semi-major axis %.3f km\n",
+              (run.p_final - ref.p_final).norm() * 1e-3, (hp_a - hp_b) * 1e-3,
+              std::remainder(a.raan - b.raan, 2 * M_PI) / kDegToRad, (a.semi_major_axis - b.semi_major_axis) * 1e-3);
+
+  RigidBodyPlantConfig cfg;
+  cfg.mu = kEgm96_Mu;
+  cfg.J_B = Vec3(812, 587, 910).asDiagonal();
+  cfg.j2 = true;
+  cfg.gravity_gradient = true;
+  cfg.magnetic_torque = true;
+  const CartesianState c = ElementsToCartesian({kWgs84_Re + 720e3, 0.0, 98.26 * kDegToRad, 0, 0, 0}, kEgm96_Mu);
+  RigidBodyPlant plant(cfg, Epoch::FromIsoUtc("2026-03-20T12:00:00Z"),
+                       {c.p_N, c.v_N, Quat::Identity(), Vec3(0.001, 0.002, -0.001)});
+  const int steps = static_cast<int>(15 * 5940.0);
+  const auto start = Clock::now();
+  for (int k = 1; k <= steps; ++k) {
+    // A dipole that changes every 16 s, as the safe mode's magnetorquers do.
+    const Vec3 m_B = ((k / 16) % 2 ? 1.0 : -1.0) * Vec3(10, -5, 20);
+    plant.AdvanceTo(int64_t(k) * 1'000'000'000LL, m_B);
+  }
+  const double wall = std::chrono::duration<double>(Clock::now() - start).count();
+  std::printf("attitude + orbit (rigid-body plant, J2, gravity gradient, magnetic torque), 1 Hz for 15 orbits: "
+              "%d steps in %.2f s = %.0f steps/s (%ld rhs evaluations)\n",
+              steps, wall, steps / wall, plant.rhs_evaluations());
+  return 0;
+}

@@ -1,0 +1,25 @@
+// Low-precision analytic ephemerides of the Sun and the Moon, in the inertial frame N.
+//
+// Sun: the Astronomical Almanac's low-precision formula (Vallado, Fundamentals of Astrodynamics,
+//      algorithm 29): ~0.01 deg in direction between 1950 and 2050.
+// Moon: the Almanac's low-precision series (Vallado algorithm 31): ~0.3 deg in direction, ~1,000 km
+//      in distance (enough for third-body accelerations, which scale with the distance cubed).
+// Both give coordinates referred to the mean equator and equinox of date; satsim's N is that frame
+// with its slow precession (0.014 deg/year) ignored, consistently with GMST (docs/frames.md).
+#pragma once
+
+#include <cstdint>
+
+#include "satsim/plant/epoch.h"
+#include "satsim/plant/frames.h"
+
+namespace satsim::plant {
+
+// [m] position of the Sun from the Earth's centre, N, at sim time t_ns after the epoch.
+Vec3 SunPositionN(const Epoch& epoch, int64_t t_ns);
+// [m] position of the Moon from the Earth's centre, N.
+Vec3 MoonPositionN(const Epoch& epoch, int64_t t_ns);
+// [rad] mean obliquity of the ecliptic (IAU 1980 linear term).
+double MeanObliquity(double centuries_tt);
+
+}  // namespace satsim::plant

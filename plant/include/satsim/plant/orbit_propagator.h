@@ -1,0 +1,76 @@
+// The orbit propagator: translational motion of a spacecraft under switchable force models,
+// integrated by CVODE, with events found by root finding. A library of its own (no attitude, no
+// DDS): the plant uses it, and the ground station's planner predicts months ahead with it.
+//
+// State: p_N [m], v_N [m/s], mass [kg].  Forces (each switchable):
+//   Earth gravity: point mass + zonal J2..J6 (EGM96) -- ZonalGravity
+//   Sun and Moon third-body attraction from the analytic ephemerides (ephemeris.h)
+//   thrust: a force held constant between calls (inertial direction), with propellant mass flow
+// Events (roots of g(t, y), located to CVODE's tolerance, with the state there):
+//   ascending node: z crosses 0 going up;  eclipse entry / exit: the cylindrical Earth shadow
+//   g = |p - (p.s^)s^| - R_E on the night side (p.s^ < 0).
+#pragma once
+
+#include <memory>
+#include <vector>
+
+#include "satsim/plant/epoch.h"
+#include "satsim/plant/frames.h"
+#include "satsim/plant/ode.h"
+
+namespace satsim::plant {
+
+struct OrbitForces {
+  int zonal_degree = 2;        // 0: point mass; 2..6: zonal harmonics up to J_n
+  bool sun = false;            // Sun third-body attraction
+  bool moon = false;           // Moon third-body attraction
+};
+
+struct OrbitIntegratorTolerances {
+  double rel_tol = 1e-11;
+  double abs_tol_position = 1e-4;   // [m]
+  double abs_tol_velocity = 1e-7;   // [m/s]
+};
+
+struct OrbitState {
+  Vec3 p_N;        // [m]
+  Vec3 v_N;        // [m/s]
+  double mass;     // [kg]
+};
+
+enum class OrbitEventKind { kAscendingNode, kEclipseEntry, kEclipseExit };
+
+struct OrbitEventRecord {
+  OrbitEventKind kind;
+  double t;            // [s] since the epoch
+  OrbitState state;    // the state at the event
+};
+
+class OrbitPropagator {
+ public:
+  OrbitPropagator(const OrbitForces& forces, const Epoch& epoch, const OrbitState& initial,
+                  const OrbitIntegratorTolerances& tolerances = {}, double t0 = 0.0);
+
+  // Thrust force [N] in N and propellant mass flow [kg/s], held from now on (a discontinuity: the
+  // integrator restarts). Zero by default.
+  void SetThrust(const Vec3& thrust_N, double mass_flow);
+  // Integrates to t [s]; appends the events passed on the way (in time order) when events != nullptr.
+  void PropagateTo(double t, std::vector<OrbitEventRecord>* events = nullptr);
+
+  const OrbitState& state() const { return state_; }
+  double time() const { return solver_.time(); }
+  long rhs_evaluations() const { return solver_.rhs_evaluations(); }
+  Vec3 Acceleration(double t, const Vec3& p_N) const;   // gravity + third bodies (no thrust)
+
+ private:
+  void Rhs(double t, const double* y, double* y_dot) const;
+  void Events(double t, const double* y, double* g) const;
+  OrbitForces forces_;
+  Epoch epoch_;
+  OdeSolver solver_;
+  OrbitState state_;
+  Vec3 thrust_N_ = Vec3::Zero();
+  double mass_flow_ = 0.0;
+};
+
+}  // namespace satsim::plant

@@ -1,0 +1,100 @@
+#include "satsim/plant/orbit_propagator.h"
+
+#include <cmath>
+#include <stdexcept>
+
+#include "satsim/plant/constants.h"
+#include "satsim/plant/ephemeris.h"
+#include "satsim/plant/gravity.h"
+
+namespace satsim::plant {
+namespace {
+
+OdeSolver::Options Options(const OrbitIntegratorTolerances& t) {
+  OdeSolver::Options o;
+  o.rel_tol = t.rel_tol;
+  o.abs_tol = {t.abs_tol_position, t.abs_tol_position, t.abs_tol_position, t.abs_tol_velocity,
+               t.abs_tol_velocity, t.abs_tol_velocity, 1e-9};
+  return o;
+}
+
+int64_t ToNs(double t) { return static_cast<int64_t>(std::llround(t * 1e9)); }
+
+}  // namespace
+
+OrbitPropagator::OrbitPropagator(const OrbitForces& forces, const Epoch& epoch, const OrbitState& initial,
+                                 const OrbitIntegratorTolerances& tolerances, double t0)
+    : forces_(forces),
+      epoch_(epoch),
+      solver_(7, [this](double t, const double* y, double* yd) { Rhs(t, y, yd); }, Options(tolerances)),
+      state_(initial) {
+  if (forces.zonal_degree < 0 || forces.zonal_degree > 6) {
+    throw std::invalid_argument("OrbitPropagator: zonal_degree must be 0..6");
+  }
+  if (!(initial.mass > 0)) throw std::invalid_argument("OrbitPropagator: mass must be positive");
+  solver_.SetRoots(2, [this](double t, const double* y, double* g) { Events(t, y, g); }, {+1, 0});
+  const double y[7] = {initial.p_N.x(), initial.p_N.y(), initial.p_N.z(), initial.v_N.x(),
+                       initial.v_N.y(), initial.v_N.z(), initial.mass};
+  solver_.Reset(t0, y);
+}
+
+Vec3 OrbitPropagator::Acceleration(double t, const Vec3& p) const {
+  Vec3 a = ZonalGravity(p, constants::kEgm96_Mu, forces_.zonal_degree);
+  if (forces_.sun) a += ThirdBodyAcceleration(p, SunPositionN(epoch_, ToNs(t)), constants::kDe405_MuSun);
+  if (forces_.moon) a += ThirdBodyAcceleration(p, MoonPositionN(epoch_, ToNs(t)), constants::kDe405_MuMoon);
+  return a;
+}
+
+void OrbitPropagator::Rhs(double t, const double* y, double* yd) const {
+  const Vec3 p(y[0], y[1], y[2]);
+  Vec3 a = Acceleration(t, p);
+  if (mass_flow_ != 0.0 || thrust_N_.squaredNorm() > 0) a += thrust_N_ / y[6];
+  for (int i = 0; i < 3; ++i) {
+    yd[i] = y[3 + i];
+    yd[3 + i] = a[i];
+  }
+  yd[6] = -mass_flow_;
+}
+
+void OrbitPropagator::Events(double t, const double* y, double* g) const {
+  const Vec3 p(y[0], y[1], y[2]);
+  g[0] = p.z();   // ascending node: rising zero
+  const Vec3 s = SunPositionN(epoch_, ToNs(t)).normalized();
+  const double along = p.dot(s);
+  // Cylindrical shadow: negative inside. On the day side the function stays positive.
+  g[1] = along < 0 ? (p - along * s).norm() - constants::kWgs84_Re : p.norm();
+}
+
+void OrbitPropagator::SetThrust(const Vec3& thrust_N, double mass_flow) {
+  if (!thrust_N.allFinite() || !(mass_flow >= 0)) throw std::invalid_argument("SetThrust: bad thrust or mass flow");
+  thrust_N_ = thrust_N;
+  mass_flow_ = mass_flow;
+  const double y[7] = {state_.p_N.x(), state_.p_N.y(), state_.p_N.z(), state_.v_N.x(),
+                       state_.v_N.y(), state_.v_N.z(), state_.mass};
+  solver_.Reset(solver_.time(), y);
+}
+
+void OrbitPropagator::PropagateTo(double t, std::vector<OrbitEventRecord>* events) {
+  double y[7];
+  while (solver_.time() < t) {
+    const std::vector<int> roots = solver_.AdvanceUntilRoot(t, y);
+    state_ = {Vec3(y[0], y[1], y[2]), Vec3(y[3], y[4], y[5]), y[6]};
+    if (!events) continue;
+    for (int r : roots) {
+      if (r == 0) {
+        events->push_back({OrbitEventKind::kAscendingNode, solver_.time(), state_});
+      } else {
+        const Vec3 s = SunPositionN(epoch_, ToNs(solver_.time()));
+        // Entering the shadow: the distance from the shadow axis is shrinking (moving toward it).
+        const Vec3 sh = s.normalized();
+        const Vec3 perp = state_.p_N - state_.p_N.dot(sh) * sh;
+        const Vec3 v_perp = state_.v_N - state_.v_N.dot(sh) * sh;
+        events->push_back({perp.dot(v_perp) < 0 ? OrbitEventKind::kEclipseEntry : OrbitEventKind::kEclipseExit,
+                           solver_.time(), state_});
+      }
+    }
+  }
+  if (state_.mass <= 0) throw std::runtime_error("OrbitPropagator: mass reached zero");
+}
+
+}  // namespace satsim::plant
