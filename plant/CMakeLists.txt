@@ -14,6 +14,6 @@ target_link_libraries(satsim_plant PUBLIC Eigen3::Eigen SUNDIALS::cvode_shared S
 if(SATSIM_BUILD_TESTS)
   satsim_add_test(plant_test
     SOURCES test/epoch_test.cc test/kepler_test.cc test/rigid_body_plant_test.cc test/dipole_field_test.cc
-            test/ephemeris_test.cc test/orbit_propagator_test.cc
+            test/ephemeris_test.cc test/orbit_propagator_test.cc test/frames_test.cc
     LIBS satsim_plant)
 endif()

@@ -155,10 +155,6 @@ class DdsReader final : public BusReader, public DataReaderListener {
       bus_.cv().notify_all();
     }
   }
-  void on_subscription_matched(DataReader*, const SubscriptionMatchedStatus&) override {
-    { std::lock_guard<std::mutex> l(bus_.mutex()); }
-    bus_.cv().notify_all();
-  }
 
  private:
   Bus& bus_;
@@ -253,7 +249,7 @@ std::unique_ptr<BusReader> DdsBus::CreateReader(const std::string& topic, const 
   Topic* t = GetTopic(topic, type);
   auto reader = std::make_unique<DdsReader>(*this, type, sink);
   DataReader* r = subscriber_->create_datareader(t, ReaderQos(qos, options_.paced), reader.get(),
-                                                 StatusMask::data_available() << StatusMask::subscription_matched());
+                                                 StatusMask::data_available());
   if (!r) throw std::runtime_error("cannot create DDS reader on " + topic);
   reader->Attach(subscriber_, r);
   return reader;

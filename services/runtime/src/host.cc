@@ -254,7 +254,8 @@ void Host::CreateEndpoints() {
 bool Host::WaitMatched() {
   const auto deadline = Clock::now() + std::chrono::duration<double>(std::max(20.0, 4 * scenario_.node_timeout_s));
   auto next_report = Clock::now() + std::chrono::seconds(5);
-  std::unique_lock<std::mutex> lock(bus_.mutex());
+  // Matched counts come from DDS: never ask for them while holding the bus mutex, which DDS
+  // listener threads take inside their callbacks (lock-order inversion otherwise). Poll instead.
   while (true) {
     std::string missing;
     for (const auto& s : expected_writers_) {
@@ -277,7 +278,7 @@ bool Host::WaitMatched() {
                       " (is every process of the scenario running, on the same domain?)";
       return false;
     }
-    bus_.cv().wait_for(lock, std::chrono::milliseconds(50));
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
   }
 }
 

@@ -1,7 +1,10 @@
 // Scenario validation: good files load; bad ones fail with the file, line, field and the limit.
 #include <gtest/gtest.h>
 
+#include <unistd.h>
+
 #include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <regex>
 #include <string>
@@ -18,8 +21,12 @@ std::string SourceDir() {
   return s ? s : SATSIM_SOURCE_DIR_DEFAULT;
 }
 
+// CTest runs tests in parallel processes: every file name carries the test's name and the pid.
 std::string WriteTemp(const std::string& name, const std::string& text) {
-  const std::string path = ::testing::TempDir() + "/" + name + ".yaml";
+  const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+  const std::string dir = ::testing::TempDir() + "/satsim-scenario-" + info->name() + "-" + std::to_string(getpid());
+  std::filesystem::create_directories(dir);
+  const std::string path = dir + "/" + name + ".yaml";
   std::ofstream(path) << text;
   return path;
 }
