@@ -47,7 +47,22 @@ Vec3 OrbitPropagator::Acceleration(double t, const Vec3& p) const {
 
 void OrbitPropagator::Rhs(double t, const double* y, double* yd) const {
   const Vec3 p(y[0], y[1], y[2]);
+  const Vec3 v(y[3], y[4], y[5]);
   Vec3 a = Acceleration(t, p);
+  if (forces_.drag) {
+    const Vec3 v_rel = v - Vec3(0, 0, constants::kIers2010_EarthRate).cross(p);
+    const double rho = ExponentialDensity(p.norm() - constants::kWgs84_Re);
+    a += -0.5 * rho * forces_.drag_coefficient * forces_.drag_area / y[6] * v_rel.norm() * v_rel;
+  }
+  if (forces_.srp) {
+    const Vec3 s = SunPositionN(epoch_, ToNs(t));
+    const Vec3 to_sun = s - p;
+    const double d = to_sun.norm();
+    const double nu = SunlitFraction(p, s, forces_.shadow);
+    const double k = constants::kIau2012_AstronomicalUnit / d;
+    a += -nu * constants::kIers2010_SolarPressure1Au * forces_.reflectivity * forces_.srp_area / y[6] * k * k *
+         (to_sun / d);
+  }
   if (mass_flow_ != 0.0 || thrust_N_.squaredNorm() > 0) a += thrust_N_ / y[6];
   for (int i = 0; i < 3; ++i) {
     yd[i] = y[3 + i];
@@ -59,10 +74,7 @@ void OrbitPropagator::Rhs(double t, const double* y, double* yd) const {
 void OrbitPropagator::Events(double t, const double* y, double* g) const {
   const Vec3 p(y[0], y[1], y[2]);
   g[0] = p.z();   // ascending node: rising zero
-  const Vec3 s = SunPositionN(epoch_, ToNs(t)).normalized();
-  const double along = p.dot(s);
-  // Cylindrical shadow: negative inside. On the day side the function stays positive.
-  g[1] = along < 0 ? (p - along * s).norm() - constants::kWgs84_Re : p.norm();
+  g[1] = ShadowBoundary(p, SunPositionN(epoch_, ToNs(t)), forces_.shadow);
 }
 
 void OrbitPropagator::SetThrust(const Vec3& thrust_N, double mass_flow) {
@@ -84,12 +96,12 @@ void OrbitPropagator::PropagateTo(double t, std::vector<OrbitEventRecord>* event
       if (r == 0) {
         events->push_back({OrbitEventKind::kAscendingNode, solver_.time(), state_});
       } else {
+        // Entering the shadow: the boundary function is falling. Compare with its value a moment later.
         const Vec3 s = SunPositionN(epoch_, ToNs(solver_.time()));
-        // Entering the shadow: the distance from the shadow axis is shrinking (moving toward it).
-        const Vec3 sh = s.normalized();
-        const Vec3 perp = state_.p_N - state_.p_N.dot(sh) * sh;
-        const Vec3 v_perp = state_.v_N - state_.v_N.dot(sh) * sh;
-        events->push_back({perp.dot(v_perp) < 0 ? OrbitEventKind::kEclipseEntry : OrbitEventKind::kEclipseExit,
+        const double dt = 1.0;
+        const double g_later = ShadowBoundary(state_.p_N + dt * state_.v_N, s, forces_.shadow);
+        const double g_now = ShadowBoundary(state_.p_N, s, forces_.shadow);
+        events->push_back({g_later < g_now ? OrbitEventKind::kEclipseEntry : OrbitEventKind::kEclipseExit,
                            solver_.time(), state_});
       }
     }

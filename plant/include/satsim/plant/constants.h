@@ -24,6 +24,8 @@ inline constexpr double kIgrf13_2020_h11 = 4652.5e-9;      // [T]
 inline constexpr double kIau2012_AstronomicalUnit = 149597870700.0;   // [m]
 inline constexpr double kDe405_MuSun = 1.32712440018e20;             // [m^3/s^2]
 inline constexpr double kDe405_MuMoon = 4.902800066e12;              // [m^3/s^2]
+inline constexpr double kIau2015_SunRadius = 6.957e8;                // [m] nominal solar radius
+inline constexpr double kIers2010_SolarPressure1Au = 4.56e-6;        // [N/m^2] solar radiation pressure at 1 au
 
 // Time.
 inline constexpr double kJ2000_JD = 2451545.0;             // [day] Julian date of J2000.0 (TT)

@@ -5,15 +5,18 @@
 // State: p_N [m], v_N [m/s], mass [kg].  Forces (each switchable):
 //   Earth gravity: point mass + zonal J2..J6 (EGM96) -- ZonalGravity
 //   Sun and Moon third-body attraction from the analytic ephemerides (ephemeris.h)
+//   drag: a = -1/2 rho(h) C_D A/m |v_r| v_r,  v_r = v - w_E x p (exponential density, environment_models.h)
+//   solar radiation pressure: a = -nu P_1au C_R A/m (1 au/|s - p|)^2 u_(p->s), nu the sunlit fraction
 //   thrust: a force held constant between calls (inertial direction), with propellant mass flow
 // Events (roots of g(t, y), located to CVODE's tolerance, with the state there):
-//   ascending node: z crosses 0 going up;  eclipse entry / exit: the cylindrical Earth shadow
-//   g = |p - (p.s^)s^| - R_E on the night side (p.s^ < 0).
+//   ascending node: z crosses 0 going up;  eclipse entry / exit: the shadow boundary of the chosen
+//   model (cylinder, or the penumbra cone of the conical model) -- ShadowBoundary.
 #pragma once
 
 #include <memory>
 #include <vector>
 
+#include "satsim/plant/environment_models.h"
 #include "satsim/plant/epoch.h"
 #include "satsim/plant/frames.h"
 #include "satsim/plant/ode.h"
@@ -24,6 +27,13 @@ struct OrbitForces {
   int zonal_degree = 2;        // 0: point mass; 2..6: zonal harmonics up to J_n
   bool sun = false;            // Sun third-body attraction
   bool moon = false;           // Moon third-body attraction
+  bool drag = false;           // atmospheric drag (exponential density, atmosphere co-rotating with the Earth)
+  double drag_area = 1.0;      // [m^2] cross-section for drag
+  double drag_coefficient = 2.2;   // [-] C_D
+  bool srp = false;            // solar radiation pressure (cannonball), scaled by the sunlit fraction
+  double srp_area = 1.0;       // [m^2]
+  double reflectivity = 1.3;   // [-] C_R
+  ShadowModel shadow = ShadowModel::kCylindrical;   // for SRP and the eclipse events
 };
 
 struct OrbitIntegratorTolerances {
