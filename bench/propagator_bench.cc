@@ -3,7 +3,7 @@
 // 1. Orbit: a Molniya orbit (a = 26,554 km, e = 0.72, i = 63.4 deg, w = 270 deg) for N years with
 //    J2..J6, Sun and Moon: wall time, right-hand-side evaluations, and the final position difference
 //    against the same run at rel_tol 1e-13.
-// 2. Attitude + orbit in-process (the rigid-body plant) stepping at 1 Hz for 15 orbits of the SSO
+// 2. Attitude + orbit in-process (the spacecraft plant) stepping at 1 Hz for 15 orbits of the SSO
 //    720 km scenario: steps per second.
 #include <CLI/CLI.hpp>
 
@@ -14,7 +14,7 @@
 #include "satsim/plant/constants.h"
 #include "satsim/plant/kepler.h"
 #include "satsim/plant/orbit_propagator.h"
-#include "satsim/plant/rigid_body_plant.h"
+#include "satsim/plant/spacecraft_plant.h"
 
 using namespace satsim::plant;
 using namespace satsim::constants;
@@ -62,24 +62,29 @@ int main(int argc, char** argv) {
               (run.p_final - ref.p_final).norm() * 1e-3, (hp_a - hp_b) * 1e-3,
               std::remainder(a.raan - b.raan, 2 * M_PI) / kDegToRad, (a.semi_major_axis - b.semi_major_axis) * 1e-3);
 
-  RigidBodyPlantConfig cfg;
-  cfg.mu = kEgm96_Mu;
-  cfg.J_B = Vec3(812, 587, 910).asDiagonal();
-  cfg.j2 = true;
+  SpacecraftPlantConfig cfg;
+  cfg.J0_B = Vec3(812 - 32, 587 - 16, 910 - 20).asDiagonal();
+  cfg.panels = {true, 16, 8, 10};
+  cfg.orbit.zonal_degree = 2;
   cfg.gravity_gradient = true;
   cfg.magnetic_torque = true;
   const CartesianState c = ElementsToCartesian({kWgs84_Re + 720e3, 0.0, 98.26 * kDegToRad, 0, 0, 0}, kEgm96_Mu);
-  RigidBodyPlant plant(cfg, Epoch::FromIsoUtc("2026-03-20T12:00:00Z"),
-                       {c.p_N, c.v_N, Quat::Identity(), Vec3(0.001, 0.002, -0.001)});
+  SpacecraftState s0;
+  s0.p_NB_N = c.p_N;
+  s0.v_NB_N = c.v_N;
+  s0.mass = 1000;
+  s0.w_NB_B = Vec3(0.001, 0.002, -0.001);
+  SpacecraftPlant plant(cfg, Epoch::FromIsoUtc("2026-03-20T12:00:00Z"), s0);
   const int steps = static_cast<int>(15 * 5940.0);
   const auto start = Clock::now();
   for (int k = 1; k <= steps; ++k) {
     // A dipole that changes every 16 s, as the safe mode's magnetorquers do.
-    const Vec3 m_B = ((k / 16) % 2 ? 1.0 : -1.0) * Vec3(10, -5, 20);
-    plant.AdvanceTo(int64_t(k) * 1'000'000'000LL, m_B);
+    SpacecraftInputs in;
+    in.m_B = ((k / 16) % 2 ? 1.0 : -1.0) * Vec3(10, -5, 20);
+    plant.AdvanceTo(int64_t(k) * 1'000'000'000LL, in);
   }
   const double wall = std::chrono::duration<double>(Clock::now() - start).count();
-  std::printf("attitude + orbit (rigid-body plant, J2, gravity gradient, magnetic torque), 1 Hz for 15 orbits: "
+  std::printf("attitude + orbit (spacecraft plant with panels, J2, gravity gradient, magnetic torque), 1 Hz for 15 orbits: "
               "%d steps in %.2f s = %.0f steps/s (%ld rhs evaluations)\n",
               steps, wall, steps / wall, plant.rhs_evaluations());
   return 0;

@@ -30,7 +30,7 @@ nodes:                    # execution order within a step
       q_NB: [1, 0, 0, 0]
       w_NB_B_degps: [2.0, -1.0, 1.5]
     models:
-      j2: false
+      zonal_degree: 0       # point mass: 0; zonal harmonics up to J_n: 2..6
       gravity_gradient: false
       magnetic_torque: false
 

@@ -38,31 +38,33 @@ OrbitPropagator::OrbitPropagator(const OrbitForces& forces, const Epoch& epoch, 
   solver_.Reset(t0, y);
 }
 
-Vec3 OrbitPropagator::Acceleration(double t, const Vec3& p) const {
-  Vec3 a = ZonalGravity(p, constants::kEgm96_Mu, forces_.zonal_degree);
-  if (forces_.sun) a += ThirdBodyAcceleration(p, SunPositionN(epoch_, ToNs(t)), constants::kDe405_MuSun);
-  if (forces_.moon) a += ThirdBodyAcceleration(p, MoonPositionN(epoch_, ToNs(t)), constants::kDe405_MuMoon);
+Vec3 ForceModelAcceleration(const OrbitForces& f, const Epoch& epoch, double t, const Vec3& p, const Vec3& v,
+                            double mass) {
+  const int64_t t_ns = ToNs(t);
+  Vec3 a = ZonalGravity(p, constants::kEgm96_Mu, f.zonal_degree);
+  Vec3 sun = Vec3::Zero();
+  if (f.sun || f.srp) sun = SunPositionN(epoch, t_ns);
+  if (f.sun) a += ThirdBodyAcceleration(p, sun, constants::kDe405_MuSun);
+  if (f.moon) a += ThirdBodyAcceleration(p, MoonPositionN(epoch, t_ns), constants::kDe405_MuMoon);
+  if (f.drag) {
+    const Vec3 v_rel = v - Vec3(0, 0, constants::kIers2010_EarthRate).cross(p);
+    const double rho = ExponentialDensity(p.norm() - constants::kWgs84_Re);
+    a += -0.5 * rho * f.drag_coefficient * f.drag_area / mass * v_rel.norm() * v_rel;
+  }
+  if (f.srp) {
+    const Vec3 to_sun = sun - p;
+    const double d = to_sun.norm();
+    const double k = constants::kIau2012_AstronomicalUnit / d;
+    a += -SunlitFraction(p, sun, f.shadow) * constants::kIers2010_SolarPressure1Au * f.reflectivity * f.srp_area /
+         mass * k * k * (to_sun / d);
+  }
   return a;
 }
 
 void OrbitPropagator::Rhs(double t, const double* y, double* yd) const {
   const Vec3 p(y[0], y[1], y[2]);
   const Vec3 v(y[3], y[4], y[5]);
-  Vec3 a = Acceleration(t, p);
-  if (forces_.drag) {
-    const Vec3 v_rel = v - Vec3(0, 0, constants::kIers2010_EarthRate).cross(p);
-    const double rho = ExponentialDensity(p.norm() - constants::kWgs84_Re);
-    a += -0.5 * rho * forces_.drag_coefficient * forces_.drag_area / y[6] * v_rel.norm() * v_rel;
-  }
-  if (forces_.srp) {
-    const Vec3 s = SunPositionN(epoch_, ToNs(t));
-    const Vec3 to_sun = s - p;
-    const double d = to_sun.norm();
-    const double nu = SunlitFraction(p, s, forces_.shadow);
-    const double k = constants::kIau2012_AstronomicalUnit / d;
-    a += -nu * constants::kIers2010_SolarPressure1Au * forces_.reflectivity * forces_.srp_area / y[6] * k * k *
-         (to_sun / d);
-  }
+  Vec3 a = ForceModelAcceleration(forces_, epoch_, t, p, v, y[6]);
   if (mass_flow_ != 0.0 || thrust_N_.squaredNorm() > 0) a += thrust_N_ / y[6];
   for (int i = 0; i < 3; ++i) {
     yd[i] = y[3 + i];

@@ -9,7 +9,8 @@
 #include "satsim/nodes/registry.h"
 #include "satsim/plant/constants.h"
 #include "satsim/plant/kepler.h"
-#include "satsim/plant/rigid_body_plant.h"
+#include "satsim/plant/ephemeris.h"
+#include "satsim/plant/spacecraft_plant.h"
 #include "satsim/runtime/topics.h"
 
 namespace satsim::nodes {
@@ -24,7 +25,7 @@ class PlantNode final : public Node {
   PlantNode(const NodeSpec& spec, const Scenario& sc) : Node(spec.name, sc.spacecraft_id), epoch_(plant::Epoch::FromIsoUtc(sc.epoch_utc)) {
     ConfigReader r = NodeConfig(spec, sc);
     max_step_ns_ = static_cast<int64_t>(std::llround(r.Number("max_step_s", 1e-3, 86400.0, 60.0) * 1e9));
-    config_.mu = constants::kEgm96_Mu;
+    mass_ = r.Number("mass_kg", 1e-3, 1e7, 1000.0);
 
     ConfigReader orbit = r.Child("orbit");
     const double alt_km = orbit.Number("altitude_km", 100.0, 400000.0);
@@ -40,7 +41,7 @@ class PlantNode final : public Node {
     orbit.Finish();
 
     ConfigReader att = r.Child("attitude");
-    config_.J_B = Vec3(att.Vector3("inertia_diag_kgm2", 1e-6, 1e9)).asDiagonal();
+    config_.J0_B = Vec3(att.Vector3("inertia_diag_kgm2", 1e-6, 1e9)).asDiagonal();
     const auto q = att.Has("q_NB") ? att.Numbers("q_NB", 4, -1.0, 1.0) : std::vector<double>{1, 0, 0, 0};
     q_NB0_ = plant::Quat(q[0], q[1], q[2], q[3]);
     if (std::abs(q_NB0_.norm() - 1.0) > 1e-6) att.Fail("q_NB", "must be a unit quaternion (scalar first)");
@@ -48,7 +49,19 @@ class PlantNode final : public Node {
     att.Finish();
 
     ConfigReader forces = r.OptionalChild("models");
-    config_.j2 = forces.Bool("j2", false);
+    config_.orbit.zonal_degree = static_cast<int>(forces.Integer("zonal_degree", 0, 6, 2));
+    if (config_.orbit.zonal_degree == 1) forces.Fail("zonal_degree", "= 1 is not a zonal harmonic (0: point mass, 2..6)");
+    config_.orbit.sun = forces.Bool("sun", false);
+    config_.orbit.moon = forces.Bool("moon", false);
+    config_.orbit.drag = forces.Bool("drag", false);
+    config_.orbit.drag_area = forces.Number("drag_area_m2", 1e-6, 1e4, 1.0);
+    config_.orbit.drag_coefficient = forces.Number("drag_coefficient", 0.1, 10.0, 2.2);
+    config_.orbit.srp = forces.Bool("srp", false);
+    config_.orbit.srp_area = forces.Number("srp_area_m2", 1e-6, 1e4, 1.0);
+    config_.orbit.reflectivity = forces.Number("reflectivity", 0.0, 2.0, 1.3);
+    config_.orbit.shadow = forces.Choice("shadow", {"cylindrical", "conical"}, "conical") == "conical"
+                               ? plant::ShadowModel::kConical
+                               : plant::ShadowModel::kCylindrical;
     config_.gravity_gradient = forces.Bool("gravity_gradient", false);
     config_.magnetic_torque = forces.Bool("magnetic_torque", true);
     forces.Finish();
@@ -71,8 +84,14 @@ class PlantNode final : public Node {
   }
 
   void Initialize(const InitContext& init) override {
-    const plant::CartesianState s = plant::ElementsToCartesian(elements_, config_.mu);
-    plant_ = std::make_unique<plant::RigidBodyPlant>(config_, epoch_, plant::RigidBodyState{s.p_N, s.v_N, q_NB0_, w_NB_B0_});
+    const plant::CartesianState s = plant::ElementsToCartesian(elements_, constants::kEgm96_Mu);
+    plant::SpacecraftState s0;
+    s0.p_NB_N = s.p_N;
+    s0.v_NB_N = s.v_N;
+    s0.mass = mass_;
+    s0.q_NB = q_NB0_;
+    s0.w_NB_B = w_NB_B0_;
+    plant_ = std::make_unique<plant::SpacecraftPlant>(config_, epoch_, s0);
     h0_ = plant_->AngularMomentumN();
     e0_ = plant_->RotationalEnergy();
     if (write_truth_ && !init.out_dir.empty()) {
@@ -91,11 +110,10 @@ class PlantNode final : public Node {
         throw std::invalid_argument("magnetorquer actuation from '" + a.header().source_node().to_string() +
                                     "' is not finite: rejected");
       }
-      m_B_ = m;
+      inputs_.m_B = m;
     }
-    plant_->AdvanceTo(ctx.t_ns, m_B_);
-    const plant::RigidBodyState& s = plant_->state();
-    const plant::RigidBodyEnvironment env = plant_->EnvironmentNow();
+    plant_->AdvanceTo(ctx.t_ns, inputs_);
+    const plant::SpacecraftState& s = plant_->state();
 
     msg::PlantTruth t;
     for (int i = 0; i < 3; ++i) {
@@ -104,20 +122,30 @@ class PlantNode final : public Node {
       t.w_NB_B()[i] = s.w_NB_B[i];
     }
     plant::QuatToArray(s.q_NB, t.q_NB().data());
-    t.mass(config_.mass);
+    t.mass(s.mass);
+    t.panel_angle(s.panel_angle);
+    t.panel_rate(inputs_.panel_rate);
+    for (double a : s.gimbal_angle) t.gimbal_angle().push_back(a);
     const Vec3 h = plant_->AngularMomentumN();
     for (int i = 0; i < 3; ++i) t.h_total_N()[i] = h[i];
     t.kinetic_energy_rot(plant_->RotationalEnergy());
     truth_out_->Write(t);
 
     msg::Environment e;
+    const Vec3 b_N = plant_->FieldN();
+    const Vec3 b_B = s.q_NB.conjugate() * b_N;
+    const Vec3 gg_B = plant_->GravityGradientTorqueB();
+    const Vec3 sun_N = plant::SunPositionN(epoch_, ctx.t_ns);
+    const Vec3 u_sun_N = sun_N.normalized();
     for (int i = 0; i < 3; ++i) {
-      e.b_N()[i] = env.b_N[i];
-      e.b_B()[i] = env.b_B[i];
-      e.torque_gg_B()[i] = env.torque_gg_B[i];
+      e.b_N()[i] = b_N[i];
+      e.b_B()[i] = b_B[i];
+      e.torque_gg_B()[i] = gg_B[i];
+      e.u_sun_N()[i] = u_sun_N[i];
     }
-    e.gmst(env.gmst);
-    e.sunlit_fraction(1.0);
+    e.sun_distance(sun_N.norm());
+    e.gmst(epoch_.Gmst(ctx.t_ns));
+    e.sunlit_fraction(plant::SunlitFraction(s.p_NB_N, sun_N, config_.orbit.shadow));
     env_out_->Write(e);
 
     if (truth_csv_) {
@@ -146,14 +174,15 @@ class PlantNode final : public Node {
 
  private:
   plant::Epoch epoch_;
-  plant::RigidBodyPlantConfig config_;
+  plant::SpacecraftPlantConfig config_;
+  plant::SpacecraftInputs inputs_;
+  double mass_ = 1000;
   plant::OrbitalElements elements_{};
   plant::Quat q_NB0_;
   Vec3 w_NB_B0_;
   int64_t max_step_ns_;
   bool write_truth_ = true;
-  std::unique_ptr<plant::RigidBodyPlant> plant_;
-  Vec3 m_B_ = Vec3::Zero();
+  std::unique_ptr<plant::SpacecraftPlant> plant_;
   Vec3 h0_;
   double e0_ = 0;
   std::FILE* truth_csv_ = nullptr;

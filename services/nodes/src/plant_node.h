@@ -1,4 +1,4 @@
-// The plant node: wraps plant::RigidBodyPlant. Owns sim time (it is the clock's node).
+// The plant node: wraps plant::SpacecraftPlant. Owns sim time (it is the clock's node).
 //   inputs : satsim/act/mtb (MagnetorquerActuation, optional: held until the next sample)
 //   outputs: satsim/plant/truth (PlantTruth), satsim/plant/environment (Environment)
 // At step k it integrates [t_k-1, t_k] with the actuation received for step k-1, then publishes the

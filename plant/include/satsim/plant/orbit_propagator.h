@@ -56,6 +56,11 @@ struct OrbitEventRecord {
   OrbitState state;    // the state at the event
 };
 
+// [m/s^2] the acceleration of the force models (gravity, third bodies, drag, SRP), thrust excluded,
+// at t [s] after the epoch. Shared by the orbit propagator and the spacecraft plant.
+Vec3 ForceModelAcceleration(const OrbitForces& forces, const Epoch& epoch, double t, const Vec3& p_N,
+                            const Vec3& v_N, double mass);
+
 class OrbitPropagator {
  public:
   OrbitPropagator(const OrbitForces& forces, const Epoch& epoch, const OrbitState& initial,
@@ -70,7 +75,6 @@ class OrbitPropagator {
   const OrbitState& state() const { return state_; }
   double time() const { return solver_.time(); }
   long rhs_evaluations() const { return solver_.rhs_evaluations(); }
-  Vec3 Acceleration(double t, const Vec3& p_N) const;   // gravity + third bodies (no thrust)
 
  private:
   void Rhs(double t, const double* y, double* y_dot) const;
