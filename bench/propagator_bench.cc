@@ -34,7 +34,7 @@ OrbitRun Molniya(double years, double rel_tol) {
   const CartesianState c = ElementsToCartesian(el, kEgm96_Mu);
   const auto start = Clock::now();
   OrbitPropagator prop({6, true, true}, Epoch::FromIsoUtc("2026-01-01T00:00:00Z"), {c.p_N, c.v_N, 1500.0},
-                       {rel_tol, 1e-3 * rel_tol / 1e-11, 1e-6 * rel_tol / 1e-11});
+                       {rel_tol, 1e-3 * rel_tol / 1e-11, 1e-6 * rel_tol / 1e-11}, 0.0, /*find_events=*/false);
   prop.PropagateTo(years * 365.25 * 86400.0);
   return {prop.state().p_N, prop.state().v_N, std::chrono::duration<double>(Clock::now() - start).count(),
           prop.rhs_evaluations()};

@@ -78,6 +78,7 @@ void OdeSolver::Reset(double t0, const double* y0) {
     impl_->nls = SUNNonlinSol_FixedPoint(impl_->y, 0, impl_->ctx);
     Check(CVodeSetNonlinearSolver(impl_->cvode, impl_->nls), "CVodeSetNonlinearSolver");
     Check(CVodeSetMaxNumSteps(impl_->cvode, impl_->options.max_steps_per_advance), "CVodeSetMaxNumSteps");
+    CVodeSetErrHandlerFn(impl_->cvode, [](int, const char*, const char*, char*, void*) {}, nullptr);
     Check(CVodeSetMaxOrd(impl_->cvode, impl_->options.max_order), "CVodeSetMaxOrd");
     if (impl_->n_roots > 0) {
       Check(CVodeRootInit(impl_->cvode, impl_->n_roots, &Impl::RootCallback), "CVodeRootInit");
@@ -113,7 +114,11 @@ std::vector<int> OdeSolver::AdvanceUntilRoot(double t_out, double* y_out) {
   }
   Check(CVodeSetStopTime(impl_->cvode, t_out), "CVodeSetStopTime");
   realtype t_reached = t_;
-  const int flag = CVode(impl_->cvode, t_out, impl_->y, &t_reached, CV_NORMAL);
+  int flag;
+  // CV_TOO_MUCH_WORK only means max_steps_per_advance internal steps were taken: go on from there.
+  do {
+    flag = CVode(impl_->cvode, t_out, impl_->y, &t_reached, CV_NORMAL);
+  } while (flag == CV_TOO_MUCH_WORK && t_reached < t_out);
   Check(flag, "CVode");
   t_ = flag == CV_ROOT_RETURN ? t_reached : t_out;
   for (int i = 0; i < n_; ++i) y_out[i] = NV_Ith_S(impl_->y, i);

@@ -23,7 +23,7 @@ int64_t ToNs(double t) { return static_cast<int64_t>(std::llround(t * 1e9)); }
 }  // namespace
 
 OrbitPropagator::OrbitPropagator(const OrbitForces& forces, const Epoch& epoch, const OrbitState& initial,
-                                 const OrbitIntegratorTolerances& tolerances, double t0)
+                                 const OrbitIntegratorTolerances& tolerances, double t0, bool find_events)
     : forces_(forces),
       epoch_(epoch),
       solver_(7, [this](double t, const double* y, double* yd) { Rhs(t, y, yd); }, Options(tolerances)),
@@ -32,7 +32,7 @@ OrbitPropagator::OrbitPropagator(const OrbitForces& forces, const Epoch& epoch, 
     throw std::invalid_argument("OrbitPropagator: zonal_degree must be 0..6");
   }
   if (!(initial.mass > 0)) throw std::invalid_argument("OrbitPropagator: mass must be positive");
-  solver_.SetRoots(2, [this](double t, const double* y, double* g) { Events(t, y, g); }, {+1, 0});
+  if (find_events) solver_.SetRoots(2, [this](double t, const double* y, double* g) { Events(t, y, g); }, {+1, 0});
   const double y[7] = {initial.p_N.x(), initial.p_N.y(), initial.p_N.z(), initial.v_N.x(),
                        initial.v_N.y(), initial.v_N.z(), initial.mass};
   solver_.Reset(t0, y);

@@ -63,8 +63,9 @@ Vec3 ForceModelAcceleration(const OrbitForces& forces, const Epoch& epoch, doubl
 
 class OrbitPropagator {
  public:
+  // find_events = false skips the event functions (cheaper long predictions that need no events).
   OrbitPropagator(const OrbitForces& forces, const Epoch& epoch, const OrbitState& initial,
-                  const OrbitIntegratorTolerances& tolerances = {}, double t0 = 0.0);
+                  const OrbitIntegratorTolerances& tolerances = {}, double t0 = 0.0, bool find_events = true);
 
   // Thrust force [N] in N and propellant mass flow [kg/s], held from now on (a discontinuity: the
   // integrator restarts). Zero by default.
