@@ -39,3 +39,7 @@ if(SATSIM_BUILD_TESTS)
     SOURCES runtime/test/scenario_test.cc runtime/test/host_test.cc runtime/test/dds_profile_test.cc
     LIBS satsim_nodes)
 endif()
+
+if(SATSIM_BUILD_TESTS)
+  satsim_add_test(nodes_test SOURCES nodes/test/plant_node_test.cc LIBS satsim_nodes)
+endif()

@@ -4,6 +4,7 @@
 #include <stdexcept>
 
 #include "satsim/plant/constants.h"
+#include "satsim/plant/ephemeris.h"
 
 namespace satsim::plant {
 namespace {
@@ -36,9 +37,23 @@ SpacecraftPlant::SpacecraftPlant(const SpacecraftPlantConfig& config, const Epoc
   }
   if (!(initial.mass > 0)) throw std::invalid_argument("SpacecraftPlant: mass must be positive");
   state_.q_NB.normalize();
+  solver_.SetRoots(
+      2,
+      [this](double t, const double* y, double* g) {
+        const Vec3 p(y[kP], y[kP + 1], y[kP + 2]);
+        g[0] = p.z();
+        g[1] = ShadowBoundary(p, SunPositionN(epoch_, ToNs(t)), config_.orbit.shadow);
+      },
+      {+1, 0});
   std::vector<double> y(solver_.size());
   Pack(state_, y.data());
   solver_.Reset(0.0, y.data());
+}
+
+std::vector<OrbitEventRecord> SpacecraftPlant::TakeEvents() {
+  std::vector<OrbitEventRecord> out;
+  out.swap(events_);
+  return out;
 }
 
 Mat3 SpacecraftPlant::Inertia(double g) const {
@@ -161,7 +176,22 @@ void SpacecraftPlant::AdvanceTo(int64_t t_ns, const SpacecraftInputs& in) {
     Pack(state_, y.data());
     solver_.Reset(static_cast<double>(t_ns_) * 1e-9, y.data());
   }
-  solver_.Advance(static_cast<double>(t_ns) * 1e-9, y.data());
+  const double t_out = static_cast<double>(t_ns) * 1e-9;
+  while (solver_.time() < t_out) {
+    const std::vector<int> roots = solver_.AdvanceUntilRoot(t_out, y.data());
+    if (roots.empty()) continue;
+    const SpacecraftState at = Unpack(y.data());
+    for (int r : roots) {
+      OrbitEventRecord e{OrbitEventKind::kAscendingNode, solver_.time(), {at.p_NB_N, at.v_NB_N, at.mass}};
+      if (r == 1) {
+        const Vec3 sun = SunPositionN(epoch_, ToNs(solver_.time()));
+        const double later = ShadowBoundary(at.p_NB_N + at.v_NB_N, sun, config_.orbit.shadow);
+        e.kind = later < ShadowBoundary(at.p_NB_N, sun, config_.orbit.shadow) ? OrbitEventKind::kEclipseEntry
+                                                                               : OrbitEventKind::kEclipseExit;
+      }
+      events_.push_back(e);
+    }
+  }
   t_ns_ = t_ns;
   state_ = Unpack(y.data());
   const double qn = state_.q_NB.norm();

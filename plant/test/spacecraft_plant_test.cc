@@ -203,3 +203,23 @@ TEST(SpacecraftPlant, MagneticTorqueIsDipoleCrossField) {
   const Vec3 expected = in.m_B.cross(b_B) / 10.0 * 0.1;
   EXPECT_LT((plant.state().w_NB_B - expected).norm() / expected.norm(), 1e-3);
 }
+
+TEST(SpacecraftPlant, AscendingNodesAreRootFoundOnePeriodApart) {
+  const double a = kWgs84_Re + 720e3;
+  const double period = 2 * M_PI * std::sqrt(a * a * a / kEgm96_Mu);
+  SpacecraftState s = Circular(720e3, Quat::Identity(), Vec3::Zero(), 0);
+  const CartesianState c = ElementsToCartesian({a, 0, 98.26 * kDegToRad, 0, 0, 0.5}, kEgm96_Mu);
+  s.p_NB_N = c.p_N;
+  s.v_NB_N = c.v_N;
+  SpacecraftPlant plant(TorqueFree(), kEpoch, s);
+  std::vector<double> nodes;
+  for (int k = 1; k <= 4 * 6000 / 10; ++k) {
+    plant.AdvanceTo(int64_t(k) * 10'000'000'000LL, {});
+    for (const auto& e : plant.TakeEvents()) {
+      if (e.kind == OrbitEventKind::kAscendingNode) nodes.push_back(e.t);
+    }
+  }
+  ASSERT_GE(nodes.size(), 3u);
+  EXPECT_NEAR(nodes[0], (2 * M_PI - 0.5) / (2 * M_PI) * period, 1e-3);
+  for (size_t i = 1; i < nodes.size(); ++i) EXPECT_NEAR(nodes[i] - nodes[i - 1], period, 1e-3);
+}

@@ -48,6 +48,28 @@ class PlantNode final : public Node {
     w_NB_B0_ = att.Vector3("w_NB_B_degps", -360.0, 360.0, Vec3::Zero()) * constants::kDegToRad;
     att.Finish();
 
+    if (r.Has("panels")) {
+      ConfigReader panels = r.Child("panels");
+      config_.panels = {true, panels.Number("Jx_kgm2", 0, 1e6), panels.Number("Jy_kgm2", 0, 1e6),
+                        panels.Number("Jz_kgm2", 0, 1e6)};
+      panel_angle0_ = panels.Number("angle_deg", -360, 360, 0.0) * constants::kDegToRad;
+      panels.Finish();
+    }
+    if (r.Has("cmgs")) {
+      ConfigReader cmgs = r.Child("cmgs");
+      config_.cmgs.h0 = cmgs.Number("h0_Nms", 0, 1e5);
+      const std::string layout = cmgs.Choice("layout", {"two_pair_coplanar"}, "two_pair_coplanar");
+      // Paper 001: units 1, 2 with gimbal axes along body x, units 3, 4 along body y.
+      plant::Mat3 c12, c34;
+      c12 << 1, 0, 0, 0, 0, -1, 0, 1, 0;
+      c34 << 0, 0, -1, 1, 0, 0, 0, -1, 0;
+      config_.cmgs.C_BG = {c12, c12, c34, c34};
+      const auto g = cmgs.Has("gimbal_angles_deg") ? cmgs.Numbers("gimbal_angles_deg", 4, -360, 360)
+                                                   : std::vector<double>(4, 0.0);
+      for (double a : g) gimbal_angles0_.push_back(a * constants::kDegToRad);
+      cmgs.Finish();
+    }
+
     ConfigReader forces = r.OptionalChild("models");
     config_.orbit.zonal_degree = static_cast<int>(forces.Integer("zonal_degree", 0, 6, 2));
     if (config_.orbit.zonal_degree == 1) forces.Fail("zonal_degree", "= 1 is not a zonal harmonic (0: point mass, 2..6)");
@@ -64,6 +86,7 @@ class PlantNode final : public Node {
                                : plant::ShadowModel::kCylindrical;
     config_.gravity_gradient = forces.Bool("gravity_gradient", false);
     config_.magnetic_torque = forces.Bool("magnetic_torque", true);
+    config_.ideal_attitude = forces.Bool("ideal_attitude", false);
     forces.Finish();
 
     ConfigReader tol = r.OptionalChild("integrator");
@@ -74,6 +97,10 @@ class PlantNode final : public Node {
     r.Finish();
 
     mtb_ = &DeclareInput<msg::MagnetorquerActuation>("mtb", topics::kMtbActuation);
+    cmg_ = &DeclareInput<msg::CmgActuation>("cmg", topics::kCmgActuation);
+    sad_ = &DeclareInput<msg::SolarArrayActuation>("sad", topics::kSadActuation);
+    thruster_ = &DeclareInput<msg::ThrusterActuation>("thruster", topics::kThrusterActuation);
+    events_out_ = &DeclareOutput<msg::OrbitEvent>("events", topics::kOrbitEvent);
     truth_out_ = &DeclareOutput<msg::PlantTruth>("truth", topics::kPlantTruth, QosKind::kData, OutputRate::kEveryStep);
     env_out_ = &DeclareOutput<msg::Environment>("environment", topics::kEnvironment, QosKind::kData,
                                                OutputRate::kEveryStep);
@@ -91,6 +118,8 @@ class PlantNode final : public Node {
     s0.mass = mass_;
     s0.q_NB = q_NB0_;
     s0.w_NB_B = w_NB_B0_;
+    s0.panel_angle = panel_angle0_;
+    s0.gimbal_angle = gimbal_angles0_;
     plant_ = std::make_unique<plant::SpacecraftPlant>(config_, epoch_, s0);
     h0_ = plant_->AngularMomentumN();
     e0_ = plant_->RotationalEnergy();
@@ -103,17 +132,37 @@ class PlantNode final : public Node {
   }
 
   int64_t Step(const StepContext& ctx) override {
-    // Actuation written at earlier steps: the latest sample holds until the next one.
-    for (const auto& a : mtb_->samples()) {
-      const Vec3 m(a.m_B()[0], a.m_B()[1], a.m_B()[2]);
-      if (!m.allFinite()) {
-        throw std::invalid_argument("magnetorquer actuation from '" + a.header().source_node().to_string() +
-                                    "' is not finite: rejected");
+    // Actuation written at earlier steps: the latest sample holds until the next one. A malformed
+    // sample fails the step (and the run) with its source named: never silently read as zero.
+    for (const auto& a : mtb_->samples()) inputs_.m_B = Finite(Vec3(a.m_B()[0], a.m_B()[1], a.m_B()[2]), "dipole", a);
+    for (const auto& a : sad_->samples()) inputs_.panel_rate = Finite(Vec3(a.panel_rate(), 0, 0), "panel rate", a).x();
+    for (const auto& a : cmg_->samples()) {
+      if (a.gimbal_rate().size() != gimbal_angles0_.size()) {
+        throw std::invalid_argument("CMG actuation from '" + a.header().source_node().to_string() + "' has " +
+                                    std::to_string(a.gimbal_rate().size()) + " gimbal rates; the plant has " +
+                                    std::to_string(gimbal_angles0_.size()) + " CMGs");
       }
-      inputs_.m_B = m;
+      inputs_.gimbal_rate.assign(a.gimbal_rate().begin(), a.gimbal_rate().end());
+      for (double u : inputs_.gimbal_rate) Finite(Vec3(u, 0, 0), "gimbal rate", a);
+    }
+    for (const auto& a : thruster_->samples()) {
+      const Vec3 u(a.u_thrust_B()[0], a.u_thrust_B()[1], a.u_thrust_B()[2]);
+      inputs_.thrust_B = Finite(a.thrust() * u, "thrust", a);
+      inputs_.p_thrust_B = Finite(Vec3(a.p_BT_B()[0], a.p_BT_B()[1], a.p_BT_B()[2]), "thrust point", a);
+      inputs_.mass_flow = Finite(Vec3(a.mass_flow(), 0, 0), "mass flow", a).x();
+      if (inputs_.mass_flow < 0) throw std::invalid_argument("negative propellant mass flow");
     }
     plant_->AdvanceTo(ctx.t_ns, inputs_);
     const plant::SpacecraftState& s = plant_->state();
+    for (const auto& ev : plant_->TakeEvents()) {
+      msg::OrbitEvent oe;
+      oe.kind(ev.kind == plant::OrbitEventKind::kAscendingNode ? msg::EVENT_ASCENDING_NODE
+              : ev.kind == plant::OrbitEventKind::kEclipseEntry ? msg::EVENT_ECLIPSE_ENTRY
+                                                                 : msg::EVENT_ECLIPSE_EXIT);
+      oe.event_time_ns(static_cast<int64_t>(std::llround(ev.t * 1e9)));
+      events_out_->Write(oe);
+      ++events_published_;
+    }
 
     msg::PlantTruth t;
     for (int i = 0; i < 3; ++i) {
@@ -170,6 +219,7 @@ class PlantNode final : public Node {
     m["final_altitude_km"] = (plant_->state().p_NB_N.norm() - constants::kWgs84_Re) * 1e-3;
     m["final_rate_degps"] = plant_->state().w_NB_B.norm() / constants::kDegToRad;
     m["plant_rhs_evaluations"] = plant_->rhs_evaluations();
+    m["plant_events_published"] = events_published_;
   }
 
  private:
@@ -186,7 +236,22 @@ class PlantNode final : public Node {
   Vec3 h0_;
   double e0_ = 0;
   std::FILE* truth_csv_ = nullptr;
+  template <class M>
+  static Vec3 Finite(const Vec3& v, const char* what, const M& sample) {
+    if (!v.allFinite()) {
+      throw std::invalid_argument(std::string(what) + " from '" + sample.header().source_node().to_string() +
+                                  "' is not finite: rejected");
+    }
+    return v;
+  }
+  double panel_angle0_ = 0;
+  std::vector<double> gimbal_angles0_;
+  uint64_t events_published_ = 0;
   Input<msg::MagnetorquerActuation>* mtb_;
+  Input<msg::CmgActuation>* cmg_;
+  Input<msg::SolarArrayActuation>* sad_;
+  Input<msg::ThrusterActuation>* thruster_;
+  Output<msg::OrbitEvent>* events_out_;
   Output<msg::PlantTruth>* truth_out_;
   Output<msg::Environment>* env_out_;
 };

@@ -88,6 +88,10 @@ class SpacecraftPlant {
   long rhs_evaluations() const { return solver_.rhs_evaluations(); }
   const SpacecraftPlantConfig& config() const { return config_; }
 
+  // Events (ascending node, eclipse entry/exit on the orbit model's shadow) root-found by CVODE
+  // since the last call; clears the list.
+  std::vector<OrbitEventRecord> TakeEvents();
+
   // The panel torque M^p of the derivation above (for tests and telemetry).
   Vec3 PanelTorque(double gamma, double gamma_dot, double gamma_ddot, const Vec3& w_B) const;
 
@@ -104,6 +108,7 @@ class SpacecraftPlant {
   SpacecraftState state_;
   SpacecraftInputs inputs_;
   bool have_inputs_ = false;
+  std::vector<OrbitEventRecord> events_;
 };
 
 }  // namespace satsim::plant
