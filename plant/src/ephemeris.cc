@@ -40,4 +40,34 @@ Vec3 MoonPositionN(const Epoch& epoch, int64_t t_ns) {
   return r * Vec3(cp * cl, std::cos(eps) * cp * sl - std::sin(eps) * sp, std::sin(eps) * cp * sl + std::cos(eps) * sp);
 }
 
+EphemerisCache::EphemerisCache(const Epoch& epoch, double node_step) : epoch_(epoch), step_(node_step) {
+  for (Node& n : ring_) n.index = INT64_MIN;
+}
+
+const EphemerisCache::Node& EphemerisCache::At(int64_t index) {
+  Node& n = ring_[static_cast<uint64_t>(index) % 8];
+  if (n.index != index) {
+    const int64_t t_ns = static_cast<int64_t>(std::llround(static_cast<double>(index) * step_ * 1e9));
+    n = {index, SunPositionN(epoch_, t_ns), MoonPositionN(epoch_, t_ns)};
+  }
+  return n;
+}
+
+Vec3 EphemerisCache::Interpolate(double t, bool moon) {
+  const double x = t / step_;
+  const int64_t k = static_cast<int64_t>(std::floor(x));
+  const double u = x - static_cast<double>(k);   // in [0, 1): nodes k-1, k, k+1, k+2 at -1, 0, 1, 2
+  const double w[4] = {-u * (u - 1) * (u - 2) / 6, (u + 1) * (u - 1) * (u - 2) / 2, -(u + 1) * u * (u - 2) / 2,
+                       (u + 1) * u * (u - 1) / 6};
+  Vec3 out = Vec3::Zero();
+  for (int i = 0; i < 4; ++i) {
+    const Node& n = At(k - 1 + i);
+    out += w[i] * (moon ? n.moon : n.sun);
+  }
+  return out;
+}
+
+Vec3 EphemerisCache::Sun(double t) { return Interpolate(t, false); }
+Vec3 EphemerisCache::Moon(double t) { return Interpolate(t, true); }
+
 }  // namespace satsim::plant

@@ -18,7 +18,6 @@ OdeSolver::Options Options(const OrbitIntegratorTolerances& t) {
   return o;
 }
 
-int64_t ToNs(double t) { return static_cast<int64_t>(std::llround(t * 1e9)); }
 
 }  // namespace
 
@@ -26,6 +25,7 @@ OrbitPropagator::OrbitPropagator(const OrbitForces& forces, const Epoch& epoch, 
                                  const OrbitIntegratorTolerances& tolerances, double t0, bool find_events)
     : forces_(forces),
       epoch_(epoch),
+      ephemeris_(epoch),
       solver_(7, [this](double t, const double* y, double* yd) { Rhs(t, y, yd); }, Options(tolerances)),
       state_(initial) {
   if (forces.zonal_degree < 0 || forces.zonal_degree > 6) {
@@ -38,14 +38,13 @@ OrbitPropagator::OrbitPropagator(const OrbitForces& forces, const Epoch& epoch, 
   solver_.Reset(t0, y);
 }
 
-Vec3 ForceModelAcceleration(const OrbitForces& f, const Epoch& epoch, double t, const Vec3& p, const Vec3& v,
+Vec3 ForceModelAcceleration(const OrbitForces& f, EphemerisCache& ephemeris, double t, const Vec3& p, const Vec3& v,
                             double mass) {
-  const int64_t t_ns = ToNs(t);
   Vec3 a = ZonalGravity(p, constants::kEgm96_Mu, f.zonal_degree);
   Vec3 sun = Vec3::Zero();
-  if (f.sun || f.srp) sun = SunPositionN(epoch, t_ns);
+  if (f.sun || f.srp) sun = ephemeris.Sun(t);
   if (f.sun) a += ThirdBodyAcceleration(p, sun, constants::kDe405_MuSun);
-  if (f.moon) a += ThirdBodyAcceleration(p, MoonPositionN(epoch, t_ns), constants::kDe405_MuMoon);
+  if (f.moon) a += ThirdBodyAcceleration(p, ephemeris.Moon(t), constants::kDe405_MuMoon);
   if (f.drag) {
     const Vec3 v_rel = v - Vec3(0, 0, constants::kIers2010_EarthRate).cross(p);
     const double rho = ExponentialDensity(p.norm() - constants::kWgs84_Re);
@@ -64,7 +63,7 @@ Vec3 ForceModelAcceleration(const OrbitForces& f, const Epoch& epoch, double t, 
 void OrbitPropagator::Rhs(double t, const double* y, double* yd) const {
   const Vec3 p(y[0], y[1], y[2]);
   const Vec3 v(y[3], y[4], y[5]);
-  Vec3 a = ForceModelAcceleration(forces_, epoch_, t, p, v, y[6]);
+  Vec3 a = ForceModelAcceleration(forces_, ephemeris_, t, p, v, y[6]);
   if (mass_flow_ != 0.0 || thrust_N_.squaredNorm() > 0) a += thrust_N_ / y[6];
   for (int i = 0; i < 3; ++i) {
     yd[i] = y[3 + i];
@@ -76,7 +75,7 @@ void OrbitPropagator::Rhs(double t, const double* y, double* yd) const {
 void OrbitPropagator::Events(double t, const double* y, double* g) const {
   const Vec3 p(y[0], y[1], y[2]);
   g[0] = p.z();   // ascending node: rising zero
-  g[1] = ShadowBoundary(p, SunPositionN(epoch_, ToNs(t)), forces_.shadow);
+  g[1] = ShadowBoundary(p, ephemeris_.Sun(t), forces_.shadow);
 }
 
 void OrbitPropagator::SetThrust(const Vec3& thrust_N, double mass_flow) {
@@ -99,7 +98,7 @@ void OrbitPropagator::PropagateTo(double t, std::vector<OrbitEventRecord>* event
         events->push_back({OrbitEventKind::kAscendingNode, solver_.time(), state_});
       } else {
         // Entering the shadow: the boundary function is falling. Compare with its value a moment later.
-        const Vec3 s = SunPositionN(epoch_, ToNs(solver_.time()));
+        const Vec3 s = ephemeris_.Sun(solver_.time());
         const double dt = 1.0;
         const double g_later = ShadowBoundary(state_.p_N + dt * state_.v_N, s, forces_.shadow);
         const double g_now = ShadowBoundary(state_.p_N, s, forces_.shadow);

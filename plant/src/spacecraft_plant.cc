@@ -16,6 +16,7 @@ SpacecraftPlant::SpacecraftPlant(const SpacecraftPlantConfig& config, const Epoc
                                  const SpacecraftState& initial)
     : config_(config),
       epoch_(epoch),
+      ephemeris_(epoch),
       solver_(kA + static_cast<int>(config.cmgs.C_BG.size()),
               [this](double t, const double* y, double* yd) { Rhs(t, y, yd); },
               [&] {
@@ -42,7 +43,7 @@ SpacecraftPlant::SpacecraftPlant(const SpacecraftPlantConfig& config, const Epoc
       [this](double t, const double* y, double* g) {
         const Vec3 p(y[kP], y[kP + 1], y[kP + 2]);
         g[0] = p.z();
-        g[1] = ShadowBoundary(p, SunPositionN(epoch_, ToNs(t)), config_.orbit.shadow);
+        g[1] = ShadowBoundary(p, ephemeris_.Sun(t), config_.orbit.shadow);
       },
       {+1, 0});
   std::vector<double> y(solver_.size());
@@ -111,7 +112,7 @@ void SpacecraftPlant::Rhs(double t, const double* y, double* yd) const {
   const int64_t t_ns = ToNs(t);
 
   // Translation.
-  Vec3 a = ForceModelAcceleration(config_.orbit, epoch_, t, p, v, mass);
+  Vec3 a = ForceModelAcceleration(config_.orbit, ephemeris_, t, p, v, mass);
   a += q * inputs_.thrust_B / mass;
   for (int i = 0; i < 3; ++i) { yd[kP + i] = v[i]; yd[kV + i] = a[i]; }
   yd[kM] = -inputs_.mass_flow;
@@ -184,7 +185,7 @@ void SpacecraftPlant::AdvanceTo(int64_t t_ns, const SpacecraftInputs& in) {
     for (int r : roots) {
       OrbitEventRecord e{OrbitEventKind::kAscendingNode, solver_.time(), {at.p_NB_N, at.v_NB_N, at.mass}};
       if (r == 1) {
-        const Vec3 sun = SunPositionN(epoch_, ToNs(solver_.time()));
+        const Vec3 sun = ephemeris_.Sun(solver_.time());
         const double later = ShadowBoundary(at.p_NB_N + at.v_NB_N, sun, config_.orbit.shadow);
         e.kind = later < ShadowBoundary(at.p_NB_N, sun, config_.orbit.shadow) ? OrbitEventKind::kEclipseEntry
                                                                                : OrbitEventKind::kEclipseExit;

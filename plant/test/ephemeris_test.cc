@@ -57,3 +57,22 @@ TEST(MoonEphemeris, DistanceBoundsAndSiderealMonth) {
   const Vec3 m1 = MoonPositionN(e, static_cast<int64_t>(27.321661 * 86400e9)).normalized();
   EXPECT_LT(std::acos(std::clamp(m0.dot(m1), -1.0, 1.0)) / kDegToRad, 1.5);
 }
+
+// The interpolating cache agrees with the series (cubic between hourly nodes), whatever the call order.
+TEST(EphemerisCache, MatchesTheSeriesAndIsOrderIndependent) {
+  const Epoch e = Epoch::FromIsoUtc("2026-05-01T00:00:00Z");
+  EphemerisCache a(e), b(e);
+  double worst_moon = 0, worst_sun = 0;
+  for (double t = 0; t < 30 * 86400.0; t += 1234.5) {
+    const int64_t ns = static_cast<int64_t>(std::llround(t * 1e9));
+    worst_moon = std::max(worst_moon, (a.Moon(t) - MoonPositionN(e, ns)).norm());
+    worst_sun = std::max(worst_sun, (a.Sun(t) - SunPositionN(e, ns)).norm());
+  }
+  EXPECT_LT(worst_moon, 20.0);    // [m] of 384,000 km
+  EXPECT_LT(worst_sun, 100.0);    // [m] of 1 au
+  // Backwards and out of order: bit-identical values.
+  const double t = 12345.678;
+  (void)b.Moon(20 * 86400.0);
+  EXPECT_EQ(b.Moon(t), a.Moon(t));
+  EXPECT_EQ(b.Sun(t), a.Sun(t));
+}

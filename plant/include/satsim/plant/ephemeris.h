@@ -22,4 +22,24 @@ Vec3 MoonPositionN(const Epoch& epoch, int64_t t_ns);
 // [rad] mean obliquity of the ecliptic (IAU 1980 linear term).
 double MeanObliquity(double centuries_tt);
 
+// Sun and Moon positions interpolated (4-point Lagrange, cubic) between nodes every `node_step` s
+// of the analytic series above. Node values depend only on their index, so results do not depend
+// on the order of the calls (runs stay repeatable). Interpolation error at 1 h nodes: ~1 m for the
+// Moon, far below the series' own accuracy. Integrators call the ephemerides at every right-hand
+// side evaluation; this makes them ~10x cheaper.
+class EphemerisCache {
+ public:
+  explicit EphemerisCache(const Epoch& epoch, double node_step = 3600.0);
+  Vec3 Sun(double t);    // [m] t in s since the epoch
+  Vec3 Moon(double t);
+
+ private:
+  struct Node { int64_t index; Vec3 sun, moon; };
+  const Node& At(int64_t index);
+  Vec3 Interpolate(double t, bool moon);
+  Epoch epoch_;
+  double step_;
+  Node ring_[8];
+};
+
 }  // namespace satsim::plant

@@ -17,6 +17,7 @@
 #include <vector>
 
 #include "satsim/plant/environment_models.h"
+#include "satsim/plant/ephemeris.h"
 #include "satsim/plant/epoch.h"
 #include "satsim/plant/frames.h"
 #include "satsim/plant/ode.h"
@@ -58,7 +59,7 @@ struct OrbitEventRecord {
 
 // [m/s^2] the acceleration of the force models (gravity, third bodies, drag, SRP), thrust excluded,
 // at t [s] after the epoch. Shared by the orbit propagator and the spacecraft plant.
-Vec3 ForceModelAcceleration(const OrbitForces& forces, const Epoch& epoch, double t, const Vec3& p_N,
+Vec3 ForceModelAcceleration(const OrbitForces& forces, EphemerisCache& ephemeris, double t, const Vec3& p_N,
                             const Vec3& v_N, double mass);
 
 class OrbitPropagator {
@@ -82,6 +83,7 @@ class OrbitPropagator {
   void Events(double t, const double* y, double* g) const;
   OrbitForces forces_;
   Epoch epoch_;
+  mutable EphemerisCache ephemeris_;
   OdeSolver solver_;
   OrbitState state_;
   Vec3 thrust_N_ = Vec3::Zero();

@@ -102,6 +102,7 @@ class SpacecraftPlant {
   int n_cmg() const { return static_cast<int>(config_.cmgs.C_BG.size()); }
   SpacecraftPlantConfig config_;
   Epoch epoch_;
+  mutable EphemerisCache ephemeris_;
   TiltedDipoleField field_;
   OdeSolver solver_;
   int64_t t_ns_ = 0;
