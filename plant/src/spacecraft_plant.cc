@@ -5,6 +5,7 @@
 
 #include "satsim/plant/constants.h"
 #include "satsim/plant/ephemeris.h"
+#include "satsim/plant/igrf.h"
 
 namespace satsim::plant {
 namespace {
@@ -136,7 +137,7 @@ void SpacecraftPlant::Rhs(double t, const double* y, double* yd) const {
     tau += 3 * constants::kEgm96_Mu / (r * r * r) * o2.cross(J * o2);
   }
   if (config_.magnetic_torque && inputs_.m_B.squaredNorm() > 0) {
-    tau += inputs_.m_B.cross(q.conjugate() * field_.FieldN(p, epoch_.Gmst(t_ns)));
+    tau += inputs_.m_B.cross(q.conjugate() * FieldAt(p, t_ns));
   }
   tau += inputs_.p_thrust_B.cross(inputs_.thrust_B);
   Vec3 H_dot = Vec3::Zero();
@@ -219,6 +220,13 @@ Vec3 SpacecraftPlant::GravityGradientTorqueB() const {
   return 3 * constants::kEgm96_Mu / (r * r * r) * o2.cross(Inertia(state_.panel_angle) * o2);
 }
 
-Vec3 SpacecraftPlant::FieldN() const { return field_.FieldN(state_.p_NB_N, epoch_.Gmst(t_ns_)); }
+Vec3 SpacecraftPlant::FieldAt(const Vec3& p_N, int64_t t_ns) const {
+  const double gmst = epoch_.Gmst(t_ns);
+  if (config_.field == MagneticFieldModel::kTiltedDipole) return field_.FieldN(p_N, gmst);
+  const Quat q_NE = EarthFixedAttitude(gmst);
+  return q_NE * Igrf13::Default().FieldE(q_NE.conjugate() * p_N, DecimalYear(epoch_.DaysSinceJ2000Utc(t_ns)));
+}
+
+Vec3 SpacecraftPlant::FieldN() const { return FieldAt(state_.p_NB_N, t_ns_); }
 
 }  // namespace satsim::plant

@@ -84,6 +84,9 @@ class PlantNode final : public Node {
     config_.orbit.shadow = forces.Choice("shadow", {"cylindrical", "conical"}, "conical") == "conical"
                                ? plant::ShadowModel::kConical
                                : plant::ShadowModel::kCylindrical;
+    config_.field = forces.Choice("magnetic_field", {"dipole", "igrf13"}, "dipole") == "igrf13"
+                        ? plant::MagneticFieldModel::kIgrf13
+                        : plant::MagneticFieldModel::kTiltedDipole;
     config_.gravity_gradient = forces.Bool("gravity_gradient", false);
     config_.magnetic_torque = forces.Bool("magnetic_torque", true);
     config_.ideal_attitude = forces.Bool("ideal_attitude", false);

@@ -40,8 +40,11 @@ struct CmgConfig {
   std::vector<Mat3> C_BG;                  // rotation of gimbal frame G_i into B, one per unit
 };
 
+enum class MagneticFieldModel { kTiltedDipole, kIgrf13 };
+
 struct SpacecraftPlantConfig {
   OrbitForces orbit;                       // translational force models
+  MagneticFieldModel field = MagneticFieldModel::kTiltedDipole;   // paper 000's dipole, or IGRF-13
   bool gravity_gradient = true;
   bool magnetic_torque = true;
   bool ideal_attitude = false;             // the body follows the commanded attitude exactly
@@ -84,7 +87,7 @@ class SpacecraftPlant {
   Vec3 AngularMomentumN() const;           // [N m s] body + panels + rotors, inertial axes
   double RotationalEnergy() const;         // [J] 1/2 w.J(gamma)w (rigid part)
   Vec3 GravityGradientTorqueB() const;
-  Vec3 FieldN() const;                     // [T] tilted dipole at the spacecraft
+  Vec3 FieldN() const;                     // [T] geomagnetic field at the spacecraft (the configured model)
   long rhs_evaluations() const { return solver_.rhs_evaluations(); }
   const SpacecraftPlantConfig& config() const { return config_; }
 
@@ -97,6 +100,7 @@ class SpacecraftPlant {
 
  private:
   void Rhs(double t, const double* y, double* y_dot) const;
+  Vec3 FieldAt(const Vec3& p_N, int64_t t_ns) const;
   void Pack(const SpacecraftState& s, double* y) const;
   SpacecraftState Unpack(const double* y) const;
   int n_cmg() const { return static_cast<int>(config_.cmgs.C_BG.size()); }

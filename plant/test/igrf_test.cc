@@ -1,0 +1,110 @@
+#include "satsim/plant/igrf.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "satsim/plant/constants.h"
+#include "satsim/plant/dipole_field.h"
+#include "satsim/plant/spacecraft_plant.h"
+
+using namespace satsim::plant;
+using namespace satsim::constants;
+
+namespace {
+Vec3 Geocentric(double lat_deg, double lon_deg, double r) {
+  const double la = lat_deg * kDegToRad, lo = lon_deg * kDegToRad;
+  return r * Vec3(std::cos(la) * std::cos(lo), std::cos(la) * std::sin(lo), std::sin(la));
+}
+}  // namespace
+
+TEST(Igrf13, CoefficientsAndSecularVariation) {
+  const Igrf13& m = Igrf13::Default();
+  EXPECT_DOUBLE_EQ(m.g(1, 0, 2020.0), -29404.8);
+  EXPECT_NEAR(m.g(1, 0, 2025.0), -29404.8 + 5 * 5.7, 1e-9);
+  EXPECT_NEAR(m.h(1, 1, 2022.5), 4652.5 - 2.5 * 25.9, 1e-9);
+  EXPECT_DOUBLE_EQ(m.h(13, 13, 2020.0), -0.6);
+}
+
+// Truncated to degree 1 the model is the tilted dipole of paper 000, at every point.
+TEST(Igrf13, DegreeOneIsTheTiltedDipole) {
+  const Igrf13& m = Igrf13::Default();
+  TiltedDipoleField dipole;
+  for (double lat : {-80.0, -30.0, 0.0, 45.0, 89.0}) {
+    for (double lon : {-170.0, -20.0, 0.0, 100.0}) {
+      const Vec3 p = Geocentric(lat, lon, 7000e3);
+      EXPECT_LT((m.FieldE(p, 2020.0, 1) - dipole.FieldE(p)).norm(), 1e-6 * dipole.FieldE(p).norm())
+          << lat << " " << lon;
+    }
+  }
+}
+
+// A potential field: divergence and curl vanish (central differences, 10 m steps).
+TEST(Igrf13, FieldIsDivergenceAndCurlFree) {
+  const Igrf13& m = Igrf13::Default();
+  const Vec3 p = Geocentric(37.0, -122.0, 6800e3);
+  const double d = 10.0;
+  Mat3 grad;   // grad(i, j) = dB_i/dx_j
+  for (int j = 0; j < 3; ++j) {
+    Vec3 e = Vec3::Zero();
+    e[j] = d;
+    grad.col(j) = (m.FieldE(p + e, 2024.0) - m.FieldE(p - e, 2024.0)) / (2 * d);
+  }
+  const double scale = m.FieldE(p, 2024.0).norm() / p.norm();   // typical size of a derivative
+  EXPECT_LT(std::abs(grad.trace()), 1e-6 * scale);
+  EXPECT_LT((grad - grad.transpose()).norm(), 1e-6 * scale);
+}
+
+// Published morphology of the 2020 field at the Earth's surface (IGRF-13 and WMM2020 reports): total
+// intensity from ~22,000 nT (South Atlantic Anomaly, over South America) to ~67,000 nT (south of
+// Australia, near the south magnetic pole).
+TEST(Igrf13, SurfaceIntensityExtremesAreWhereTheyArePublished) {
+  const Igrf13& m = Igrf13::Default();
+  double f_min = 1e9, f_max = 0, lat_min = 0, lon_min = 0, lat_max = 0;
+  for (double lat = -89; lat <= 89; lat += 1) {
+    for (double lon = -180; lon < 180; lon += 1) {
+      const double f = m.FieldE(Geocentric(lat, lon, kIgrf13_RefRadius), 2020.0).norm() * 1e9;
+      if (f < f_min) { f_min = f; lat_min = lat; lon_min = lon; }
+      if (f > f_max) { f_max = f; lat_max = lat; }
+    }
+  }
+  EXPECT_GT(f_min, 21500);
+  EXPECT_LT(f_min, 23000);
+  EXPECT_LT(lat_min, -10);
+  EXPECT_GT(lat_min, -40);
+  EXPECT_GT(lon_min, -80);
+  EXPECT_LT(lon_min, -20);
+  EXPECT_GT(f_max, 65000);
+  EXPECT_LT(f_max, 68500);
+  EXPECT_LT(lat_max, -55);
+}
+
+TEST(Igrf13, BadCoefficientFileIsReportedWithItsLine) {
+  const std::string path = ::testing::TempDir() + "/bad_igrf.txt";
+  {
+    std::FILE* f = std::fopen(path.c_str(), "w");
+    std::fputs("# header\ng 1 0 -29404.8 5.7\nh 1 0 12 0\n", f);
+    std::fclose(f);
+  }
+  try {
+    Igrf13::Load(path);
+    FAIL();
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("bad_igrf.txt:3:"), std::string::npos) << e.what();
+  }
+}
+
+// The plant's field option: IGRF-13 differs from the dipole by the non-dipole part (percent level).
+TEST(Igrf13, SpacecraftPlantCanUseIt) {
+  SpacecraftPlantConfig c;
+  c.orbit.zonal_degree = 0;
+  SpacecraftState s;
+  s.p_NB_N = Vec3(7000e3, 0, 0);
+  s.v_NB_N = Vec3(0, 7546, 0);
+  SpacecraftPlant dipole(c, Epoch::FromIsoUtc("2024-01-01T00:00:00Z"), s);
+  c.field = MagneticFieldModel::kIgrf13;
+  SpacecraftPlant igrf(c, Epoch::FromIsoUtc("2024-01-01T00:00:00Z"), s);
+  const double rel = (igrf.FieldN() - dipole.FieldN()).norm() / dipole.FieldN().norm();
+  EXPECT_GT(rel, 0.005);
+  EXPECT_LT(rel, 0.5);
+}
