@@ -17,6 +17,7 @@ struct OdeSolver::Impl {
   N_Vector abs_tol = nullptr;
   SUNNonlinearSolver nls = nullptr;
   Rhs rhs;
+  std::string last_error;
   Roots roots;
   int n_roots = 0;
   std::vector<int> root_directions;
@@ -78,7 +79,13 @@ void OdeSolver::Reset(double t0, const double* y0) {
     impl_->nls = SUNNonlinSol_FixedPoint(impl_->y, 0, impl_->ctx);
     Check(CVodeSetNonlinearSolver(impl_->cvode, impl_->nls), "CVodeSetNonlinearSolver");
     Check(CVodeSetMaxNumSteps(impl_->cvode, impl_->options.max_steps_per_advance), "CVodeSetMaxNumSteps");
-    CVodeSetErrHandlerFn(impl_->cvode, [](int, const char*, const char*, char*, void*) {}, nullptr);
+    // Keep CVODE's last message for our exception (CV_TOO_MUCH_WORK returns are expected: not printed).
+    CVodeSetErrHandlerFn(
+        impl_->cvode,
+        [](int, const char* module, const char* function, char* msg, void* user) {
+          static_cast<Impl*>(user)->last_error = std::string(module) + " " + function + ": " + msg;
+        },
+        impl_.get());
     Check(CVodeSetMaxOrd(impl_->cvode, impl_->options.max_order), "CVodeSetMaxOrd");
     if (impl_->n_roots > 0) {
       Check(CVodeRootInit(impl_->cvode, impl_->n_roots, &Impl::RootCallback), "CVodeRootInit");
@@ -119,7 +126,10 @@ std::vector<int> OdeSolver::AdvanceUntilRoot(double t_out, double* y_out) {
   do {
     flag = CVode(impl_->cvode, t_out, impl_->y, &t_reached, CV_NORMAL);
   } while (flag == CV_TOO_MUCH_WORK && t_reached < t_out);
-  Check(flag, "CVode");
+  if (flag < 0) {
+    throw std::runtime_error("CVode failed with flag " + std::to_string(flag) + " at t = " + std::to_string(t_reached) +
+                             " s: " + impl_->last_error);
+  }
   t_ = flag == CV_ROOT_RETURN ? t_reached : t_out;
   for (int i = 0; i < n_; ++i) y_out[i] = NV_Ith_S(impl_->y, i);
   if (flag == CV_ROOT_RETURN) {

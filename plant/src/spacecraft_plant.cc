@@ -229,4 +229,10 @@ Vec3 SpacecraftPlant::FieldAt(const Vec3& p_N, int64_t t_ns) const {
 
 Vec3 SpacecraftPlant::FieldN() const { return FieldAt(state_.p_NB_N, t_ns_); }
 
+Vec3 SpacecraftPlant::SunN() const { return ephemeris_.Sun(static_cast<double>(t_ns_) * 1e-9); }
+
+double SpacecraftPlant::SunlitFraction() const {
+  return plant::SunlitFraction(state_.p_NB_N, SunN(), config_.orbit.shadow);
+}
+
 }  // namespace satsim::plant

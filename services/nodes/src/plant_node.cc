@@ -9,7 +9,6 @@
 #include "satsim/nodes/registry.h"
 #include "satsim/plant/constants.h"
 #include "satsim/plant/kepler.h"
-#include "satsim/plant/ephemeris.h"
 #include "satsim/plant/spacecraft_plant.h"
 #include "satsim/runtime/topics.h"
 
@@ -187,7 +186,7 @@ class PlantNode final : public Node {
     const Vec3 b_N = plant_->FieldN();
     const Vec3 b_B = s.q_NB.conjugate() * b_N;
     const Vec3 gg_B = plant_->GravityGradientTorqueB();
-    const Vec3 sun_N = plant::SunPositionN(epoch_, ctx.t_ns);
+    const Vec3 sun_N = plant_->SunN();
     const Vec3 u_sun_N = sun_N.normalized();
     for (int i = 0; i < 3; ++i) {
       e.b_N()[i] = b_N[i];
@@ -197,7 +196,7 @@ class PlantNode final : public Node {
     }
     e.sun_distance(sun_N.norm());
     e.gmst(epoch_.Gmst(ctx.t_ns));
-    e.sunlit_fraction(plant::SunlitFraction(s.p_NB_N, sun_N, config_.orbit.shadow));
+    e.sunlit_fraction(plant_->SunlitFraction());
     env_out_->Write(e);
 
     if (truth_csv_) {

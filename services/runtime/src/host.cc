@@ -149,7 +149,10 @@ Host::Host(const Scenario& scenario, std::vector<std::unique_ptr<Node>> nodes, c
     entries_.push_back(e);
     done_sink_->states[e.name];
     reports_[e.name];
-    for (const auto& out : nodes_[i]->outputs()) producers_[out->topic()].push_back(e.order);
+    for (const auto& out : nodes_[i]->outputs()) {
+      producers_[out->topic()].push_back(e.order);
+      if (out->rate() == OutputRate::kEveryStep) every_step_.insert({e.order, out->topic()});
+    }
     for (const auto& in : nodes_[i]->inputs()) consumer_processes_[in->topic()].insert(e.process);
   }
   for (const auto& e : entries_) {
@@ -165,10 +168,7 @@ Host::Host(const Scenario& scenario, std::vector<std::unique_ptr<Node>> nodes, c
 Host::~Host() = default;
 
 bool Host::EveryStep(int producer, const std::string& topic) const {
-  for (const auto& out : entries_[producer].node->outputs()) {
-    if (out->topic() == topic) return out->rate() == OutputRate::kEveryStep;
-  }
-  return false;
+  return every_step_.count({producer, topic}) > 0;
 }
 
 int Host::IndexOf(const std::string& name) const {
@@ -355,7 +355,7 @@ bool Host::InputsComplete(const Entry& e, uint64_t k, std::string* missing) cons
   return complete;
 }
 
-bool Host::RunNode(Entry& e, uint64_t k, int64_t t_ns, int64_t prev_t_ns, bool publish_done) {
+bool Host::RunNode(Entry& e, uint64_t k, int64_t t_ns, int64_t prev_t_ns, bool publish_done, int64_t* next_out) {
   if (!paced_) {
     const auto deadline = Clock::now() + std::chrono::duration<double>(scenario_.node_timeout_s * 2);
     std::unique_lock<std::mutex> lock(bus_.mutex());
@@ -417,18 +417,19 @@ bool Host::RunNode(Entry& e, uint64_t k, int64_t t_ns, int64_t prev_t_ns, bool p
     return false;
   }
   ++report.steps;
-  last_next_ = next;
+  if (next_out) *next_out = next;
   if (publish_done) PublishDone(e.name, k, ctx.t_ns, next, msg::NODE_OK, "", &e);
   return true;
 }
 
 bool Host::ClockBeginStep(uint64_t k, int64_t t_ns, int64_t prev_t_ns, const std::vector<std::string>& active) {
   Entry& clock = entries_[IndexOf(clock_name_)];
-  if (!RunNode(clock, k, t_ns, prev_t_ns, false)) {
+  int64_t next = kNever;
+  if (!RunNode(clock, k, t_ns, prev_t_ns, false, &next)) {
     PublishBegin(k, t_ns, prev_t_ns, msg::RUN_ABORTED, {}, abort_reason_);
     return false;
   }
-  PublishBegin(k, t_ns, prev_t_ns, msg::RUN_RUNNING, active, "", &clock, last_next_);
+  PublishBegin(k, t_ns, prev_t_ns, msg::RUN_RUNNING, active, "", &clock, next);
   return true;
 }
 
@@ -724,7 +725,7 @@ int Host::Run() {
       if (abort_reason_.empty()) abort_reason_ = sb.reason().to_string();
       spdlog::error("run aborted: {}", sb.reason());
       Finish("aborted", sb.reason().to_string());
-      return is_clock_ ? 1 : 1;
+      return 1;
     }
     k = sb.header().step();
     steps_ = k + 1;
@@ -743,7 +744,7 @@ int Host::Run() {
     for (const auto& a : sb.active_nodes()) active.insert(a.to_string());
     for (auto& e : entries_) {
       if (!e.local || !active.count(e.name) || e.name == clock_name_) continue;
-      if (!RunNode(e, k, sb.header().sim_time_ns(), sb.prev_time_ns(), true)) {
+      if (!RunNode(e, k, sb.header().sim_time_ns(), sb.prev_time_ns(), true, nullptr)) {
         if (is_clock_ && abort_reason_.empty()) break;   // a failed node: the clock aborts below
         if (!is_clock_) {
           // Our node failed (reported in its StepDone) or its inputs never came: wait for the clock's verdict.

@@ -145,7 +145,7 @@ TEST(Host, MultiRateSchedulesCostOnlyTheStepsTheyNeed) {
   Producer* clock_p = clock.get();
   auto slow = std::make_unique<Producer>("slow", kTopicP, 16 * kSec);
   Producer* slow_p = slow.get();
-  auto c = std::make_unique<Consumer>("c", kTopicP, 1000 * kSec);   // runs at 0 only, then at the end? never
+  auto c = std::make_unique<Consumer>("c", kTopicP, 1000 * kSec);   // runs at step 0 only (1000 s > 64 s)
   std::vector<std::unique_ptr<Node>> nodes;
   nodes.push_back(std::move(clock));
   nodes.push_back(std::move(slow));

@@ -88,6 +88,8 @@ class SpacecraftPlant {
   double RotationalEnergy() const;         // [J] 1/2 w.J(gamma)w (rigid part)
   Vec3 GravityGradientTorqueB() const;
   Vec3 FieldN() const;                     // [T] geomagnetic field at the spacecraft (the configured model)
+  Vec3 SunN() const;                       // [m] Earth centre -> Sun, the same ephemeris the dynamics use
+  double SunlitFraction() const;           // [-] with the configured shadow model
   long rhs_evaluations() const { return solver_.rhs_evaluations(); }
   const SpacecraftPlantConfig& config() const { return config_; }
 

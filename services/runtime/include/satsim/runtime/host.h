@@ -70,7 +70,8 @@ class Host {
   bool WaitBegin(uint64_t k, msg::StepBegin& out);
   bool InputsComplete(const Entry& e, uint64_t k, std::string* missing) const;
   int64_t RequiredStep(int producer, int consumer, uint64_t k) const;
-  bool RunNode(Entry& e, uint64_t k, int64_t t_ns, int64_t prev_t_ns, bool publish_done);
+  // Runs one node for step k; on success *next_out (if given) gets the next time it asked for.
+  bool RunNode(Entry& e, uint64_t k, int64_t t_ns, int64_t prev_t_ns, bool publish_done, int64_t* next_out);
   int ClockFinishStep(const msg::StepBegin& sb);
   // Runs the clock's node (the plant) for step k, then announces the step with its StepDone.
   bool ClockBeginStep(uint64_t k, int64_t t_ns, int64_t prev_t_ns, const std::vector<std::string>& active);
@@ -95,6 +96,7 @@ class Host {
   std::map<std::string, int> index_;
   std::map<std::string, std::vector<int>> producers_;    // topic -> producer node indices
   std::map<std::string, std::set<std::string>> consumer_processes_;
+  std::set<std::pair<int, std::string>> every_step_;      // (producer, topic) declared one sample per step
   bool is_clock_ = false;
   bool paced_ = false;
   std::unique_ptr<BeginSink> begin_sink_;
@@ -108,7 +110,6 @@ class Host {
   BusWriter* begin_writer_ = nullptr;
   std::map<std::string, BusWriter*> done_writers_;   // process -> its StepDone writer
   std::string clock_name_, clock_process_;
-  int64_t last_next_ = 0;   // the next time the node just run asked for
   std::map<std::string, NodeReport> reports_;
   uint64_t steps_ = 0;
   std::string abort_reason_;

@@ -153,7 +153,6 @@ class OutputBase {
   OutputRate rate() const { return rate_; }
   uint64_t written() const { return written_; }
   void Attach(BusWriter* writer) { writer_ = writer; }
-  bool attached() const { return writer_ != nullptr; }
 
  protected:
   void WriteRaw(const void* sample) {
