@@ -9,9 +9,9 @@
 #include <cstdint>
 #include <random>
 
-namespace satsim::devices {
+#include "satsim/devices/health.h"
 
-enum class Health { kNominal, kOff, kStuck, kBiased, kNoisy, kFailed };
+namespace satsim::devices {
 
 struct MagnetometerConfig {
   double rate_hz = 1.0;                    // [Hz] sample rate
@@ -36,7 +36,7 @@ class Magnetometer {
  public:
   explicit Magnetometer(const MagnetometerConfig& config);
   MagnetometerSample Measure(const Eigen::Vector3d& b_true_B);
-  void SetHealth(Health h) { config_.health = h; }
+  CommandResult SetHealth(Health h) { return ChangeHealth(&config_.health, h); }
   Health health() const { return config_.health; }
   const MagnetometerConfig& config() const { return config_; }
 
