@@ -21,7 +21,10 @@ add_library(satsim_nodes
   nodes/src/registry.cc
   nodes/src/plant_node.cc
   nodes/src/magnetometer_node.cc
-  nodes/src/fsw_monitor_node.cc)
+  nodes/src/fsw_monitor_node.cc
+  nodes/src/device_node.cc
+  nodes/src/device_nodes.cc
+  nodes/src/magnetometer_bridge_node.cc)
 target_include_directories(satsim_nodes PUBLIC nodes/include)
 target_link_libraries(satsim_nodes PUBLIC satsim_runtime satsim_plant satsim_devices satsim_fsw)
 
@@ -30,6 +33,9 @@ foreach(exe satsim-plant satsim-devices satsim-fsw satsim-ground)
   target_compile_definitions(${exe} PRIVATE SATSIM_EXECUTABLE="${exe}")
   target_link_libraries(${exe} PRIVATE satsim_nodes CLI11::CLI11)
 endforeach()
+
+add_executable(satsim-fake-magnetometer apps/fake_magnetometer_main.cc)
+target_link_libraries(satsim-fake-magnetometer PRIVATE satsim_devices CLI11::CLI11)
 
 add_executable(satsim apps/satsim_main.cc)
 target_link_libraries(satsim PRIVATE satsim_nodes CLI11::CLI11)
@@ -41,5 +47,5 @@ if(SATSIM_BUILD_TESTS)
 endif()
 
 if(SATSIM_BUILD_TESTS)
-  satsim_add_test(nodes_test SOURCES nodes/test/plant_node_test.cc LIBS satsim_nodes)
+  satsim_add_test(nodes_test SOURCES nodes/test/plant_node_test.cc nodes/test/device_nodes_test.cc LIBS satsim_nodes)
 endif()

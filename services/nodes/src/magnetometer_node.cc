@@ -2,6 +2,7 @@
 
 #include <cmath>
 
+#include "device_node.h"
 #include "satsim/devices/magnetometer.h"
 #include "satsim/nodes/registry.h"
 #include "satsim/runtime/topics.h"
@@ -11,26 +12,6 @@ namespace satsim::nodes {
 using namespace satsim::runtime;
 
 namespace {
-
-devices::Health ParseHealth(const std::string& h) {
-  if (h == "off") return devices::Health::kOff;
-  if (h == "stuck") return devices::Health::kStuck;
-  if (h == "biased") return devices::Health::kBiased;
-  if (h == "noisy") return devices::Health::kNoisy;
-  if (h == "failed") return devices::Health::kFailed;
-  return devices::Health::kNominal;
-}
-
-msg::DeviceHealth ToMsg(devices::Health h) {
-  switch (h) {
-    case devices::Health::kOff: return msg::HEALTH_OFF;
-    case devices::Health::kStuck: return msg::HEALTH_STUCK;
-    case devices::Health::kBiased: return msg::HEALTH_BIASED;
-    case devices::Health::kNoisy: return msg::HEALTH_NOISY;
-    case devices::Health::kFailed: return msg::HEALTH_FAILED;
-    default: return msg::HEALTH_NOMINAL;
-  }
-}
 
 devices::MagnetometerConfig ReadConfig(ConfigReader& r) {
   devices::MagnetometerConfig c;
@@ -42,18 +23,18 @@ devices::MagnetometerConfig ReadConfig(ConfigReader& r) {
   c.quantization = r.Number("quantization_nT", 0.0, 1e5, 0.0) * 1e-9;
   c.range = r.Number("range_nT", 1.0, 1e7, 100000.0) * 1e-9;
   c.seed = static_cast<uint64_t>(r.Integer("seed", 0, INT64_MAX, 1));
-  c.health = ParseHealth(r.Choice("health", {"nominal", "off", "stuck", "biased", "noisy", "failed"}, "nominal"));
   c.failure_bias_B = r.Vector3("failure_bias_nT", -1e6, 1e6, Eigen::Vector3d::Zero()) * 1e-9;
   c.failure_noise_factor = r.Number("failure_noise_factor", 1.0, 1e6, 10.0);
   return c;
 }
 
-class MagnetometerNode final : public Node {
+class MagnetometerNode final : public DeviceNode {
  public:
-  MagnetometerNode(const NodeSpec& spec, const Scenario& sc) : Node(spec.name, sc.spacecraft_id) {
+  MagnetometerNode(const NodeSpec& spec, const Scenario& sc) : DeviceNode(spec, sc) {
     ConfigReader r = NodeConfig(spec, sc);
     config_ = ReadConfig(r);
     device_id_ = static_cast<uint16_t>(r.Integer("device_id", 0, 65535, 0));
+    schedule_ = ReadFailureSchedule(r, &config_.health);
     r.Finish();
     model_ = std::make_unique<devices::Magnetometer>(config_);
     period_ns_ = static_cast<int64_t>(std::llround(1e9 / config_.rate_hz));
@@ -63,6 +44,7 @@ class MagnetometerNode final : public Node {
   }
 
   int64_t Step(const StepContext& ctx) override {
+    ApplyFailures(ctx, [&](devices::Health h) { return model_->SetHealth(h); });
     // The environment at this step (the plant runs first); otherwise the latest one.
     const msg::Environment* env = env_->latest();
     if (!env) throw std::runtime_error("no environment sample from the plant yet");
@@ -76,7 +58,7 @@ class MagnetometerNode final : public Node {
     m.device_id(device_id_);
     for (int i = 0; i < 3; ++i) m.b_meas_B()[i] = s.b_meas_B[i];
     m.valid(s.valid);
-    m.health(ToMsg(model_->health()));
+    m.health(HealthToMsg(model_->health()));
     out_->Write(m);
     ++samples_;
     if (!s.valid) ++invalid_;
@@ -84,6 +66,7 @@ class MagnetometerNode final : public Node {
   }
 
   void Finalize(nlohmann::json& metrics) override {
+    FinalizeCommon(metrics);
     metrics["magnetometer_samples"] = samples_;
     metrics["magnetometer_invalid_samples"] = invalid_;
   }

@@ -3,6 +3,7 @@
 #include <functional>
 #include <map>
 
+#include "device_nodes.h"
 #include "fsw_monitor_node.h"
 #include "magnetometer_node.h"
 #include "plant_node.h"
@@ -25,6 +26,15 @@ const std::map<std::string, Kind>& Kinds() {
       {"plant", {"satsim-plant", [](const NodeSpec& n, const Scenario& s) { return MakePlantNode(n, s); }}},
       {"magnetometer",
        {"satsim-devices", [](const NodeSpec& n, const Scenario& s) { return MakeMagnetometerNode(n, s); }}},
+      {"gnss", {"satsim-devices", [](const NodeSpec& n, const Scenario& s) { return MakeGnssNode(n, s); }}},
+      {"magnetorquer",
+       {"satsim-devices", [](const NodeSpec& n, const Scenario& s) { return MakeMagnetorquerNode(n, s); }}},
+      {"cmg", {"satsim-devices", [](const NodeSpec& n, const Scenario& s) { return MakeCmgNode(n, s); }}},
+      {"solar_array_drive",
+       {"satsim-devices", [](const NodeSpec& n, const Scenario& s) { return MakeSolarArrayDriveNode(n, s); }}},
+      {"thruster", {"satsim-devices", [](const NodeSpec& n, const Scenario& s) { return MakeThrusterNode(n, s); }}},
+      {"magnetometer_bridge",
+       {"satsim-devices", [](const NodeSpec& n, const Scenario& s) { return MakeMagnetometerBridgeNode(n, s); }}},
       {"fsw_monitor", {"satsim-fsw", [](const NodeSpec& n, const Scenario& s) { return MakeFswMonitorNode(n, s); }}},
   };
   return kinds;

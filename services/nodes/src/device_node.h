@@ -1,0 +1,53 @@
+// Common parts of the device nodes: health conversions, the failure schedule from the scenario
+// (`failures: [{at_s: 120, health: stuck}, ...]`), failure injection by command on satsim/dev/failure,
+// and the report of every health change on satsim/dev/failure/status.
+#pragma once
+
+#include <spdlog/spdlog.h>
+
+#include <cmath>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "satsim/devices/health.h"
+#include "satsim/nodes/registry.h"
+#include "satsim/runtime/node.h"
+#include "satsim/runtime/topics.h"
+
+namespace satsim::nodes {
+
+msg::DeviceHealth HealthToMsg(devices::Health h);
+devices::Health HealthFromMsg(msg::DeviceHealth h);
+// Reads `health` (initial) into *initial and `failures` (schedule), validating both.
+std::vector<devices::FailureEvent> ReadFailureSchedule(runtime::ConfigReader& r, devices::Health* initial);
+int64_t PeriodFromRate(runtime::ConfigReader& r, double fallback_hz);
+
+class DeviceNode : public runtime::Node {
+ public:
+  using SetHealthFn = std::function<devices::CommandResult(devices::Health)>;
+
+ protected:
+  DeviceNode(const runtime::NodeSpec& spec, const runtime::Scenario& sc) : Node(spec.name, sc.spacecraft_id) {
+    failure_cmd_ = &DeclareInput<msg::DeviceFailureCommand>("failure", topics::kDeviceFailure, runtime::QosKind::kCommand);
+    failure_status_ = &DeclareOutput<msg::DeviceFailureStatus>("failure_status", topics::kDeviceFailureStatus,
+                                                              runtime::QosKind::kCommand);
+  }
+  // Applies the schedule's changes due by ctx and the commands addressed to this node.
+  void ApplyFailures(const runtime::StepContext& ctx, const SetHealthFn& set_health);
+  // Logs a rejected command and counts it.
+  void CountCommand(const devices::CommandResult& r, const std::string& what);
+  void FinalizeCommon(nlohmann::json& m) const;
+
+  std::vector<devices::FailureEvent> schedule_;
+  uint64_t commands_accepted_ = 0, commands_rejected_ = 0, health_changes_ = 0;
+
+ private:
+  void Report(devices::Health h, const devices::CommandResult& r);
+  size_t next_failure_ = 0;
+  runtime::Input<msg::DeviceFailureCommand>* failure_cmd_;
+  runtime::Output<msg::DeviceFailureStatus>* failure_status_;
+  devices::Health health_now_ = devices::Health::kNominal;
+};
+
+}  // namespace satsim::nodes

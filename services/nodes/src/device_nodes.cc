@@ -1,0 +1,397 @@
+#include "device_nodes.h"
+
+#include <cmath>
+#include <stdexcept>
+
+#include "device_node.h"
+#include "satsim/devices/cmg.h"
+#include "satsim/devices/gnss.h"
+#include "satsim/devices/magnetorquer.h"
+#include "satsim/devices/solar_array_drive.h"
+#include "satsim/devices/thruster.h"
+#include "satsim/plant/constants.h"
+
+namespace satsim::nodes {
+
+using namespace satsim::runtime;
+using Eigen::Vector3d;
+
+namespace {
+
+constexpr double kDeg = constants::kDegToRad;
+
+template <class M>
+devices::CommandResult CheckSpacecraft(const M& c, uint16_t own) {
+  if (c.spacecraft_id() == own) return devices::CommandResult::Ok();
+  return devices::CommandResult::Reject("spacecraft_id = " + std::to_string(c.spacecraft_id()) +
+                                        " is not this device's spacecraft (" + std::to_string(own) + ")");
+}
+
+template <class Status>
+void StampCommandResult(Status& s, const devices::CommandResult& r) {
+  s.last_command_accepted(r.accepted);
+  s.reject_reason(r.reason.substr(0, 127));
+}
+
+// ------------------------------------------------------------------------------------------ GNSS
+class GnssNode final : public DeviceNode {
+ public:
+  GnssNode(const NodeSpec& spec, const Scenario& sc) : DeviceNode(spec, sc) {
+    ConfigReader r = NodeConfig(spec, sc);
+    period_ns_ = PeriodFromRate(r, 1.0);
+    c_.rate_hz = 1e9 / period_ns_;
+    c_.position_sigma = r.Number("position_sigma_m", 0.0, 1e5, 0.0);
+    c_.velocity_sigma = r.Number("velocity_sigma_mps", 0.0, 1e3, 0.0);
+    c_.attitude_sigma = r.Number("attitude_sigma_arcsec", 0.0, 1e6, 0.0) * kDeg / 3600.0;
+    c_.failure_position_bias_E = r.Vector3("failure_position_bias_m", -1e7, 1e7, Vector3d::Zero());
+    c_.failure_noise_factor = r.Number("failure_noise_factor", 1.0, 1e6, 10.0);
+    c_.seed = static_cast<uint64_t>(r.Integer("seed", 0, INT64_MAX, 1));
+    if (r.Has("outages")) {
+      for (ConfigReader& o : r.Sequence("outages")) {
+        devices::GnssOutage g{o.Number("start_s", 0, 1e10), o.Number("end_s", 0, 1e10)};
+        if (!(g.end_s > g.start_s)) o.Fail("end_s", "must be later than start_s");
+        o.Finish();
+        c_.outages.push_back(g);
+      }
+    }
+    schedule_ = ReadFailureSchedule(r, &c_.health);
+    device_id_ = static_cast<uint16_t>(r.Integer("device_id", 0, 65535, 0));
+    r.Finish();
+    model_ = std::make_unique<devices::GnssReceiver>(c_);
+    truth_ = &DeclareInput<msg::PlantTruth>("truth", topics::kPlantTruth);
+    env_ = &DeclareInput<msg::Environment>("environment", topics::kEnvironment);
+    out_ = &DeclareOutput<msg::GnssMeasurement>("meas", topics::kGnssMeas, QosKind::kData, OutputRate::kEveryStep);
+  }
+
+  int64_t Step(const StepContext& ctx) override {
+    ApplyFailures(ctx, [&](devices::Health h) { return model_->SetHealth(h); });
+    const msg::PlantTruth* t = truth_->latest();
+    const msg::Environment* e = env_->latest();
+    if (!t || !e || t->header().sim_time_ns() != ctx.t_ns || e->header().sim_time_ns() != ctx.t_ns) {
+      throw std::runtime_error("no plant truth and environment for this step");
+    }
+    const auto truth = devices::GnssTruth::FromInertial(
+        Vector3d(t->p_NB_N().data()), Vector3d(t->v_NB_N().data()),
+        Eigen::Quaterniond(t->q_NB()[0], t->q_NB()[1], t->q_NB()[2], t->q_NB()[3]), e->gmst(),
+        constants::kIers2010_EarthRate);
+    const devices::GnssFix f = model_->Measure(ctx.t(), truth);
+    msg::GnssMeasurement m;
+    m.device_id(device_id_);
+    for (int i = 0; i < 3; ++i) {
+      m.p_EB_E()[i] = f.p_EB_E[i];
+      m.v_EB_E()[i] = f.v_EB_E[i];
+    }
+    m.q_EB() = {f.q_EB.w(), f.q_EB.x(), f.q_EB.y(), f.q_EB.z()};
+    m.fix_time_ns(ctx.t_ns);
+    m.valid(f.valid);
+    m.health(HealthToMsg(model_->health()));
+    out_->Write(m);
+    ++fixes_;
+    if (!f.valid) ++invalid_;
+    return ctx.t_ns + period_ns_;
+  }
+
+  void Finalize(nlohmann::json& m) override {
+    FinalizeCommon(m);
+    m["gnss_fixes"] = fixes_;
+    m["gnss_invalid_fixes"] = invalid_;
+  }
+
+ private:
+  devices::GnssConfig c_;
+  std::unique_ptr<devices::GnssReceiver> model_;
+  int64_t period_ns_;
+  uint16_t device_id_ = 0;
+  uint64_t fixes_ = 0, invalid_ = 0;
+  Input<msg::PlantTruth>* truth_;
+  Input<msg::Environment>* env_;
+  Output<msg::GnssMeasurement>* out_;
+};
+
+// ---------------------------------------------------------------------------------- magnetorquers
+class MagnetorquerNode final : public DeviceNode {
+ public:
+  MagnetorquerNode(const NodeSpec& spec, const Scenario& sc) : DeviceNode(spec, sc) {
+    ConfigReader r = NodeConfig(spec, sc);
+    period_ns_ = PeriodFromRate(r, 1.0);
+    c_.max_dipole = r.Number("max_dipole_Am2", 1e-6, 1e5, 50.0);
+    c_.time_constant = r.Number("time_constant_s", 0.0, 1e3, 0.0);
+    c_.power_at_max = r.Number("power_at_max_W", 0.0, 1e4, 5.0);
+    c_.noise_sigma = r.Number("noise_sigma_Am2", 0.0, 1e4, 0.0);
+    c_.failure_bias_B = r.Vector3("failure_bias_Am2", -1e5, 1e5, Vector3d::Zero());
+    c_.failure_noise_factor = r.Number("failure_noise_factor", 1.0, 1e6, 10.0);
+    c_.seed = static_cast<uint64_t>(r.Integer("seed", 0, INT64_MAX, 1));
+    schedule_ = ReadFailureSchedule(r, &c_.health);
+    r.Finish();
+    model_ = std::make_unique<devices::Magnetorquers>(c_);
+    cmd_ = &DeclareInput<msg::MagnetorquerCommand>("cmd", topics::kMtbCommand, QosKind::kCommand);
+    act_ = &DeclareOutput<msg::MagnetorquerActuation>("actuation", topics::kMtbActuation, QosKind::kData,
+                                                     OutputRate::kEveryStep);
+    status_ = &DeclareOutput<msg::MagnetorquerStatus>("status", topics::kMtbStatus, QosKind::kData,
+                                                     OutputRate::kEveryStep);
+  }
+
+  int64_t Step(const StepContext& ctx) override {
+    ApplyFailures(ctx, [&](devices::Health h) { return model_->SetHealth(h); });
+    for (const auto& c : cmd_->samples()) {
+      devices::CommandResult res = CheckSpacecraft(c, spacecraft_id());
+      if (res.accepted) res = model_->Command(c.header().sim_time_ns() * 1e-9, Vector3d(c.m_cmd_B().data()), c.hold());
+      CountCommand(res, "magnetorquer command");
+      last_ = res;
+    }
+    const Vector3d m = model_->Output(ctx.t(), period_ns_ * 1e-9);
+    max_abs_ = std::max(max_abs_, m.cwiseAbs().maxCoeff());
+    msg::MagnetorquerActuation a;
+    for (int i = 0; i < 3; ++i) a.m_B()[i] = m[i];
+    act_->Write(a);
+    msg::MagnetorquerStatus s;
+    for (int i = 0; i < 3; ++i) s.m_applied_B()[i] = m[i];
+    s.power(model_->power());
+    s.energy(model_->energy());
+    StampCommandResult(s, last_);
+    s.health(HealthToMsg(model_->health()));
+    status_->Write(s);
+    return ctx.t_ns + period_ns_;
+  }
+
+  void Finalize(nlohmann::json& m) override {
+    FinalizeCommon(m);
+    m["mtb_energy_J"] = model_->energy();
+    m["mtb_dipole_impulse_Am2s"] = model_->dipole_impulse();
+    m["max_abs_dipole_Am2"] = max_abs_;
+  }
+
+ private:
+  devices::MagnetorquerConfig c_;
+  std::unique_ptr<devices::Magnetorquers> model_;
+  int64_t period_ns_;
+  double max_abs_ = 0;
+  devices::CommandResult last_;
+  Input<msg::MagnetorquerCommand>* cmd_;
+  Output<msg::MagnetorquerActuation>* act_;
+  Output<msg::MagnetorquerStatus>* status_;
+};
+
+// ------------------------------------------------------------------------------------------ CMGs
+class CmgNode final : public DeviceNode {
+ public:
+  CmgNode(const NodeSpec& spec, const Scenario& sc) : DeviceNode(spec, sc) {
+    ConfigReader r = NodeConfig(spec, sc);
+    period_ns_ = PeriodFromRate(r, 10.0);
+    c_.count = static_cast<int>(r.Integer("count", 1, 8, 4));
+    c_.h0 = r.Number("h0_Nms", 0.0, 1e5);
+    c_.max_rate = r.Number("max_rate_degps", 1e-3, 1e4, 60.0) * kDeg;
+    c_.max_accel = r.Number("max_accel_degps2", 1e-3, 1e6, 600.0) * kDeg;
+    c_.angle_quantization = r.Number("angle_quantization_deg", 0.0, 10.0, 0.0) * kDeg;
+    c_.angle_noise_sigma = r.Number("angle_noise_sigma_deg", 0.0, 10.0, 0.0) * kDeg;
+    c_.failure_rate_bias = r.Number("failure_rate_bias_degps", -1e3, 1e3, 0.0) * kDeg;
+    c_.failure_noise_factor = r.Number("failure_noise_factor", 1.0, 1e6, 10.0);
+    c_.seed = static_cast<uint64_t>(r.Integer("seed", 0, INT64_MAX, 1));
+    schedule_ = ReadFailureSchedule(r, &c_.health);
+    r.Finish();
+    model_ = std::make_unique<devices::CmgCluster>(c_);
+    cmd_ = &DeclareInput<msg::CmgCommand>("cmd", topics::kCmgCommand, QosKind::kCommand);
+    truth_ = &DeclareInput<msg::PlantTruth>("truth", topics::kPlantTruth);
+    act_ = &DeclareOutput<msg::CmgActuation>("actuation", topics::kCmgActuation, QosKind::kData, OutputRate::kEveryStep);
+    status_ = &DeclareOutput<msg::CmgStatus>("status", topics::kCmgStatus, QosKind::kData, OutputRate::kEveryStep);
+  }
+
+  int64_t Step(const StepContext& ctx) override {
+    ApplyFailures(ctx, [&](devices::Health h) { return model_->SetHealth(h); });
+    for (const auto& c : cmd_->samples()) {
+      devices::CommandResult res = CheckSpacecraft(c, spacecraft_id());
+      if (res.accepted) res = model_->Command(std::vector<double>(c.gimbal_rate_cmd().begin(), c.gimbal_rate_cmd().end()));
+      CountCommand(res, "CMG command");
+      last_ = res;
+    }
+    const msg::PlantTruth* t = truth_->latest();
+    if (!t || t->header().sim_time_ns() != ctx.t_ns) throw std::runtime_error("no plant truth for this step");
+    if (static_cast<int>(t->gimbal_angle().size()) != c_.count) {
+      throw std::runtime_error("the plant has " + std::to_string(t->gimbal_angle().size()) + " CMGs; this device has " +
+                               std::to_string(c_.count));
+    }
+    const auto& rates = model_->Output(period_ns_ * 1e-9);
+    for (double u : rates) max_rate_ = std::max(max_rate_, std::abs(u));
+    msg::CmgActuation a;
+    a.gimbal_rate(std::vector<double>(rates.begin(), rates.end()));
+    act_->Write(a);
+    msg::CmgStatus s;
+    s.gimbal_angle_meas(model_->MeasureAngles(std::vector<double>(t->gimbal_angle().begin(), t->gimbal_angle().end())));
+    s.gimbal_rate(std::vector<double>(rates.begin(), rates.end()));
+    s.h0(c_.h0);
+    StampCommandResult(s, last_);
+    s.health(HealthToMsg(model_->health()));
+    status_->Write(s);
+    return ctx.t_ns + period_ns_;
+  }
+
+  void Finalize(nlohmann::json& m) override {
+    FinalizeCommon(m);
+    m["cmg_max_gimbal_rate_degps"] = max_rate_ / kDeg;
+  }
+
+ private:
+  devices::CmgConfig c_;
+  std::unique_ptr<devices::CmgCluster> model_;
+  int64_t period_ns_;
+  double max_rate_ = 0;
+  devices::CommandResult last_;
+  Input<msg::CmgCommand>* cmd_;
+  Input<msg::PlantTruth>* truth_;
+  Output<msg::CmgActuation>* act_;
+  Output<msg::CmgStatus>* status_;
+};
+
+// ------------------------------------------------------------------------------- solar-array drive
+class SolarArrayDriveNode final : public DeviceNode {
+ public:
+  SolarArrayDriveNode(const NodeSpec& spec, const Scenario& sc) : DeviceNode(spec, sc) {
+    ConfigReader r = NodeConfig(spec, sc);
+    period_ns_ = PeriodFromRate(r, 1.0);
+    c_.step_angle = r.Number("step_angle_deg", 1e-5, 90.0, 0.1) * kDeg;
+    c_.step_rate = r.Number("step_rate_hz", 1e-3, 1e5, 10.0);
+    c_.park_angle = r.Number("park_angle_deg", -180.0, 180.0, 0.0) * kDeg;
+    c_.min_angle = r.Number("min_angle_deg", -360.0, 360.0, -180.0) * kDeg;
+    c_.max_angle = r.Number("max_angle_deg", -360.0, 360.0, 180.0) * kDeg;
+    c_.initial_angle = r.Number("initial_angle_deg", -360.0, 360.0, 0.0) * kDeg;
+    c_.failure_step_offset = r.Integer("failure_step_offset", -1000000, 1000000, 0);
+    if (!(c_.min_angle < c_.max_angle)) r.Fail("max_angle_deg", "must be greater than min_angle_deg");
+    schedule_ = ReadFailureSchedule(r, &c_.health);
+    r.Finish();
+    model_ = std::make_unique<devices::SolarArrayDrive>(c_);
+    cmd_ = &DeclareInput<msg::SolarArrayCommand>("cmd", topics::kSadCommand, QosKind::kCommand);
+    act_ = &DeclareOutput<msg::SolarArrayActuation>("actuation", topics::kSadActuation, QosKind::kData,
+                                                   OutputRate::kEveryStep);
+    status_ = &DeclareOutput<msg::SolarArrayStatus>("status", topics::kSadStatus, QosKind::kData, OutputRate::kEveryStep);
+  }
+
+  int64_t Step(const StepContext& ctx) override {
+    ApplyFailures(ctx, [&](devices::Health h) { return model_->SetHealth(h); });
+    for (const auto& c : cmd_->samples()) {
+      devices::CommandResult res = CheckSpacecraft(c, spacecraft_id());
+      if (res.accepted) {
+        const devices::SadMode mode = c.mode() == msg::SAD_GOTO ? devices::SadMode::kGoto
+                                      : c.mode() == msg::SAD_PARK ? devices::SadMode::kPark
+                                                                  : devices::SadMode::kHold;
+        res = model_->Command(mode, c.angle_cmd());
+      }
+      CountCommand(res, "solar-array command");
+      last_ = res;
+    }
+    const double rate = model_->Output(period_ns_ * 1e-9);
+    msg::SolarArrayActuation a;
+    a.panel_rate(rate);
+    a.panel_accel(0.0);
+    act_->Write(a);
+    msg::SolarArrayStatus s;
+    s.angle_meas(model_->angle_meas());
+    s.rate(rate);
+    s.step_count(model_->step_count());
+    s.moving(model_->moving());
+    StampCommandResult(s, last_);
+    s.health(HealthToMsg(model_->health()));
+    status_->Write(s);
+    return ctx.t_ns + period_ns_;
+  }
+
+  void Finalize(nlohmann::json& m) override {
+    FinalizeCommon(m);
+    m["sad_final_angle_deg"] = model_->angle() / kDeg;
+  }
+
+ private:
+  devices::SadConfig c_;
+  std::unique_ptr<devices::SolarArrayDrive> model_;
+  int64_t period_ns_;
+  devices::CommandResult last_;
+  Input<msg::SolarArrayCommand>* cmd_;
+  Output<msg::SolarArrayActuation>* act_;
+  Output<msg::SolarArrayStatus>* status_;
+};
+
+// -------------------------------------------------------------------------------------- thruster
+class ThrusterNode final : public DeviceNode {
+ public:
+  ThrusterNode(const NodeSpec& spec, const Scenario& sc) : DeviceNode(spec, sc) {
+    ConfigReader r = NodeConfig(spec, sc);
+    period_ns_ = PeriodFromRate(r, 1.0);
+    c_.thrust = r.Number("thrust_N", 0.0, 1e5);
+    c_.isp = r.Number("isp_s", 1.0, 1e5);
+    c_.min_on_time = r.Number("min_on_time_s", 0.0, 1e5, 1.0);
+    c_.propellant_mass = r.Number("propellant_kg", 0.0, 1e6);
+    c_.u_thrust_B = r.Vector3("direction_B", -1.0, 1.0, Vector3d::UnitZ());
+    if (c_.u_thrust_B.norm() < 1e-6) r.Fail("direction_B", "must not be the zero vector");
+    c_.p_BT_B = r.Vector3("position_B_m", -100.0, 100.0, Vector3d::Zero());
+    c_.failure_thrust_factor = r.Number("failure_thrust_factor", 0.0, 10.0, 0.5);
+    schedule_ = ReadFailureSchedule(r, &c_.health);
+    r.Finish();
+    model_ = std::make_unique<devices::Thruster>(c_);
+    cmd_ = &DeclareInput<msg::ThrusterCommand>("cmd", topics::kThrusterCommand, QosKind::kCommand);
+    act_ = &DeclareOutput<msg::ThrusterActuation>("actuation", topics::kThrusterActuation, QosKind::kData,
+                                                 OutputRate::kEveryStep);
+    status_ = &DeclareOutput<msg::ThrusterStatus>("status", topics::kThrusterStatus, QosKind::kData,
+                                                 OutputRate::kEveryStep);
+  }
+
+  int64_t Step(const StepContext& ctx) override {
+    ApplyFailures(ctx, [&](devices::Health h) { return model_->SetHealth(h); });
+    for (const auto& c : cmd_->samples()) {
+      devices::CommandResult res = CheckSpacecraft(c, spacecraft_id());
+      if (res.accepted) res = model_->Command(c.header().sim_time_ns() * 1e-9, c.fire());
+      CountCommand(res, "thruster command");
+      last_ = res;
+    }
+    // The interval until this node runs again: its period, or sooner when the valve must change.
+    int64_t next = ctx.t_ns + period_ns_;
+    const double change = model_->NextChange(ctx.t());
+    if (std::isfinite(change) && change * 1e9 < next) next = std::max(ctx.t_ns + 1, static_cast<int64_t>(std::ceil(change * 1e9)));
+    const devices::ThrusterOutput o = model_->Output(ctx.t(), (next - ctx.t_ns) * 1e-9);
+    msg::ThrusterActuation a;
+    a.thrust(o.thrust);
+    a.mass_flow(o.mass_flow);
+    for (int i = 0; i < 3; ++i) {
+      a.u_thrust_B()[i] = c_.u_thrust_B.normalized()[i];
+      a.p_BT_B()[i] = c_.p_BT_B[i];
+    }
+    act_->Write(a);
+    msg::ThrusterStatus s;
+    s.valve_open(model_->valve_open());
+    s.thrust(o.thrust);
+    s.propellant_mass(model_->propellant_mass());
+    s.on_time(model_->on_time());
+    StampCommandResult(s, last_);
+    s.health(HealthToMsg(model_->health()));
+    status_->Write(s);
+    return next;
+  }
+
+  void Finalize(nlohmann::json& m) override {
+    FinalizeCommon(m);
+    m["thruster_on_time_s"] = model_->on_time();
+    m["thruster_impulse_Ns"] = model_->impulse();
+    m["thruster_propellant_used_kg"] = c_.propellant_mass - model_->propellant_mass();
+  }
+
+ private:
+  devices::ThrusterConfig c_;
+  std::unique_ptr<devices::Thruster> model_;
+  int64_t period_ns_;
+  devices::CommandResult last_;
+  Input<msg::ThrusterCommand>* cmd_;
+  Output<msg::ThrusterActuation>* act_;
+  Output<msg::ThrusterStatus>* status_;
+};
+
+}  // namespace
+
+std::unique_ptr<Node> MakeGnssNode(const NodeSpec& s, const Scenario& sc) { return std::make_unique<GnssNode>(s, sc); }
+std::unique_ptr<Node> MakeMagnetorquerNode(const NodeSpec& s, const Scenario& sc) {
+  return std::make_unique<MagnetorquerNode>(s, sc);
+}
+std::unique_ptr<Node> MakeCmgNode(const NodeSpec& s, const Scenario& sc) { return std::make_unique<CmgNode>(s, sc); }
+std::unique_ptr<Node> MakeSolarArrayDriveNode(const NodeSpec& s, const Scenario& sc) {
+  return std::make_unique<SolarArrayDriveNode>(s, sc);
+}
+std::unique_ptr<Node> MakeThrusterNode(const NodeSpec& s, const Scenario& sc) { return std::make_unique<ThrusterNode>(s, sc); }
+
+}  // namespace satsim::nodes
