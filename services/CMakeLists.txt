@@ -24,7 +24,9 @@ add_library(satsim_nodes
   nodes/src/fsw_monitor_node.cc
   nodes/src/device_node.cc
   nodes/src/device_nodes.cc
-  nodes/src/magnetometer_bridge_node.cc)
+  nodes/src/magnetometer_bridge_node.cc
+  nodes/src/safe_mode_node.cc
+  nodes/src/safe_mode_evaluator_node.cc)
 target_include_directories(satsim_nodes PUBLIC nodes/include)
 target_link_libraries(satsim_nodes PUBLIC satsim_runtime satsim_plant satsim_devices satsim_fsw)
 

@@ -394,15 +394,35 @@ int RunDistributed(const runtime::Scenario& sc, const std::string& dir, const st
 
 }  // namespace
 
+// The scenario's figures: each gnuplot script runs with `dir` set to the run's folder and writes PNGs to
+// DIR/plots/. A failing script is reported; the run's result stands.
+void MakePlots(const runtime::Scenario& sc, const std::string& dir) {
+  if (sc.plots.empty()) return;
+  std::error_code ec;
+  fs::create_directories(dir + "/plots", ec);
+  for (const auto& script : sc.plots) {
+    const std::string log = dir + "/logs/plot-" + fs::path(script).stem().string() + ".log";
+    const pid_t pid = Spawn("/usr/bin/gnuplot", {"-e", "dir='" + fs::absolute(dir).string() + "'", script}, log);
+    int status = 0;
+    waitpid(pid, &status, 0);
+    if (WIFEXITED(status) && WEXITSTATUS(status) == 0) {
+      std::printf("  plots: %s -> %s/plots/\n", script.c_str(), dir.c_str());
+    } else {
+      std::printf("  plots: %s FAILED (see %s)\n", script.c_str(), log.c_str());
+    }
+  }
+}
+
 int main(int argc, char** argv) {
   CLI::App app{"satsim: a distributed satellite simulator"};
   app.require_subcommand(1);
   std::string scenario_path, out_dir;
-  bool inprocess = false;
+  bool inprocess = false, no_plots = false;
   auto* run = app.add_subcommand("run", "run a scenario");
   run->add_option("scenario", scenario_path, "scenario YAML file")->required();
   run->add_option("--out", out_dir, "output folder (created)")->required();
   run->add_flag("--inprocess", inprocess, "run every node wired in this one process");
+  run->add_flag("--no-plots", no_plots, "skip the scenario's plots");
   auto* validate = app.add_subcommand("validate", "check a scenario without running it");
   validate->add_option("scenario", scenario_path, "scenario YAML file")->required();
   CLI11_PARSE(app, argc, argv);
@@ -433,7 +453,9 @@ int main(int argc, char** argv) {
   fs::remove(out_dir + "/progress", ec);
   const std::string abs_scenario = fs::absolute(scenario_path).string();
   try {
-    return inprocess ? RunInProcess(sc, out_dir) : RunDistributed(sc, out_dir, abs_scenario);
+    const int rc = inprocess ? RunInProcess(sc, out_dir) : RunDistributed(sc, out_dir, abs_scenario);
+    if (rc == 0 && !no_plots) MakePlots(sc, out_dir);
+    return rc;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "satsim: %s\n", e.what());
     return 1;

@@ -8,6 +8,7 @@
 
 #include "satsim/nodes/registry.h"
 #include "satsim/plant/constants.h"
+#include "satsim/plant/ephemeris.h"
 #include "satsim/plant/kepler.h"
 #include "satsim/plant/spacecraft_plant.h"
 #include "satsim/runtime/topics.h"
@@ -41,9 +42,21 @@ class PlantNode final : public Node {
 
     ConfigReader att = r.Child("attitude");
     config_.J0_B = Vec3(att.Vector3("inertia_diag_kgm2", 1e-6, 1e9)).asDiagonal();
-    const auto q = att.Has("q_NB") ? att.Numbers("q_NB", 4, -1.0, 1.0) : std::vector<double>{1, 0, 0, 0};
+    // The initial attitude relative to N (q_NB), to the orbital frame O (q_OB) or to paper 000's Sun
+    // target frame S at the epoch (q_SB): exactly one of them.
+    int given = 0;
+    std::string key = "q_NB";
+    for (const char* k : {"q_NB", "q_OB", "q_SB"}) {
+      if (att.Has(k)) {
+        ++given;
+        key = k;
+      }
+    }
+    if (given > 1) att.Fail(key, "give one initial attitude: q_NB, q_OB or q_SB");
+    const auto q = given ? att.Numbers(key, 4, -1.0, 1.0) : std::vector<double>{1, 0, 0, 0};
     q_NB0_ = plant::Quat(q[0], q[1], q[2], q[3]);
-    if (std::abs(q_NB0_.norm() - 1.0) > 1e-6) att.Fail("q_NB", "must be a unit quaternion (scalar first)");
+    if (std::abs(q_NB0_.norm() - 1.0) > 1e-6) att.Fail(key, "must be a unit quaternion (scalar first)");
+    attitude_reference_ = key == "q_OB" ? "orbital" : key == "q_SB" ? "sun_target" : "inertial";
     w_NB_B0_ = att.Vector3("w_NB_B_degps", -360.0, 360.0, Vec3::Zero()) * constants::kDegToRad;
     att.Finish();
 
@@ -118,7 +131,7 @@ class PlantNode final : public Node {
     s0.p_NB_N = s.p_N;
     s0.v_NB_N = s.v_N;
     s0.mass = mass_;
-    s0.q_NB = q_NB0_;
+    s0.q_NB = InitialAttitude(s.p_N, s.v_N);
     s0.w_NB_B = w_NB_B0_;
     s0.panel_angle = panel_angle0_;
     s0.gimbal_angle = gimbal_angles0_;
@@ -217,7 +230,11 @@ class PlantNode final : public Node {
     }
     if (!plant_) return;
     m["angular_momentum_rel_drift"] = (plant_->AngularMomentumN() - h0_).norm() / std::max(h0_.norm(), 1e-300);
-    m["rotational_energy_rel_drift"] = std::abs(plant_->RotationalEnergy() - e0_) / std::max(e0_, 1e-300);
+    if (e0_ > 0) {
+      m["rotational_energy_rel_drift"] = std::abs(plant_->RotationalEnergy() - e0_) / e0_;
+    } else {
+      m["rotational_energy_change_J"] = plant_->RotationalEnergy() - e0_;
+    }
     m["final_altitude_km"] = (plant_->state().p_NB_N.norm() - constants::kWgs84_Re) * 1e-3;
     m["final_rate_degps"] = plant_->state().w_NB_B.norm() / constants::kDegToRad;
     m["plant_rhs_evaluations"] = plant_->rhs_evaluations();
@@ -225,7 +242,29 @@ class PlantNode final : public Node {
   }
 
  private:
+  // q_NB from the configured q and its reference: inertial N; orbital O (paper 000: o2 radial, o3 = -n);
+  // sun_target S (paper 000, eq. 3: s2 to the Sun, s3 = s x n / |s x n|) at the epoch.
+  plant::Quat InitialAttitude(const Vec3& p_N, const Vec3& v_N) const {
+    if (attitude_reference_ == "inertial") return q_NB0_;
+    const Vec3 n = p_N.cross(v_N).normalized();
+    plant::Mat3 R;
+    if (attitude_reference_ == "orbital") {
+      const Vec3 o2 = p_N.normalized(), o3 = -n;
+      R.col(0) = o3.cross(o2);
+      R.col(1) = o2;
+      R.col(2) = o3;
+    } else {
+      const Vec3 s2 = plant::SunPositionN(epoch_, 0).normalized();
+      const Vec3 s3 = s2.cross(n).normalized();
+      R.col(0) = s2.cross(s3);
+      R.col(1) = s2;
+      R.col(2) = s3;
+    }
+    return (plant::Quat(R) * q_NB0_).normalized();
+  }
+
   plant::Epoch epoch_;
+  std::string attitude_reference_ = "inertial";
   plant::SpacecraftPlantConfig config_;
   plant::SpacecraftInputs inputs_;
   double mass_ = 1000;

@@ -7,6 +7,7 @@
 #include "fsw_monitor_node.h"
 #include "magnetometer_node.h"
 #include "plant_node.h"
+#include "safe_mode_nodes.h"
 
 namespace satsim::nodes {
 
@@ -35,6 +36,9 @@ const std::map<std::string, Kind>& Kinds() {
       {"thruster", {"satsim-devices", [](const NodeSpec& n, const Scenario& s) { return MakeThrusterNode(n, s); }}},
       {"magnetometer_bridge",
        {"satsim-devices", [](const NodeSpec& n, const Scenario& s) { return MakeMagnetometerBridgeNode(n, s); }}},
+      {"fsw_safe_mode", {"satsim-fsw", [](const NodeSpec& n, const Scenario& s) { return MakeSafeModeNode(n, s); }}},
+      {"safe_mode_evaluator",
+       {"satsim-plant", [](const NodeSpec& n, const Scenario& s) { return MakeSafeModeEvaluatorNode(n, s); }}},
       {"fsw_monitor", {"satsim-fsw", [](const NodeSpec& n, const Scenario& s) { return MakeFswMonitorNode(n, s); }}},
   };
   return kinds;

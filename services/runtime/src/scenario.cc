@@ -1,5 +1,7 @@
 #include "satsim/runtime/scenario.h"
 
+#include <filesystem>
+
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
@@ -67,6 +69,15 @@ Scenario LoadScenario(const std::string& path) {
   const double duration_s = sc.Number("duration_s", 1e-3, 50.0 * 365.25 * 86400.0);
   s.duration_ns = static_cast<int64_t>(std::llround(duration_s * 1e9));
   s.spacecraft_id = static_cast<uint16_t>(sc.Integer("spacecraft_id", 1, 65535, 1));
+  if (sc.Has("plots")) {
+    // Paths relative to the scenario file's folder.
+    const std::filesystem::path base = std::filesystem::absolute(path).parent_path();
+    for (const auto& p : sc.node()["plots"]) {
+      const std::filesystem::path script = (base / p.as<std::string>()).lexically_normal();
+      if (!std::filesystem::exists(script)) sc.Fail("plots", "names '" + p.as<std::string>() + "', which does not exist");
+      s.plots.push_back(script.string());
+    }
+  }
   sc.Finish();
 
   ConfigReader rt = top.OptionalChild("runtime");

@@ -41,6 +41,7 @@ struct Scenario {
   double node_timeout_s = 5.0;   // a node silent this long (wall time) is lost
   DdsSettings dds;
   std::vector<NodeSpec> nodes;   // in execution order
+  std::vector<std::string> plots;   // gnuplot scripts (absolute paths) the launcher runs after the run
   YAML::Node root;
 
   const NodeSpec* FindNode(const std::string& name) const;

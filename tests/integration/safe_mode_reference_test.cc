@@ -1,0 +1,54 @@
+// Reference test of paper 000: scenarios/safe_mode_sso.yaml over real processes (every node its own
+// process), checked against the paper's results, and the same run in one process giving the same truth.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+
+#include "harness.h"
+
+using namespace satsim::test;
+
+TEST(SafeModeReference, PapersResultsOverDdsAndInProcessAlike) {
+  const std::string dir = TestDir("safe_mode_sso");
+  const std::string scenario = SourceDir() + "/scenarios/safe_mode_sso.yaml";
+  const Result r = RunSatsim({"run", scenario, "--out", dir + "/dist"}, 36, dir + "/dist.txt");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const auto s = ReadJson(dir + "/dist/summary.json");
+  const auto& m = s["metrics"];
+  // Paper: from phi_sp = pi the transient is over by the start of orbit 4.
+  EXPECT_GE(m["stage1_end_orbit"].get<int>(), 2);
+  EXPECT_LE(m["stage1_end_orbit"].get<int>(), 4);
+  // Paper: the panels turn at the start of orbit 7.
+  EXPECT_EQ(m["panel_turn_orbit"], 7);
+  // Afterwards (orbits 8..15) phi_sp small and steady: the bound this implementation reaches
+  // (docs/safe_mode.md): orbit means below 25 deg, never above 40 deg, orbit means within 8 deg of each other.
+  const auto means = m["phi_sp_deg_orbit_mean"].get<std::vector<double>>();
+  const auto maxes = m["phi_sp_deg_orbit_max"].get<std::vector<double>>();
+  ASSERT_EQ(means.size(), 15u);
+  EXPECT_NEAR(maxes[0], 180.0, 0.5);   // the worst case at the start
+  double lo = 1e9, hi = -1e9;
+  for (size_t i = 7; i < 15; ++i) {
+    EXPECT_LT(means[i], 25.0) << "orbit " << i + 1;
+    EXPECT_LT(maxes[i], 40.0) << "orbit " << i + 1;
+    lo = std::min(lo, means[i]);
+    hi = std::max(hi, means[i]);
+  }
+  EXPECT_LT(hi - lo, 8.0);
+  // The dipole limit is never exceeded; the magnetorquers are never on outside full sunlight after damping.
+  EXPECT_LE(m["max_abs_dipole_Am2"].get<double>(), 50.0 + 1e-9);
+  EXPECT_EQ(m["sunlit_only_violations"], 0);
+  EXPECT_GT(m["mtb_dipole_impulse_Am2s"].get<double>(), 0.0);
+  EXPECT_NEAR(m["gamma_deg"].get<double>(), m["fsw_gamma_cmd_deg"].get<double>(), 0.1);   // the drive got there
+  for (const char* fig : {"fig1_phi_sp", "fig2_alpha", "fig3_orbits5_15", "fig4_torques", "fig5_dipole_orbits6_7"}) {
+    EXPECT_GT(std::filesystem::file_size(dir + "/dist/plots/" + std::string(fig) + ".png"), 10000u) << fig;
+  }
+  for (const char* node : {"plant", "gnss", "magnetometer", "fsw", "mtb", "sad", "evaluator"}) {
+    EXPECT_EQ(s["nodes"][node]["exit_status"], "exit 0") << node;
+  }
+
+  const Result in = RunSatsim({"run", scenario, "--out", dir + "/inproc", "--inprocess", "--no-plots"}, 36,
+                              dir + "/inproc.txt");
+  ASSERT_EQ(in.exit_code, 0) << in.output;
+  EXPECT_TRUE(ReadFile(dir + "/dist/truth.csv") == ReadFile(dir + "/inproc/truth.csv"));
+  EXPECT_EQ(ReadJson(dir + "/inproc/summary.json")["metrics"], m);
+}
