@@ -6,6 +6,6 @@ target_include_directories(satsim_fsw PUBLIC include)
 target_link_libraries(satsim_fsw PUBLIC Eigen3::Eigen satsim_plant)
 
 if(SATSIM_BUILD_TESTS)
-  satsim_add_test(fsw_test SOURCES test/field_monitor_test.cc test/attitude_math_test.cc test/magnetic_control_test.cc
+  satsim_add_test(fsw_test SOURCES test/field_monitor_test.cc test/attitude_math_test.cc test/magnetic_control_test.cc test/safe_mode_test.cc
                   LIBS satsim_fsw)
 endif()
