@@ -1,6 +1,6 @@
 # devices/: device models (what each real unit reports or does). No DDS, no ports.
 add_library(satsim_devices src/health.cc src/magnetometer.cc src/gnss.cc src/magnetorquer.cc src/cmg.cc
-            src/solar_array_drive.cc src/thruster.cc src/frame_codec.cc)
+            src/solar_array_drive.cc src/thruster.cc src/frame_codec.cc src/attitude_sensor.cc)
 target_include_directories(satsim_devices PUBLIC include)
 target_link_libraries(satsim_devices PUBLIC Eigen3::Eigen)
 

@@ -26,7 +26,9 @@ add_library(satsim_nodes
   nodes/src/device_nodes.cc
   nodes/src/magnetometer_bridge_node.cc
   nodes/src/safe_mode_node.cc
-  nodes/src/safe_mode_evaluator_node.cc)
+  nodes/src/safe_mode_evaluator_node.cc
+  nodes/src/cmg_slew_node.cc
+  nodes/src/cmg_slew_evaluator_node.cc)
 target_include_directories(satsim_nodes PUBLIC nodes/include)
 target_link_libraries(satsim_nodes PUBLIC satsim_runtime satsim_plant satsim_devices satsim_fsw)
 

@@ -1,7 +1,8 @@
 # Integration tests: real processes over DDS, started through the launcher.
 add_executable(integration_test integration/harness.cc integration/tumble_test.cc integration/failure_test.cc
   integration/bridge_test.cc
-  integration/safe_mode_reference_test.cc)
+  integration/safe_mode_reference_test.cc
+  integration/cmg_reference_test.cc)
 target_link_libraries(integration_test PRIVATE yaml-cpp nlohmann_json::nlohmann_json GTest::gtest GTest::gtest_main)
 target_compile_definitions(integration_test PRIVATE
   SATSIM_SOURCE_DIR_DEFAULT="${CMAKE_SOURCE_DIR}" SATSIM_BIN_DIR_DEFAULT="${CMAKE_BINARY_DIR}/bin")

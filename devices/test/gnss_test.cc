@@ -99,3 +99,36 @@ TEST(Gnss, OutagesAndFailureModes) {
   EXPECT_FALSE(r.SetHealth(Health::kNominal).accepted);
   EXPECT_FALSE(r.Measure(24, Truth()).valid);
 }
+
+#include "satsim/devices/attitude_sensor.h"
+
+TEST(AttitudeSensor, NoiseStatisticsAndStuck) {
+  AttitudeSensorConfig c;
+  c.attitude_sigma = 2e-5;
+  c.rate_sigma = 1e-5;
+  c.rate_bias_B = Eigen::Vector3d(1e-4, 0, 0);
+  c.seed = 11;
+  AttitudeSensor s(c);
+  const Eigen::Quaterniond q(Eigen::AngleAxisd(1.0, Eigen::Vector3d(0, 1, 1).normalized()));
+  const Eigen::Vector3d w(0.01, -0.02, 0.03);
+  const int n = 20000;
+  Eigen::Vector3d sw = Eigen::Vector3d::Zero(), sw2 = sw, sa2 = sw;
+  for (int i = 0; i < n; ++i) {
+    const AttitudeSample m = s.Measure(q, w);
+    const Eigen::Vector3d dw = m.w_NB_B - w;
+    sw += dw;
+    sw2 += dw.cwiseProduct(dw);
+    const Eigen::AngleAxisd aa(q.conjugate() * m.q_NB);
+    const Eigen::Vector3d da = aa.angle() * aa.axis();
+    sa2 += da.cwiseProduct(da);
+  }
+  for (int i = 0; i < 3; ++i) {
+    const double mean = sw[i] / n;
+    EXPECT_NEAR(mean, c.rate_bias_B[i], 4 * c.rate_sigma / std::sqrt(n));
+    EXPECT_NEAR(std::sqrt(sw2[i] / n - mean * mean), c.rate_sigma, 4 * c.rate_sigma / std::sqrt(2.0 * n));
+    EXPECT_NEAR(std::sqrt(sa2[i] / n), c.attitude_sigma, 4 * c.attitude_sigma / std::sqrt(2.0 * n));
+  }
+  const AttitudeSample last = s.Measure(q, w);
+  s.SetHealth(Health::kStuck);
+  EXPECT_EQ(s.Measure(q, -w).w_NB_B, last.w_NB_B);
+}

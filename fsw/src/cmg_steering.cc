@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <vector>
 
 namespace satsim::fsw {
 
@@ -59,24 +60,26 @@ double PsiOfDelta(const Eigen::Vector3d& H, double Delta) {
   return a ? CmgGeometry::FromAngles(*a).Psi() : std::numeric_limits<double>::quiet_NaN();
 }
 
-OptimalConfiguration OptimizeDelta(const Eigen::Vector3d& H, double step, double tol) {
+OptimalConfiguration OptimizeDelta(const Eigen::Vector3d& H, double step, double tol, double prefer) {
   OptimalConfiguration out;
   const DeltaRange r = FeasibleDelta(H);
   if (!r.valid()) return out;
   const int n = std::max(2, static_cast<int>(std::ceil((r.b - r.a) / step)));
-  int best = -1;
-  double best_psi = -1;
+  std::vector<double> grid(n + 1);
+  double top = -1;
   for (int i = 0; i <= n; ++i) {
-    const double d = r.a + (r.b - r.a) * i / n;
-    const double p = PsiOfDelta(H, d);
+    grid[i] = PsiOfDelta(H, r.a + (r.b - r.a) * i / n);
     ++out.evaluations;
-    // Ties (Psi is even in Delta when H = 0) go to the larger Delta.
-    if (std::isfinite(p) && p >= best_psi - 1e-15) {
-      best_psi = p;
-      best = i;
-    }
+    if (std::isfinite(grid[i])) top = std::max(top, grid[i]);
   }
-  if (best < 0) return out;
+  if (top < 0) return out;
+  int best = -1;
+  for (int i = 0; i <= n; ++i) {
+    if (!(std::isfinite(grid[i]) && grid[i] >= top * (1 - 1e-6))) continue;
+    const double d = r.a + (r.b - r.a) * i / n;
+    if (best < 0 || std::abs(d - prefer) < std::abs(r.a + (r.b - r.a) * best / n - prefer)) best = i;
+  }
+  const double best_psi = grid[best];
   double lo = r.a + (r.b - r.a) * std::max(0, best - 1) / n, hi = r.a + (r.b - r.a) * std::min(n, best + 1) / n;
   const double phi = (std::sqrt(5.0) - 1) / 2;
   double c = hi - phi * (hi - lo), d = lo + phi * (hi - lo);

@@ -9,6 +9,7 @@
 namespace satsim::nodes {
 
 std::unique_ptr<runtime::Node> MakeGnssNode(const runtime::NodeSpec& spec, const runtime::Scenario& scenario);
+std::unique_ptr<runtime::Node> MakeAttitudeSensorNode(const runtime::NodeSpec& spec, const runtime::Scenario& scenario);
 std::unique_ptr<runtime::Node> MakeMagnetorquerNode(const runtime::NodeSpec& spec, const runtime::Scenario& scenario);
 std::unique_ptr<runtime::Node> MakeCmgNode(const runtime::NodeSpec& spec, const runtime::Scenario& scenario);
 std::unique_ptr<runtime::Node> MakeSolarArrayDriveNode(const runtime::NodeSpec& spec, const runtime::Scenario& scenario);

@@ -46,17 +46,17 @@ class PlantNode final : public Node {
     // target frame S at the epoch (q_SB): exactly one of them.
     int given = 0;
     std::string key = "q_NB";
-    for (const char* k : {"q_NB", "q_OB", "q_SB"}) {
+    for (const char* k : {"q_NB", "q_OB", "q_LB", "q_SB"}) {
       if (att.Has(k)) {
         ++given;
         key = k;
       }
     }
-    if (given > 1) att.Fail(key, "give one initial attitude: q_NB, q_OB or q_SB");
+    if (given > 1) att.Fail(key, "give one initial attitude: q_NB, q_OB, q_LB or q_SB");
     const auto q = given ? att.Numbers(key, 4, -1.0, 1.0) : std::vector<double>{1, 0, 0, 0};
     q_NB0_ = plant::Quat(q[0], q[1], q[2], q[3]);
     if (std::abs(q_NB0_.norm() - 1.0) > 1e-6) att.Fail(key, "must be a unit quaternion (scalar first)");
-    attitude_reference_ = key == "q_OB" ? "orbital" : key == "q_SB" ? "sun_target" : "inertial";
+    attitude_reference_ = key == "q_OB" ? "orbital" : key == "q_LB" ? "lvlh" : key == "q_SB" ? "sun_target" : "inertial";
     w_NB_B0_ = att.Vector3("w_NB_B_degps", -360.0, 360.0, Vec3::Zero()) * constants::kDegToRad;
     att.Finish();
 
@@ -190,6 +190,7 @@ class PlantNode final : public Node {
     t.panel_angle(s.panel_angle);
     t.panel_rate(inputs_.panel_rate);
     for (double a : s.gimbal_angle) t.gimbal_angle().push_back(a);
+    for (double u : inputs_.gimbal_rate) t.gimbal_rate().push_back(u);
     const Vec3 h = plant_->AngularMomentumN();
     for (int i = 0; i < 3; ++i) t.h_total_N()[i] = h[i];
     t.kinetic_energy_rot(plant_->RotationalEnergy());
@@ -235,8 +236,8 @@ class PlantNode final : public Node {
     } else {
       m["rotational_energy_change_J"] = plant_->RotationalEnergy() - e0_;
     }
-    m["final_altitude_km"] = (plant_->state().p_NB_N.norm() - constants::kWgs84_Re) * 1e-3;
-    m["final_rate_degps"] = plant_->state().w_NB_B.norm() / constants::kDegToRad;
+    m["plant_final_altitude_km"] = (plant_->state().p_NB_N.norm() - constants::kWgs84_Re) * 1e-3;
+    m["plant_final_inertial_rate_degps"] = plant_->state().w_NB_B.norm() / constants::kDegToRad;
     m["plant_rhs_evaluations"] = plant_->rhs_evaluations();
     m["plant_events_published"] = events_published_;
   }
@@ -248,7 +249,12 @@ class PlantNode final : public Node {
     if (attitude_reference_ == "inertial") return q_NB0_;
     const Vec3 n = p_N.cross(v_N).normalized();
     plant::Mat3 R;
-    if (attitude_reference_ == "orbital") {
+    if (attitude_reference_ == "lvlh") {   // paper 001's L: z radial, y orbit normal, x = y x z
+      const Vec3 z = p_N.normalized();
+      R.col(0) = n.cross(z);
+      R.col(1) = n;
+      R.col(2) = z;
+    } else if (attitude_reference_ == "orbital") {
       const Vec3 o2 = p_N.normalized(), o3 = -n;
       R.col(0) = o3.cross(o2);
       R.col(1) = o2;

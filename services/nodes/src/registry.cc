@@ -8,6 +8,7 @@
 #include "magnetometer_node.h"
 #include "plant_node.h"
 #include "safe_mode_nodes.h"
+#include "cmg_slew_nodes.h"
 
 namespace satsim::nodes {
 
@@ -27,6 +28,11 @@ const std::map<std::string, Kind>& Kinds() {
       {"plant", {"satsim-plant", [](const NodeSpec& n, const Scenario& s) { return MakePlantNode(n, s); }}},
       {"magnetometer",
        {"satsim-devices", [](const NodeSpec& n, const Scenario& s) { return MakeMagnetometerNode(n, s); }}},
+      {"attitude_sensor",
+       {"satsim-devices", [](const NodeSpec& n, const Scenario& s) { return MakeAttitudeSensorNode(n, s); }}},
+      {"fsw_cmg_slew", {"satsim-fsw", [](const NodeSpec& n, const Scenario& s) { return MakeCmgSlewNode(n, s); }}},
+      {"cmg_slew_evaluator",
+       {"satsim-plant", [](const NodeSpec& n, const Scenario& s) { return MakeCmgSlewEvaluatorNode(n, s); }}},
       {"gnss", {"satsim-devices", [](const NodeSpec& n, const Scenario& s) { return MakeGnssNode(n, s); }}},
       {"magnetorquer",
        {"satsim-devices", [](const NodeSpec& n, const Scenario& s) { return MakeMagnetorquerNode(n, s); }}},

@@ -39,12 +39,15 @@ std::optional<Gimbals> Distribute(const Eigen::Vector3d& H_h0, double Delta);
 double PsiOfDelta(const Eigen::Vector3d& H_h0, double Delta);
 
 // The optimal configuration: scan [a, b] with step h, take the best grid point and refine it
-// (golden-section search on the bracketing cells).
+// (golden-section search on the bracketing cells). Psi is even in Delta when H = 0, so two optima can
+// be equally good: among grid points within 1e-6 (relative) of the best, the one nearest `prefer` (the
+// present Delta: the least null motion) is refined.
 struct OptimalConfiguration {
   double delta0 = 0, psi0 = 0;
   int evaluations = 0;
 };
-OptimalConfiguration OptimizeDelta(const Eigen::Vector3d& H_h0, double step = 0.01, double tol = 1e-9);
+OptimalConfiguration OptimizeDelta(const Eigen::Vector3d& H_h0, double step = 0.01, double tol = 1e-9,
+                                   double prefer = 1e9);
 
 // Steering: the gimbal rates for a required torque M (dH/dt = -M).
 enum class SteeringLaw {

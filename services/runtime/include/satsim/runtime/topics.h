@@ -11,6 +11,7 @@ inline constexpr const char* kOrbitEvent = "satsim/plant/event";
 inline constexpr const char* kDeviceFailure = "satsim/dev/failure";
 inline constexpr const char* kDeviceFailureStatus = "satsim/dev/failure/status";
 inline constexpr const char* kMagnetometerMeas = "satsim/dev/magnetometer/meas";
+inline constexpr const char* kAttitudeMeas = "satsim/dev/attitude/meas";
 inline constexpr const char* kGnssMeas = "satsim/dev/gnss/meas";
 inline constexpr const char* kMtbCommand = "satsim/dev/mtb/cmd";
 inline constexpr const char* kMtbStatus = "satsim/dev/mtb/status";
