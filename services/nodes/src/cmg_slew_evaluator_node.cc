@@ -65,7 +65,9 @@ class CmgSlewEvaluatorNode final : public Node {
     fsw::Gimbals u = fsw::Gimbals::Zero();
     for (size_t i = 0; i < 4 && i < t->gimbal_rate().size(); ++i) u[i] = t->gimbal_rate()[i];
     min_psi_ = std::min(min_psi_, g.Psi());
+    if (ctx.t() >= slew_start_) min_psi_slew_ = std::min(min_psi_slew_, g.Psi());
     max_rate_ = std::max(max_rate_, u.cwiseAbs().maxCoeff());
+    max_body_rate_ = std::max(max_body_rate_, w_LB_B.norm());
     const bool settled = err <= settle_arcmin_ && w_LB_B.norm() <= settle_rate_;
     if (!settled || ctx.t() < slew_start_) settled_since_ = -1;
     else if (settled_since_ < 0) settled_since_ = ctx.t();
@@ -93,7 +95,9 @@ class CmgSlewEvaluatorNode final : public Node {
     m["final_delta"] = final_delta_;
     m["final_psi"] = final_psi_;
     m["min_psi"] = min_psi_;
+    m["min_psi_from_slew_start"] = min_psi_slew_;
     m["max_gimbal_rate_degps"] = max_rate_ / kDeg;
+    m["max_body_rate_degps"] = max_body_rate_ / kDeg;
     m["slew_time_s"] = settled_since_ >= 0 ? settled_since_ - slew_start_ : -1.0;
   }
 
@@ -101,7 +105,7 @@ class CmgSlewEvaluatorNode final : public Node {
   int64_t period_ns_;
   Quat target_, final_q_ = Quat::Identity();
   double slew_start_ = 1, settle_arcmin_ = 1, settle_rate_ = 0;
-  double min_psi_ = 1e9, max_rate_ = 0, final_err_ = 0, final_rate_ = 0, final_delta_ = 0, final_psi_ = 0;
+  double min_psi_ = 1e9, min_psi_slew_ = 1e9, max_rate_ = 0, max_body_rate_ = 0, final_err_ = 0, final_rate_ = 0, final_delta_ = 0, final_psi_ = 0;
   double settled_since_ = -1;
   std::FILE* csv_ = nullptr;
   Input<msg::PlantTruth>* truth_;
