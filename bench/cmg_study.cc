@@ -15,6 +15,7 @@
 #include <random>
 
 #include "satsim/fsw/cmg_steering.h"
+#include "study_common.h"
 #include "satsim/nodes/registry.h"
 #include "satsim/runtime/host.h"
 #include "satsim/runtime/inprocess_bus.h"
@@ -23,43 +24,6 @@ using namespace satsim;
 namespace fs = std::filesystem;
 
 namespace {
-
-YAML::Node Node(YAML::Node root, const std::string& name) {
-  for (auto n : root["nodes"]) {
-    if (n["name"].as<std::string>() == name) return n;
-  }
-  throw std::runtime_error("no node " + name);
-}
-
-nlohmann::json RunOne(const YAML::Node& root, const std::string& dir, bool* ok, std::string* error) {
-  fs::create_directories(dir);
-  const std::string path = dir + "/scenario.yaml";
-  {
-    YAML::Emitter e;
-    e << root;
-    std::ofstream(path) << e.c_str() << "\n";
-  }
-  const runtime::Scenario sc = runtime::LoadScenario(path);
-  runtime::InProcessBus bus;
-  std::set<std::string> all;
-  for (const auto& n : sc.nodes) all.insert(n.name);
-  runtime::Host host(sc, nodes::MakeAllNodes(sc), all, bus, {"study", ""});
-  *ok = host.Run() == 0;
-  *error = host.abort_reason();
-  nlohmann::json m;
-  for (const auto& [name, rep] : host.reports()) {
-    for (auto& [k, v] : rep.metrics.items()) m[k] = v;
-  }
-  return m;
-}
-
-double Percentile(std::vector<double> v, double p) {
-  if (v.empty()) return NAN;
-  std::sort(v.begin(), v.end());
-  const double idx = p * (v.size() - 1);
-  const size_t i = static_cast<size_t>(idx);
-  return i + 1 < v.size() ? v[i] + (idx - i) * (v[i + 1] - v[i]) : v[i];
-}
 
 struct Slew {
   Eigen::Vector3d axis;
@@ -142,22 +106,22 @@ int main(int argc, char** argv) {
       const double th = s.angle_deg * M_PI / 180;
       const double T = std::max(2 * th / (max_rate * M_PI / 180), std::sqrt(2 * M_PI * th / (max_accel * M_PI / 180)));
       r["scenario"]["duration_s"] = 1.0 + T + 20.0;
-      YAML::Node plant = Node(r, "plant");
+      YAML::Node plant = study::NodeNamed(r, "plant");
       plant["cmgs"]["gimbal_angles_deg"] = s.gimbals_deg;
       plant["write_truth_csv"] = false;
-      YAML::Node f = Node(r, "fsw");
+      YAML::Node f = study::NodeNamed(r, "fsw");
       f["target_q_LB"] = target;
       f["slew_duration_s"] = T;
       f["max_slew_rate_degps"] = max_rate * 1.0001;
       f["max_slew_accel_degps2"] = max_accel * 1.0001;
       f["steering"] = law;
-      Node(r, "evaluator")["target_q_LB"] = target;
-      Node(r, "evaluator")["settle_arcmin"] = pointing_arcmin;
+      study::NodeNamed(r, "evaluator")["target_q_LB"] = target;
+      study::NodeNamed(r, "evaluator")["settle_arcmin"] = pointing_arcmin;
       char label[64];
       std::snprintf(label, sizeof label, "%s%03zu", mode.c_str(), i);
       bool ok = false;
       std::string error;
-      const nlohmann::json m = RunOne(r, out + "/" + law + "/" + label, &ok, &error);
+      const nlohmann::json m = study::RunInProcess(r, out + "/" + law + "/" + label, &ok, &error);
       const double err = m.value("final_error_arcmin", 1e9), settle = m.value("slew_time_s", -1.0);
       const bool success = ok && err <= pointing_arcmin && settle >= 0;
       for (Stats* st : {&stats[law], &by_angle[s.angle_deg]}) {
@@ -186,10 +150,10 @@ int main(int argc, char** argv) {
                 "final error [arcmin]: median %.3f  final Psi: median %.3f min %.3f\n",
                 name.c_str(), st.runs, 100.0 * st.success / std::max(1, st.runs),
                 st.min_psi.empty() ? NAN : *std::min_element(st.min_psi.begin(), st.min_psi.end()),
-                Percentile(st.min_psi, 0.5), Percentile(st.settle, 0.5), Percentile(st.settle, 0.9),
-                Percentile(st.settle, 1.0), Percentile(st.slew, 0.5), Percentile(st.slew, 1.0), Percentile(st.peak_gimbal, 0.5), Percentile(st.peak_gimbal, 1.0),
-                Percentile(st.peak_body, 0.5), Percentile(st.final_err, 0.5), Percentile(st.final_psi, 0.5),
-                Percentile(st.final_psi, 0.0));
+                study::Percentile(st.min_psi, 0.5), study::Percentile(st.settle, 0.5), study::Percentile(st.settle, 0.9),
+                study::Percentile(st.settle, 1.0), study::Percentile(st.slew, 0.5), study::Percentile(st.slew, 1.0), study::Percentile(st.peak_gimbal, 0.5), study::Percentile(st.peak_gimbal, 1.0),
+                study::Percentile(st.peak_body, 0.5), study::Percentile(st.final_err, 0.5), study::Percentile(st.final_psi, 0.5),
+                study::Percentile(st.final_psi, 0.0));
   };
   std::printf("\n");
   for (const auto& [law, st] : stats) row(law, st);

@@ -15,6 +15,7 @@
 #include <functional>
 #include <random>
 
+#include "study_common.h"
 #include "satsim/nodes/registry.h"
 #include "satsim/plant/ephemeris.h"
 #include "satsim/plant/epoch.h"
@@ -26,13 +27,6 @@ namespace fs = std::filesystem;
 
 namespace {
 
-YAML::Node Node(YAML::Node root, const std::string& name) {
-  for (auto n : root["nodes"]) {
-    if (n["name"].as<std::string>() == name) return n;
-  }
-  throw std::runtime_error("no node " + name);
-}
-
 struct RunResult {
   std::string label;
   nlohmann::json m;
@@ -42,37 +36,12 @@ struct RunResult {
 };
 
 RunResult RunOne(const YAML::Node& root, const std::string& dir, const std::string& label) {
-  fs::create_directories(dir);
-  const std::string path = dir + "/scenario.yaml";
-  {
-    YAML::Emitter e;
-    e << root;
-    std::ofstream(path) << e.c_str() << "\n";
-  }
   RunResult r;
   r.label = label;
   const auto start = std::chrono::steady_clock::now();
-  const runtime::Scenario sc = runtime::LoadScenario(path);
-  runtime::InProcessBus bus;
-  std::set<std::string> all;
-  for (const auto& n : sc.nodes) all.insert(n.name);
-  runtime::Host host(sc, nodes::MakeAllNodes(sc), all, bus, {"study", ""});
-  const int rc = host.Run();
-  r.ok = rc == 0;
-  r.error = host.abort_reason();
-  for (const auto& [name, rep] : host.reports()) {
-    for (auto& [k, v] : rep.metrics.items()) r.m[k] = v;
-  }
+  r.m = study::RunInProcess(root, dir, &r.ok, &r.error);
   r.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return r;
-}
-
-double Percentile(std::vector<double> v, double p) {
-  if (v.empty()) return NAN;
-  std::sort(v.begin(), v.end());
-  const double idx = p * (v.size() - 1);
-  const size_t i = static_cast<size_t>(idx);
-  return i + 1 < v.size() ? v[i] + (idx - i) * (v[i + 1] - v[i]) : v[i];
 }
 
 // phi_sp over the last three orbits: mean of the orbit means, and the largest orbit maximum.
@@ -135,7 +104,7 @@ int main(int argc, char** argv) {
     YAML::Node r = YAML::Clone(base);
     r["scenario"].remove("plots");
     r["scenario"]["duration_s"] = orbits * 5947.4 - 11.0;
-    Node(r, "plant")["write_truth_csv"] = false;
+    study::NodeNamed(r, "plant")["write_truth_csv"] = false;
     return r;
   };
   std::vector<RunResult> results;
@@ -159,14 +128,14 @@ int main(int argc, char** argv) {
       const double rate = max_rate_degps * u01(rng);
       const Eigen::Vector3d w = axis * rate;
       r["scenario"]["epoch_utc"] = iso;
-      YAML::Node plant = Node(r, "plant");
+      YAML::Node plant = study::NodeNamed(r, "plant");
       plant["orbit"]["raan_deg"] = raan;
       YAML::Node att = plant["attitude"];
       att.remove("q_SB");
       att["q_NB"] = std::vector<double>{q.w(), q.x(), q.y(), q.z()};
       att["w_NB_B_degps"] = std::vector<double>{w.x(), w.y(), w.z()};
-      Node(r, "gnss")["seed"] = static_cast<int64_t>(rng() >> 2);
-      Node(r, "magnetometer")["seed"] = static_cast<int64_t>(rng() >> 2);
+      study::NodeNamed(r, "gnss")["seed"] = static_cast<int64_t>(rng() >> 2);
+      study::NodeNamed(r, "magnetometer")["seed"] = static_cast<int64_t>(rng() >> 2);
       char label[64];
       std::snprintf(label, sizeof label, "mc%03d", i);
       char params[256];
@@ -194,11 +163,11 @@ int main(int argc, char** argv) {
     for (auto [k, v] : hist) std::printf("  %d: %d", k, v);
     std::printf("\norbits from the one where damping ended to the end of stage 1:");
     for (auto [k, v] : after_damping) std::printf("  %d: %d", k, v);
-    std::printf("\ndamping time [s]: median %.0f, 90%% %.0f, max %.0f\n", Percentile(damp, 0.5), Percentile(damp, 0.9),
-                Percentile(damp, 1.0));
+    std::printf("\ndamping time [s]: median %.0f, 90%% %.0f, max %.0f\n", study::Percentile(damp, 0.5), study::Percentile(damp, 0.9),
+                study::Percentile(damp, 1.0));
     std::printf("phi_sp over the last 3 orbits [deg]: orbit mean median %.1f, 90%% %.1f, max %.1f; largest value median %.1f, 90%% %.1f, max %.1f\n",
-                Percentile(phim, 0.5), Percentile(phim, 0.9), Percentile(phim, 1.0), Percentile(phix, 0.5),
-                Percentile(phix, 0.9), Percentile(phix, 1.0));
+                study::Percentile(phim, 0.5), study::Percentile(phim, 0.9), study::Percentile(phim, 1.0), study::Percentile(phix, 0.5),
+                study::Percentile(phix, 0.9), study::Percentile(phix, 1.0));
     std::printf("runs failing (error, stage 1 not over in %d orbits, or MTB on in eclipse): %d of %zu\n", orbits, failed,
                 results.size());
   } else {
@@ -209,22 +178,22 @@ int main(int argc, char** argv) {
     std::vector<Case> cases;
     if (mode == "sensitivity") {
       for (double tu : {8.0, 16.0, 32.0}) {
-        cases.push_back({"T_u=" + std::to_string(static_cast<int>(tu)) + "s", [tu](YAML::Node& r) { Node(r, "fsw")["T_u_s"] = tu; }});
+        cases.push_back({"T_u=" + std::to_string(static_cast<int>(tu)) + "s", [tu](YAML::Node& r) { study::NodeNamed(r, "fsw")["T_u_s"] = tu; }});
       }
       for (double lm : {25.0, 100.0}) {
         cases.push_back({"l_m=" + std::to_string(static_cast<int>(lm)) + "Am2", [lm](YAML::Node& r) {
-                           Node(r, "fsw")["l_max_Am2"] = lm;
-                           Node(r, "mtb")["max_dipole_Am2"] = lm;
+                           study::NodeNamed(r, "fsw")["l_max_Am2"] = lm;
+                           study::NodeNamed(r, "mtb")["max_dipole_Am2"] = lm;
                          }});
       }
       for (double nz : {0.0, 500.0, 2000.0}) {
         cases.push_back({"mag_noise=" + std::to_string(static_cast<int>(nz)) + "nT",
-                         [nz](YAML::Node& r) { Node(r, "magnetometer")["noise_sigma_nT"] = nz; }});
+                         [nz](YAML::Node& r) { study::NodeNamed(r, "magnetometer")["noise_sigma_nT"] = nz; }});
       }
     } else {
       auto v = [](std::string rt, std::string pr, bool ff) {
         return [rt, pr, ff](YAML::Node& r) {
-          YAML::Node f = Node(r, "fsw");
+          YAML::Node f = study::NodeNamed(r, "fsw");
           f["retarget"] = rt;
           f["panel_reference"] = pr;
           f["gravity_gradient_feedforward"] = ff;
