@@ -108,3 +108,38 @@ TEST(Igrf13, SpacecraftPlantCanUseIt) {
   EXPECT_GT(rel, 0.005);
   EXPECT_LT(rel, 0.5);
 }
+
+// Published test points: the output of the official igrf13syn program for geocentric input (year,
+// r [km], geocentric colatitude and east longitude [deg] -> X north, Y east, Z down [nT]), as tabulated in
+// SatelliteToolbox.jl's IGRF13_test_geocentric.txt (made with igrf13syn by SatelliteToolbox/IGRF_Test).
+// The points from 2020 on (the model here: IGRF 2020.0 + SV; igrf13syn extrapolates to 2030 the same way).
+TEST(Igrf13, PublishedTestPointsWithin1nT) {
+  struct Point {
+    double year, r_km, colat_deg, lon_deg, X, Y, Z;
+  };
+  const Point points[] = {
+      {2028.3, 7190.36, 23.95, 32.66, 8363.51377, 1704.37414, 37701.77556},
+      {2023.2, 6518.00, 45.06, 138.29, 23419.03260, -4247.34559, 42389.56755},
+      {2022.3, 6480.13, 68.54, 277.27, 24690.87626, -2089.05032, 29926.96365},
+      {2029.9, 7821.72, 20.99, 110.28, 4955.37529, -475.60961, 32061.07631},
+      {2027.8, 7054.03, 12.76, 203.36, 4318.18191, 689.41778, 42580.18154},
+      {2023.2, 7056.50, 11.81, 318.83, 4003.85907, -1852.82678, 41475.95137},
+      {2023.7, 7412.38, 39.54, 296.89, 10484.48430, -2799.22974, 31673.71470},
+      {2028.4, 6811.47, 21.02, 36.59, 8245.28718, 2452.59603, 44927.78772},
+      {2028.9, 7513.09, 25.16, 271.39, 5208.94264, -558.27361, 34614.66813},
+      {2026.7, 6814.42, 22.64, 152.76, 9830.19737, -1852.72246, 46329.18982},
+      {2025.3, 6614.46, 71.63, 340.58, 28586.09517, -3192.12995, 8830.26516},
+      {2029.7, 7423.24, 42.13, 335.49, 13617.95604, -1707.61731, 27045.80167},
+  };
+  const Igrf13& igrf = Igrf13::Default();
+  for (const Point& p : points) {
+    const double lat = (90 - p.colat_deg) * M_PI / 180, lon = p.lon_deg * M_PI / 180;
+    const Vec3 up(std::cos(lat) * std::cos(lon), std::cos(lat) * std::sin(lon), std::sin(lat));
+    const Vec3 north(-std::sin(lat) * std::cos(lon), -std::sin(lat) * std::sin(lon), std::cos(lat));
+    const Vec3 east(-std::sin(lon), std::cos(lon), 0);
+    const Vec3 b = igrf.FieldE(up * p.r_km * 1e3, p.year) * 1e9;   // [nT]
+    EXPECT_NEAR(b.dot(north), p.X, 1.0) << p.year << " " << p.colat_deg << " " << p.lon_deg;
+    EXPECT_NEAR(b.dot(east), p.Y, 1.0) << p.year << " " << p.colat_deg << " " << p.lon_deg;
+    EXPECT_NEAR(-b.dot(up), p.Z, 1.0) << p.year << " " << p.colat_deg << " " << p.lon_deg;
+  }
+}
