@@ -24,6 +24,7 @@ find_package(yaml-cpp REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json REQUIRED)
 find_package(Threads REQUIRED)
+find_package(SQLite3 REQUIRED)
 find_program(FASTDDSGEN fastddsgen REQUIRED)
 
 add_compile_options(-Wall -Wextra -Wno-unused-parameter)

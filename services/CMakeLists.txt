@@ -38,11 +38,23 @@ foreach(exe satsim-plant satsim-devices satsim-fsw satsim-ground)
   target_link_libraries(${exe} PRIVATE satsim_nodes CLI11::CLI11)
 endforeach()
 
+# The recorder: recording file library (SQLite) and satsim-record.
+set(SATSIM_IDL_TEXT ${CMAKE_BINARY_DIR}/generated/satsim_idl_text.h)
+add_custom_command(OUTPUT ${SATSIM_IDL_TEXT}
+  COMMAND ${CMAKE_COMMAND} -DIDL=${CMAKE_SOURCE_DIR}/idl/satsim.idl -DOUT=${SATSIM_IDL_TEXT}
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/recorder/embed_idl.cmake
+  DEPENDS ${CMAKE_SOURCE_DIR}/idl/satsim.idl ${CMAKE_CURRENT_SOURCE_DIR}/recorder/embed_idl.cmake)
+add_library(satsim_recording recorder/recording.cc ${SATSIM_IDL_TEXT})
+target_include_directories(satsim_recording PUBLIC recorder ${CMAKE_BINARY_DIR}/generated)
+target_link_libraries(satsim_recording PUBLIC SQLite::SQLite3)
+add_executable(satsim-record apps/record_main.cc)
+target_link_libraries(satsim-record PRIVATE satsim_nodes satsim_recording CLI11::CLI11)
+
 add_executable(satsim-fake-magnetometer apps/fake_magnetometer_main.cc)
 target_link_libraries(satsim-fake-magnetometer PRIVATE satsim_devices CLI11::CLI11)
 
 add_executable(satsim apps/satsim_main.cc)
-target_link_libraries(satsim PRIVATE satsim_nodes CLI11::CLI11)
+target_link_libraries(satsim PRIVATE satsim_nodes satsim_recording CLI11::CLI11)
 
 if(SATSIM_BUILD_TESTS)
   satsim_add_test(runtime_test

@@ -2,12 +2,14 @@
 add_executable(integration_test integration/harness.cc integration/tumble_test.cc integration/failure_test.cc
   integration/bridge_test.cc
   integration/safe_mode_reference_test.cc
-  integration/cmg_reference_test.cc)
-target_link_libraries(integration_test PRIVATE yaml-cpp nlohmann_json::nlohmann_json GTest::gtest GTest::gtest_main)
+  integration/cmg_reference_test.cc
+  integration/recorder_test.cc)
+target_link_libraries(integration_test PRIVATE satsim_recording satsim_idl yaml-cpp nlohmann_json::nlohmann_json
+  GTest::gtest GTest::gtest_main)
 target_compile_definitions(integration_test PRIVATE
   SATSIM_SOURCE_DIR_DEFAULT="${CMAKE_SOURCE_DIR}" SATSIM_BIN_DIR_DEFAULT="${CMAKE_BINARY_DIR}/bin")
 set_target_properties(integration_test PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
-add_dependencies(integration_test satsim satsim-plant satsim-devices satsim-fsw satsim-ground satsim-fake-magnetometer)
+add_dependencies(integration_test satsim satsim-plant satsim-devices satsim-fsw satsim-ground satsim-fake-magnetometer satsim-record)
 # Each test runs several processes: serial, so that two cores are not oversubscribed.
 gtest_discover_tests(integration_test DISCOVERY_TIMEOUT 60
   PROPERTIES RUN_SERIAL TRUE TIMEOUT 300)

@@ -2,6 +2,7 @@
 // One source; the executable's name (SATSIM_EXECUTABLE) says which node kinds it may host.
 //   satsim-<kind> --scenario FILE --process NAME [--out DIR]
 // The nodes hosted are those of the scenario whose `process` is NAME.
+#include <cstdlib>
 #include <CLI/CLI.hpp>
 #include <spdlog/spdlog.h>
 #include <sys/prctl.h>
@@ -57,6 +58,8 @@ int main(int argc, char** argv) {
     dds.paced = scenario.mode == runtime::TimeMode::kPaced;
     runtime::DdsBus bus(dds);
     runtime::HostOptions options{process, out_dir};
+    // The launcher says how many recorders read the run (satsim-record): the host waits for them at start.
+    if (const char* rec = std::getenv("SATSIM_RECORDERS")) options.recorders = std::atoi(rec);
     runtime::Host host(scenario, nodes::MakeAllNodes(scenario), local, bus, options);
     const int rc = host.Run();
     host.WriteStatus(rc);

@@ -21,6 +21,7 @@
 #include <set>
 #include <thread>
 
+#include "recording.h"
 #include "satsim/nodes/registry.h"
 #include "satsim/runtime/host.h"
 #include "satsim/runtime/inprocess_bus.h"
@@ -153,6 +154,7 @@ struct Outcome {
   double loop_wall_s = 0;   // the clock's step loop only (start-up and shut-down excluded)
   nlohmann::json nodes = nlohmann::json::object();
   nlohmann::json metrics = nlohmann::json::object();
+  nlohmann::json recording = nullptr;
 };
 
 void MergeStatus(const nlohmann::json& st, const std::string& process, const std::string& how, int exit_code,
@@ -185,6 +187,7 @@ void WriteSummary(const runtime::Scenario& sc, const std::string& dir, const std
   j["loop_steps_per_second"] = o.loop_wall_s > 0 ? o.steps / o.loop_wall_s : 0.0;
   j["nodes"] = o.nodes;
   j["metrics"] = o.metrics;
+  if (!o.recording.is_null()) j["recording"] = o.recording;
   std::ofstream(dir + "/summary.json") << j.dump(2) << "\n";
 }
 
@@ -261,7 +264,27 @@ std::string WriteDiscoveryServerProfile(const runtime::Scenario& sc, const std::
   return path;
 }
 
-int RunDistributed(const runtime::Scenario& sc, const std::string& dir, const std::string& scenario_path) {
+// The recorder stops after the run: SIGTERM, and time to commit what it still holds.
+void StopRecorder(Child& rec) {
+  if (rec.pid <= 0 || rec.exited) return;
+  kill(rec.pid, SIGTERM);
+  const auto deadline = Clock::now() + std::chrono::seconds(30);
+  int status = 0;
+  while (Clock::now() < deadline) {
+    if (waitpid(rec.pid, &status, WNOHANG) == rec.pid) {
+      rec.exited = true;
+      rec.how = Describe(status, &rec.exit_code);
+      return;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  kill(rec.pid, SIGKILL);
+  waitpid(rec.pid, &status, 0);
+  rec.exited = true;
+  rec.how = Describe(status, &rec.exit_code) + " (killed by the launcher)";
+}
+
+int RunDistributed(const runtime::Scenario& sc, const std::string& dir, const std::string& scenario_path, bool record) {
   runtime::InitLogging("satsim", dir + "/logs/launcher.log", spdlog::level::info);
   // Discovery through a Fast DDS discovery server: the launcher runs it for the run, unless
   // SATSIM_EXTERNAL_DISCOVERY_SERVER=1 says one is already there (docker compose runs its own).
@@ -273,6 +296,18 @@ int RunDistributed(const runtime::Scenario& sc, const std::string& dir, const st
     const std::string xml = WriteDiscoveryServerProfile(sc, dir);
     server.pid = Spawn("/usr/bin/fast-discovery-server", {"-x", xml}, dir + "/logs/discovery-server.log");
     spdlog::info("started the discovery server on {}:{} (pid {})", sc.dds.server_host, sc.dds.server_port, server.pid);
+  }
+  // The recorder first: every process's writers then wait for its readers (SATSIM_RECORDERS).
+  Child recorder;
+  recorder.process = "recorder";
+  recorder.executable = "satsim-record";
+  if (record) {
+    recorder.pid = Spawn(BinDir() + "/satsim-record", {"--scenario", scenario_path, "--out", dir + "/record.db"},
+                         dir + "/logs/recorder.log");
+    setenv("SATSIM_RECORDERS", "1", 1);
+    spdlog::info("started satsim-record (pid {}): {}/record.db", recorder.pid, dir);
+  } else {
+    unsetenv("SATSIM_RECORDERS");
   }
   std::vector<Child> children;
   for (const auto& process : sc.Processes()) {
@@ -302,6 +337,11 @@ int RunDistributed(const runtime::Scenario& sc, const std::string& dir, const st
   while (true) {
     int status = 0;
     const pid_t pid = waitpid(-1, &status, WNOHANG);
+    if (pid > 0 && pid == recorder.pid) {
+      recorder.exited = true;
+      recorder.how = Describe(status, &recorder.exit_code);
+      spdlog::warn("the recorder ended early ({}): the recording is incomplete (see logs/recorder.log)", recorder.how);
+    }
     if (pid > 0 && pid == server.pid) {
       server.exited = true;
       server.how = Describe(status, &server.exit_code);
@@ -363,6 +403,7 @@ int RunDistributed(const runtime::Scenario& sc, const std::string& dir, const st
     }
   }
   StopAll(children);
+  StopRecorder(recorder);
   if (server.pid > 0) {
     std::vector<Child> s{server};
     StopAll(s);
@@ -386,6 +427,9 @@ int RunDistributed(const runtime::Scenario& sc, const std::string& dir, const st
   if (error.empty() && !all_clean) error = "a process ended with a non-zero status";
   o.ok = error.empty() && all_clean;
   o.error = error;
+  if (record) {
+    o.recording = {{"file", dir + "/record.db"}, {"exit_status", recorder.how}, {"complete", recorder.exit_code == 0}};
+  }
   WriteSummary(sc, dir, "distributed", o);
   PrintSummary(sc, dir, "distributed", o);
   if (o.ok) return 0;
@@ -393,6 +437,31 @@ int RunDistributed(const runtime::Scenario& sc, const std::string& dir, const st
 }
 
 }  // namespace
+
+// satsim info FILE: what a recording holds.
+int PrintInfo(const std::string& file) {
+  try {
+    const recorder::RecordingReader r(file);
+    std::printf("%s: recording of '%s' (%s), epoch %s, domain %s\n", file.c_str(), r.Meta("scenario").c_str(),
+                r.Meta("scenario_file").c_str(), r.Meta("epoch_utc").c_str(), r.Meta("domain_id").c_str());
+    std::printf("%-40s %-36s %-8s %10s %14s %14s %10s\n", "topic", "type", "qos", "messages", "first [s]", "last [s]",
+                "rate [Hz]");
+    uint64_t total = 0;
+    for (const auto& t : r.Topics()) {
+      const auto s = r.Stats(t.id);
+      total += s.count;
+      const double span = (s.last_ns - s.first_ns) * 1e-9;
+      std::printf("%-40s %-36s %-8s %10llu %14.3f %14.3f %10.3f\n", t.name.c_str(), t.type_name.c_str(), t.qos.c_str(),
+                  static_cast<unsigned long long>(s.count), s.first_ns * 1e-9, s.last_ns * 1e-9,
+                  span > 0 && s.count > 1 ? (s.count - 1) / span : 0.0);
+    }
+    std::printf("%llu messages\n", static_cast<unsigned long long>(total));
+    return 0;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "satsim info: %s\n", e.what());
+    return 2;
+  }
+}
 
 // The scenario's figures: each gnuplot script runs with `dir` set to the run's folder and writes PNGs to
 // DIR/plots/. A failing script is reported; the run's result stands.
@@ -417,16 +486,21 @@ int main(int argc, char** argv) {
   CLI::App app{"satsim: a distributed satellite simulator"};
   app.require_subcommand(1);
   std::string scenario_path, out_dir;
-  bool inprocess = false, no_plots = false;
+  bool inprocess = false, no_plots = false, no_record = false;
   auto* run = app.add_subcommand("run", "run a scenario");
   run->add_option("scenario", scenario_path, "scenario YAML file")->required();
   run->add_option("--out", out_dir, "output folder (created)")->required();
   run->add_flag("--inprocess", inprocess, "run every node wired in this one process");
   run->add_flag("--no-plots", no_plots, "skip the scenario's plots");
+  run->add_flag("--no-record", no_record, "do not record the run's DDS traffic into DIR/record.db");
+  std::string info_file;
+  auto* info = app.add_subcommand("info", "topics, types, counts, time span and rates of a recording");
+  info->add_option("file", info_file, "recording (record.db)")->required();
   auto* validate = app.add_subcommand("validate", "check a scenario without running it");
   validate->add_option("scenario", scenario_path, "scenario YAML file")->required();
   CLI11_PARSE(app, argc, argv);
 
+  if (*info) return PrintInfo(info_file);
   runtime::Scenario sc;
   try {
     sc = runtime::LoadScenario(scenario_path);
@@ -453,7 +527,7 @@ int main(int argc, char** argv) {
   fs::remove(out_dir + "/progress", ec);
   const std::string abs_scenario = fs::absolute(scenario_path).string();
   try {
-    const int rc = inprocess ? RunInProcess(sc, out_dir) : RunDistributed(sc, out_dir, abs_scenario);
+    const int rc = inprocess ? RunInProcess(sc, out_dir) : RunDistributed(sc, out_dir, abs_scenario, !no_record);
     if (rc == 0 && !no_plots) MakePlots(sc, out_dir);
     return rc;
   } catch (const std::exception& e) {

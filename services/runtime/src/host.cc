@@ -252,6 +252,11 @@ void Host::CreateEndpoints() {
 }
 
 bool Host::WaitMatched() {
+  // A recorder (satsim-record) reads every topic: wait for it too, so that it misses nothing.
+  if (options_.recorders > 0 && !recorders_added_) {
+    for (auto& s : expected_writers_) s.expected += options_.recorders;
+    recorders_added_ = true;
+  }
   const auto deadline = Clock::now() + std::chrono::duration<double>(std::max(20.0, 4 * scenario_.node_timeout_s));
   auto next_report = Clock::now() + std::chrono::seconds(5);
   // Matched counts come from DDS: never ask for them while holding the bus mutex, which DDS

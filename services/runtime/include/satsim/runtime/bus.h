@@ -3,6 +3,7 @@
 #pragma once
 
 #include <condition_variable>
+#include <cstdint>
 #include <memory>
 #include <mutex>
 #include <string>
@@ -12,11 +13,18 @@ namespace eprosima::fastdds::dds { class TopicDataType; }
 namespace satsim::runtime {
 
 // Operations on one message type, without templates at the bus interface.
+struct SampleHeader {
+  int64_t sim_time_ns = 0;
+  uint64_t step = 0;
+  std::string source_node;
+};
+
 struct TypeOps {
   const char* type_name;
   eprosima::fastdds::dds::TopicDataType* (*make_dds_type)();
   void* (*create)();
   void (*destroy)(void*);
+  SampleHeader (*header)(const void*);   // every type carries MsgHeader
 };
 
 // QoS by kind (docs/runtime.md):

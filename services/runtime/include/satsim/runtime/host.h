@@ -28,6 +28,7 @@ namespace satsim::runtime {
 struct HostOptions {
   std::string process_name;   // "plant", "devices", ... or "inprocess"
   std::string out_dir;        // run folder: status/, progress, node outputs ("" = none)
+  int recorders = 0;          // readers beyond the scenario's (satsim-record) every writer waits for at start-up
 };
 
 struct NodeReport {
@@ -91,6 +92,7 @@ class Host {
   const Scenario& scenario_;
   Bus& bus_;
   HostOptions options_;
+  bool recorders_added_ = false;
   std::vector<std::unique_ptr<Node>> nodes_;
   std::vector<Entry> entries_;
   std::map<std::string, int> index_;

@@ -20,7 +20,11 @@ struct MessageTraits;
           "satsim::msg::" #T,                                                                     \
           []() -> eprosima::fastdds::dds::TopicDataType* { return new ::satsim::msg::T##PubSubType(); }, \
           []() -> void* { return new ::satsim::msg::T(); },                                       \
-          [](void* p) { delete static_cast<::satsim::msg::T*>(p); }};                             \
+          [](void* p) { delete static_cast<::satsim::msg::T*>(p); },                              \
+          [](const void* p) {                                                                     \
+            const auto& h = static_cast<const ::satsim::msg::T*>(p)->header();                   \
+            return SampleHeader{h.sim_time_ns(), h.step(), h.source_node().to_string()};          \
+          }};                                                                                     \
       return ops;                                                                                 \
     }                                                                                             \
   };

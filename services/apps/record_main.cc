@@ -1,0 +1,172 @@
+// satsim-record: records every topic of a run into one SQLite file (docs/recording.md).
+//   satsim-record --scenario S.yaml --out DIR/record.db [--commit-period-s 0.2]
+// The topics and their types come from the scenario's nodes (their declared outputs) and the step
+// protocol. Each sample is stored as its CDR serialization with its header fields; a writer thread
+// commits every commit period, so a recorder killed with SIGKILL leaves a file that lacks at most
+// that period. SIGTERM or SIGINT: the last samples are committed and the file is closed.
+#include <CLI/CLI.hpp>
+#include <spdlog/spdlog.h>
+#include <sys/prctl.h>
+
+#include <atomic>
+#include <chrono>
+#include <csignal>
+#include <deque>
+#include <fastdds/dds/topic/TopicDataType.hpp>
+#include <fastdds/rtps/common/SerializedPayload.h>
+#include <map>
+#include <thread>
+
+#include "../recorder/recording.h"
+#include "satsim/nodes/registry.h"
+#include "satsim/runtime/dds_bus.h"
+#include "satsim/runtime/log.h"
+#include "satsim/runtime/message_traits.h"
+#include "satsim/runtime/topics.h"
+#include "satsim_idl_text.h"
+
+using namespace satsim;
+using Clock = std::chrono::steady_clock;
+
+namespace {
+
+std::atomic<bool> g_stop{false};
+void OnSignal(int) { g_stop = true; }
+
+const char* QosName(runtime::QosKind q) {
+  switch (q) {
+    case runtime::QosKind::kClock: return "clock";
+    case runtime::QosKind::kCommand: return "command";
+    case runtime::QosKind::kData: return "data";
+    default: return "state";
+  }
+}
+
+struct Queue {
+  std::mutex mutex;
+  std::deque<recorder::MessageRow> rows;
+  uint64_t received = 0;
+};
+
+class RecordingSink final : public runtime::SampleSink {
+ public:
+  RecordingSink(int64_t topic_id, const runtime::TypeOps& ops, Queue* q)
+      : topic_id_(topic_id), ops_(ops), type_(ops.make_dds_type()), queue_(q) {}
+  ~RecordingSink() override { delete type_; }
+  void OnSample(const void* sample) override {
+    recorder::MessageRow row;
+    row.topic_id = topic_id_;
+    const runtime::SampleHeader h = ops_.header(sample);
+    row.sim_time_ns = h.sim_time_ns;
+    row.step = h.step;
+    row.source_node = h.source_node;
+    row.recv_wall_ns = std::chrono::duration_cast<std::chrono::nanoseconds>(
+                           std::chrono::system_clock::now().time_since_epoch()).count();
+    {
+      std::lock_guard<std::mutex> lock(type_mutex_);
+      const uint32_t size = type_->getSerializedSizeProvider(const_cast<void*>(sample))();
+      eprosima::fastrtps::rtps::SerializedPayload_t payload(size);
+      if (!type_->serialize(const_cast<void*>(sample), &payload)) {
+        spdlog::error("cannot serialize a sample of {}", ops_.type_name);
+        return;
+      }
+      row.payload.assign(payload.data, payload.data + payload.length);
+    }
+    std::lock_guard<std::mutex> lock(queue_->mutex);
+    queue_->rows.push_back(std::move(row));
+    ++queue_->received;
+  }
+
+ private:
+  int64_t topic_id_;
+  const runtime::TypeOps& ops_;
+  eprosima::fastdds::dds::TopicDataType* type_;
+  std::mutex type_mutex_;
+  Queue* queue_;
+};
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  prctl(PR_SET_PDEATHSIG, SIGTERM);   // the launcher's end is ours: close the file cleanly
+  CLI::App app{"satsim-record: record every topic of a run into SQLite"};
+  std::string scenario_path, out;
+  double commit_period = 0.2;
+  app.add_option("--scenario", scenario_path, "scenario YAML file")->required();
+  app.add_option("--out", out, "the recording file (replaced)")->required();
+  app.add_option("--commit-period-s", commit_period, "commit period [s]");
+  CLI11_PARSE(app, argc, argv);
+  runtime::InitLogging("satsim-record");
+  std::signal(SIGTERM, OnSignal);
+  std::signal(SIGINT, OnSignal);
+  try {
+    const runtime::Scenario sc = runtime::LoadScenario(scenario_path);
+    // Every topic of the run: the nodes' outputs and the step protocol.
+    std::map<std::string, std::pair<const runtime::TypeOps*, runtime::QosKind>> topics;
+    topics[topics::kStepBegin] = {&runtime::MessageTraits<msg::StepBegin>::Ops(), runtime::QosKind::kClock};
+    for (const auto& p : sc.Processes()) {
+      topics[std::string(topics::kStepDone) + "/" + p] = {&runtime::MessageTraits<msg::StepDone>::Ops(),
+                                                          runtime::QosKind::kClock};
+    }
+    for (const auto& node : nodes::MakeAllNodes(sc)) {
+      for (const auto& o : node->outputs()) topics[o->topic()] = {&o->ops(), o->qos()};
+    }
+    recorder::RecordingWriter writer(out);
+    writer.SetMeta("scenario", sc.name);
+    writer.SetMeta("scenario_file", sc.file);
+    writer.SetMeta("epoch_utc", sc.epoch_utc);
+    writer.SetMeta("domain_id", std::to_string(runtime::EffectiveDomainId(sc)));
+    writer.SetMeta("idl", kSatsimIdl);
+    runtime::DdsOptions dds;
+    dds.domain_id = runtime::EffectiveDomainId(sc);
+    dds.participant_name = "satsim-record";
+    dds.discovery = sc.dds.discovery;
+    dds.server_host = sc.dds.server_host;
+    dds.server_port = sc.dds.server_port;
+    dds.paced = sc.mode == runtime::TimeMode::kPaced;
+    runtime::DdsBus bus(dds);
+    Queue queue;
+    std::vector<std::unique_ptr<RecordingSink>> sinks;
+    std::vector<std::unique_ptr<runtime::BusReader>> readers;
+    for (const auto& [name, tq] : topics) {
+      recorder::TopicRow t{0, name, tq.first->type_name, recorder::TypeDescription(tq.first->type_name), QosName(tq.second)};
+      const int64_t id = writer.AddTopic(t);
+      sinks.push_back(std::make_unique<RecordingSink>(id, *tq.first, &queue));
+      readers.push_back(bus.CreateReader(name, *tq.first, tq.second, sinks.back().get()));
+    }
+    writer.Commit();
+    spdlog::info("recording {} topics of '{}' on domain {} into {}", topics.size(), sc.name, dds.domain_id, out);
+    auto last_commit = Clock::now(), last_log = Clock::now();
+    std::deque<recorder::MessageRow> batch;
+    while (true) {
+      {
+        std::lock_guard<std::mutex> lock(queue.mutex);
+        batch.swap(queue.rows);
+      }
+      for (const auto& r : batch) writer.Add(r);
+      batch.clear();
+      if (std::chrono::duration<double>(Clock::now() - last_commit).count() >= commit_period) {
+        writer.Commit();
+        last_commit = Clock::now();
+      }
+      if (std::chrono::duration<double>(Clock::now() - last_log).count() >= 10) {
+        spdlog::info("{} messages recorded", writer.messages());
+        last_log = Clock::now();
+      }
+      if (g_stop) break;
+      std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    }
+    readers.clear();
+    {
+      std::lock_guard<std::mutex> lock(queue.mutex);
+      for (const auto& r : queue.rows) writer.Add(r);
+      queue.rows.clear();
+    }
+    writer.Commit();
+    spdlog::info("recording closed: {} messages", writer.messages());
+    return 0;
+  } catch (const std::exception& e) {
+    spdlog::error("{}", e.what());
+    return 1;
+  }
+}

@@ -1,0 +1,213 @@
+#include "recording.h"
+
+#include <filesystem>
+
+#include "satsim_idl_text.h"   // generated: kSatsimIdl, the text of idl/satsim.idl
+
+namespace satsim::recorder {
+
+namespace {
+[[noreturn]] void Fail(sqlite3* db, const std::string& path, const std::string& what) {
+  throw RecordingError(path + ": " + what + (db ? std::string(": ") + sqlite3_errmsg(db) : std::string()));
+}
+}  // namespace
+
+RecordingWriter::RecordingWriter(const std::string& path) : path_(path) {
+  std::error_code ec;
+  for (const char* suffix : {"", "-wal", "-shm"}) std::filesystem::remove(path + suffix, ec);
+  if (sqlite3_open(path.c_str(), &db_) != SQLITE_OK) Fail(db_, path, "cannot create the recording");
+  Exec("PRAGMA journal_mode=WAL");
+  Exec("PRAGMA synchronous=NORMAL");
+  Exec("CREATE TABLE meta(key TEXT PRIMARY KEY, value TEXT)");
+  Exec("CREATE TABLE topics(id INTEGER PRIMARY KEY, name TEXT UNIQUE NOT NULL, type_name TEXT NOT NULL, "
+       "type_description TEXT NOT NULL, qos TEXT NOT NULL)");
+  Exec("CREATE TABLE messages(id INTEGER PRIMARY KEY, topic_id INTEGER NOT NULL REFERENCES topics(id), "
+       "sim_time_ns INTEGER NOT NULL, step INTEGER NOT NULL, source_node TEXT NOT NULL, recv_wall_ns INTEGER NOT NULL, "
+       "payload BLOB NOT NULL)");
+  Exec("CREATE INDEX messages_by_topic_time ON messages(topic_id, sim_time_ns)");
+  SetMeta("format_version", std::to_string(kFormatVersion));
+  if (sqlite3_prepare_v2(db_,
+                         "INSERT INTO messages(topic_id, sim_time_ns, step, source_node, recv_wall_ns, payload) "
+                         "VALUES(?, ?, ?, ?, ?, ?)",
+                         -1, &insert_, nullptr) != SQLITE_OK) {
+    Fail(db_, path, "cannot prepare the insert");
+  }
+  Exec("BEGIN");
+}
+
+RecordingWriter::~RecordingWriter() {
+  if (!db_) return;
+  sqlite3_exec(db_, "COMMIT", nullptr, nullptr, nullptr);
+  sqlite3_finalize(insert_);
+  sqlite3_exec(db_, "PRAGMA wal_checkpoint(TRUNCATE)", nullptr, nullptr, nullptr);
+  sqlite3_close(db_);
+}
+
+void RecordingWriter::Exec(const char* sql) {
+  char* err = nullptr;
+  if (sqlite3_exec(db_, sql, nullptr, nullptr, &err) != SQLITE_OK) {
+    const std::string e = err ? err : "?";
+    sqlite3_free(err);
+    throw RecordingError(path_ + ": " + sql + ": " + e);
+  }
+}
+
+void RecordingWriter::SetMeta(const std::string& key, const std::string& value) {
+  sqlite3_stmt* st = nullptr;
+  sqlite3_prepare_v2(db_, "INSERT OR REPLACE INTO meta(key, value) VALUES(?, ?)", -1, &st, nullptr);
+  sqlite3_bind_text(st, 1, key.c_str(), -1, SQLITE_TRANSIENT);
+  sqlite3_bind_text(st, 2, value.c_str(), -1, SQLITE_TRANSIENT);
+  const int rc = sqlite3_step(st);
+  sqlite3_finalize(st);
+  if (rc != SQLITE_DONE) Fail(db_, path_, "cannot write meta " + key);
+}
+
+int64_t RecordingWriter::AddTopic(const TopicRow& t) {
+  sqlite3_stmt* st = nullptr;
+  sqlite3_prepare_v2(db_, "INSERT INTO topics(name, type_name, type_description, qos) VALUES(?, ?, ?, ?)", -1, &st,
+                     nullptr);
+  sqlite3_bind_text(st, 1, t.name.c_str(), -1, SQLITE_TRANSIENT);
+  sqlite3_bind_text(st, 2, t.type_name.c_str(), -1, SQLITE_TRANSIENT);
+  sqlite3_bind_text(st, 3, t.type_description.c_str(), -1, SQLITE_TRANSIENT);
+  sqlite3_bind_text(st, 4, t.qos.c_str(), -1, SQLITE_TRANSIENT);
+  const int rc = sqlite3_step(st);
+  sqlite3_finalize(st);
+  if (rc != SQLITE_DONE) Fail(db_, path_, "cannot add topic " + t.name);
+  return sqlite3_last_insert_rowid(db_);
+}
+
+void RecordingWriter::Add(const MessageRow& m) {
+  sqlite3_bind_int64(insert_, 1, m.topic_id);
+  sqlite3_bind_int64(insert_, 2, m.sim_time_ns);
+  sqlite3_bind_int64(insert_, 3, static_cast<int64_t>(m.step));
+  sqlite3_bind_text(insert_, 4, m.source_node.c_str(), -1, SQLITE_TRANSIENT);
+  sqlite3_bind_int64(insert_, 5, m.recv_wall_ns);
+  sqlite3_bind_blob(insert_, 6, m.payload.data(), static_cast<int>(m.payload.size()), SQLITE_TRANSIENT);
+  const int rc = sqlite3_step(insert_);
+  sqlite3_reset(insert_);
+  if (rc != SQLITE_DONE) Fail(db_, path_, "cannot insert a message");
+  ++messages_;
+}
+
+void RecordingWriter::Commit() {
+  Exec("COMMIT");
+  Exec("BEGIN");
+}
+
+RecordingReader::RecordingReader(const std::string& path) : path_(path) {
+  if (!std::filesystem::exists(path)) throw RecordingError(path + ": no such recording");
+  if (sqlite3_open_v2(path.c_str(), &db_, SQLITE_OPEN_READONLY, nullptr) != SQLITE_OK) {
+    Fail(db_, path, "cannot open the recording");
+  }
+  // A truncated or foreign file: SQLite says "file is not a database" or "malformed" here.
+  sqlite3_stmt* st = nullptr;
+  if (sqlite3_prepare_v2(db_, "SELECT value FROM meta WHERE key = 'format_version'", -1, &st, nullptr) != SQLITE_OK) {
+    Fail(db_, path, "not a satsim recording");
+  }
+  const int rc = sqlite3_step(st);
+  const std::string v = rc == SQLITE_ROW ? reinterpret_cast<const char*>(sqlite3_column_text(st, 0)) : "";
+  sqlite3_finalize(st);
+  if (v.empty()) Fail(nullptr, path, "not a satsim recording (no format_version)");
+  if (std::stoi(v) != kFormatVersion) {
+    throw RecordingError(path + ": recording format " + v + ", this build reads " + std::to_string(kFormatVersion));
+  }
+  if (sqlite3_prepare_v2(db_, "PRAGMA quick_check", -1, &st, nullptr) == SQLITE_OK) {
+    const int qc = sqlite3_step(st);
+    const std::string r = qc == SQLITE_ROW ? reinterpret_cast<const char*>(sqlite3_column_text(st, 0)) : "";
+    sqlite3_finalize(st);
+    if (r != "ok") throw RecordingError(path + ": the recording is damaged: " + (r.empty() ? sqlite3_errmsg(db_) : r));
+  }
+}
+
+RecordingReader::~RecordingReader() {
+  if (db_) sqlite3_close(db_);
+}
+
+std::string RecordingReader::Meta(const std::string& key) const {
+  sqlite3_stmt* st = nullptr;
+  sqlite3_prepare_v2(db_, "SELECT value FROM meta WHERE key = ?", -1, &st, nullptr);
+  sqlite3_bind_text(st, 1, key.c_str(), -1, SQLITE_TRANSIENT);
+  std::string v;
+  if (sqlite3_step(st) == SQLITE_ROW) v = reinterpret_cast<const char*>(sqlite3_column_text(st, 0));
+  sqlite3_finalize(st);
+  return v;
+}
+
+std::vector<TopicRow> RecordingReader::Topics() const {
+  std::vector<TopicRow> out;
+  sqlite3_stmt* st = nullptr;
+  if (sqlite3_prepare_v2(db_, "SELECT id, name, type_name, type_description, qos FROM topics ORDER BY id", -1, &st,
+                         nullptr) != SQLITE_OK) {
+    Fail(db_, path_, "cannot read the topics");
+  }
+  while (sqlite3_step(st) == SQLITE_ROW) {
+    TopicRow t;
+    t.id = sqlite3_column_int64(st, 0);
+    t.name = reinterpret_cast<const char*>(sqlite3_column_text(st, 1));
+    t.type_name = reinterpret_cast<const char*>(sqlite3_column_text(st, 2));
+    t.type_description = reinterpret_cast<const char*>(sqlite3_column_text(st, 3));
+    t.qos = reinterpret_cast<const char*>(sqlite3_column_text(st, 4));
+    out.push_back(t);
+  }
+  sqlite3_finalize(st);
+  return out;
+}
+
+void RecordingReader::ForEach(int64_t topic_id, int64_t t0, int64_t t1,
+                              const std::function<void(const MessageRow&)>& f) const {
+  sqlite3_stmt* st = nullptr;
+  const char* sql = topic_id > 0
+                        ? "SELECT topic_id, sim_time_ns, step, source_node, recv_wall_ns, payload FROM messages "
+                          "WHERE topic_id = ?1 AND sim_time_ns BETWEEN ?2 AND ?3 ORDER BY sim_time_ns, id"
+                        : "SELECT topic_id, sim_time_ns, step, source_node, recv_wall_ns, payload FROM messages "
+                          "WHERE ?1 = 0 AND sim_time_ns BETWEEN ?2 AND ?3 ORDER BY sim_time_ns, id";
+  if (sqlite3_prepare_v2(db_, sql, -1, &st, nullptr) != SQLITE_OK) Fail(db_, path_, "cannot read the messages");
+  sqlite3_bind_int64(st, 1, topic_id);
+  sqlite3_bind_int64(st, 2, t0);
+  sqlite3_bind_int64(st, 3, t1);
+  MessageRow m;
+  int rc;
+  while ((rc = sqlite3_step(st)) == SQLITE_ROW) {
+    m.topic_id = sqlite3_column_int64(st, 0);
+    m.sim_time_ns = sqlite3_column_int64(st, 1);
+    m.step = static_cast<uint64_t>(sqlite3_column_int64(st, 2));
+    m.source_node = reinterpret_cast<const char*>(sqlite3_column_text(st, 3));
+    m.recv_wall_ns = sqlite3_column_int64(st, 4);
+    const auto* b = static_cast<const uint8_t*>(sqlite3_column_blob(st, 5));
+    m.payload.assign(b, b + sqlite3_column_bytes(st, 5));
+    f(m);
+  }
+  sqlite3_finalize(st);
+  if (rc != SQLITE_DONE) Fail(db_, path_, "reading the messages failed");
+}
+
+RecordingReader::TopicStats RecordingReader::Stats(int64_t topic_id) const {
+  sqlite3_stmt* st = nullptr;
+  sqlite3_prepare_v2(db_,
+                     "SELECT COUNT(*), COALESCE(MIN(sim_time_ns), 0), COALESCE(MAX(sim_time_ns), 0), "
+                     "COALESCE(SUM(LENGTH(payload)), 0) FROM messages WHERE topic_id = ?",
+                     -1, &st, nullptr);
+  sqlite3_bind_int64(st, 1, topic_id);
+  TopicStats s;
+  if (sqlite3_step(st) == SQLITE_ROW) {
+    s.count = static_cast<uint64_t>(sqlite3_column_int64(st, 0));
+    s.first_ns = sqlite3_column_int64(st, 1);
+    s.last_ns = sqlite3_column_int64(st, 2);
+    s.bytes = static_cast<uint64_t>(sqlite3_column_int64(st, 3));
+  }
+  sqlite3_finalize(st);
+  return s;
+}
+
+std::string TypeDescription(const std::string& type_name) {
+  const std::string idl = kSatsimIdl;
+  std::string name = type_name;
+  const auto colon = name.rfind(':');
+  if (colon != std::string::npos) name = name.substr(colon + 1);
+  const auto start = idl.find("struct " + name + " ");
+  if (start == std::string::npos) return "";
+  const auto end = idl.find("};", start);
+  return idl.substr(start, end == std::string::npos ? std::string::npos : end + 2 - start);
+}
+
+}  // namespace satsim::recorder
