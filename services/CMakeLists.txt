@@ -10,7 +10,8 @@ add_library(satsim_runtime
   runtime/src/scenario.cc
   runtime/src/inprocess_bus.cc
   runtime/src/dds_bus.cc
-  runtime/src/host.cc)
+  runtime/src/host.cc
+  runtime/src/raw_type.cc)
 target_include_directories(satsim_runtime PUBLIC runtime/include)
 target_link_libraries(satsim_runtime PUBLIC satsim_idl satsim_plant spdlog::spdlog yaml-cpp nlohmann_json::nlohmann_json
   Eigen3::Eigen Threads::Threads fastrtps fastcdr)
@@ -49,6 +50,9 @@ target_include_directories(satsim_recording PUBLIC recorder ${CMAKE_BINARY_DIR}/
 target_link_libraries(satsim_recording PUBLIC SQLite::SQLite3)
 add_executable(satsim-record apps/record_main.cc)
 target_link_libraries(satsim-record PRIVATE satsim_nodes satsim_recording CLI11::CLI11)
+
+add_executable(satsim-replay apps/replay_main.cc)
+target_link_libraries(satsim-replay PRIVATE satsim_runtime satsim_recording CLI11::CLI11)
 
 add_executable(satsim-fake-magnetometer apps/fake_magnetometer_main.cc)
 target_link_libraries(satsim-fake-magnetometer PRIVATE satsim_devices CLI11::CLI11)

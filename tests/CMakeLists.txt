@@ -9,7 +9,7 @@ target_link_libraries(integration_test PRIVATE satsim_recording satsim_idl yaml-
 target_compile_definitions(integration_test PRIVATE
   SATSIM_SOURCE_DIR_DEFAULT="${CMAKE_SOURCE_DIR}" SATSIM_BIN_DIR_DEFAULT="${CMAKE_BINARY_DIR}/bin")
 set_target_properties(integration_test PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
-add_dependencies(integration_test satsim satsim-plant satsim-devices satsim-fsw satsim-ground satsim-fake-magnetometer satsim-record)
+add_dependencies(integration_test satsim satsim-plant satsim-devices satsim-fsw satsim-ground satsim-fake-magnetometer satsim-record satsim-replay)
 # Each test runs several processes: serial, so that two cores are not oversubscribed.
 gtest_discover_tests(integration_test DISCOVERY_TIMEOUT 60
   PROPERTIES RUN_SERIAL TRUE TIMEOUT 300)

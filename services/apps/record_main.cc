@@ -1,19 +1,20 @@
 // satsim-record: records every topic of a run into one SQLite file (docs/recording.md).
 //   satsim-record --scenario S.yaml --out DIR/record.db [--commit-period-s 0.2]
 // The topics and their types come from the scenario's nodes (their declared outputs) and the step
-// protocol. Each sample is stored as its CDR serialization with its header fields; a writer thread
+// protocol. Each sample is read in its raw form (runtime/raw_type.h: the CDR bytes as sent, never
+// deserialized) and stored with its header fields; a writer thread
 // commits every commit period, so a recorder killed with SIGKILL leaves a file that lacks at most
 // that period. SIGTERM or SIGINT: the last samples are committed and the file is closed.
 #include <CLI/CLI.hpp>
 #include <spdlog/spdlog.h>
 #include <sys/prctl.h>
+#include <sys/resource.h>
+#include <unistd.h>
 
 #include <atomic>
 #include <chrono>
 #include <csignal>
 #include <deque>
-#include <fastdds/dds/topic/TopicDataType.hpp>
-#include <fastdds/rtps/common/SerializedPayload.h>
 #include <map>
 #include <thread>
 
@@ -48,30 +49,21 @@ struct Queue {
   uint64_t received = 0;
 };
 
+// Samples arrive as their CDR bytes (the raw form of the type): stored verbatim.
 class RecordingSink final : public runtime::SampleSink {
  public:
-  RecordingSink(int64_t topic_id, const runtime::TypeOps& ops, Queue* q)
-      : topic_id_(topic_id), ops_(ops), type_(ops.make_dds_type()), queue_(q) {}
-  ~RecordingSink() override { delete type_; }
+  RecordingSink(int64_t topic_id, Queue* q) : topic_id_(topic_id), queue_(q) {}
   void OnSample(const void* sample) override {
+    const auto& raw = *static_cast<const runtime::RawSample*>(sample);
     recorder::MessageRow row;
     row.topic_id = topic_id_;
-    const runtime::SampleHeader h = ops_.header(sample);
+    const runtime::SampleHeader h = runtime::RawHeader(raw);
     row.sim_time_ns = h.sim_time_ns;
     row.step = h.step;
     row.source_node = h.source_node;
     row.recv_wall_ns = std::chrono::duration_cast<std::chrono::nanoseconds>(
                            std::chrono::system_clock::now().time_since_epoch()).count();
-    {
-      std::lock_guard<std::mutex> lock(type_mutex_);
-      const uint32_t size = type_->getSerializedSizeProvider(const_cast<void*>(sample))();
-      eprosima::fastrtps::rtps::SerializedPayload_t payload(size);
-      if (!type_->serialize(const_cast<void*>(sample), &payload)) {
-        spdlog::error("cannot serialize a sample of {}", ops_.type_name);
-        return;
-      }
-      row.payload.assign(payload.data, payload.data + payload.length);
-    }
+    row.payload = raw.cdr;
     std::lock_guard<std::mutex> lock(queue_->mutex);
     queue_->rows.push_back(std::move(row));
     ++queue_->received;
@@ -79,9 +71,6 @@ class RecordingSink final : public runtime::SampleSink {
 
  private:
   int64_t topic_id_;
-  const runtime::TypeOps& ops_;
-  eprosima::fastdds::dds::TopicDataType* type_;
-  std::mutex type_mutex_;
   Queue* queue_;
 };
 
@@ -131,18 +120,21 @@ int main(int argc, char** argv) {
     for (const auto& [name, tq] : topics) {
       recorder::TopicRow t{0, name, tq.first->type_name, recorder::TypeDescription(tq.first->type_name), QosName(tq.second)};
       const int64_t id = writer.AddTopic(t);
-      sinks.push_back(std::make_unique<RecordingSink>(id, *tq.first, &queue));
-      readers.push_back(bus.CreateReader(name, *tq.first, tq.second, sinks.back().get()));
+      sinks.push_back(std::make_unique<RecordingSink>(id, &queue));
+      readers.push_back(bus.CreateReader(name, tq.first->raw_ops(), tq.second, sinks.back().get()));
     }
     writer.Commit();
     spdlog::info("recording {} topics of '{}' on domain {} into {}", topics.size(), sc.name, dds.domain_id, out);
     auto last_commit = Clock::now(), last_log = Clock::now();
     std::deque<recorder::MessageRow> batch;
+    // After SIGTERM: go on until nothing has arrived for 0.5 s (what DDS still holds gets in), at most 15 s.
+    Clock::time_point stop_at{}, last_arrival = Clock::now();
     while (true) {
       {
         std::lock_guard<std::mutex> lock(queue.mutex);
         batch.swap(queue.rows);
       }
+      if (!batch.empty()) last_arrival = Clock::now();
       for (const auto& r : batch) writer.Add(r);
       batch.clear();
       if (std::chrono::duration<double>(Clock::now() - last_commit).count() >= commit_period) {
@@ -153,7 +145,11 @@ int main(int argc, char** argv) {
         spdlog::info("{} messages recorded", writer.messages());
         last_log = Clock::now();
       }
-      if (g_stop) break;
+      if (g_stop) {
+        if (stop_at == Clock::time_point{}) stop_at = Clock::now();
+        const bool quiet = Clock::now() - last_arrival > std::chrono::milliseconds(500);
+        if (quiet || Clock::now() - stop_at > std::chrono::seconds(15)) break;
+      }
       std::this_thread::sleep_for(std::chrono::milliseconds(5));
     }
     readers.clear();
@@ -163,7 +159,10 @@ int main(int argc, char** argv) {
       queue.rows.clear();
     }
     writer.Commit();
-    spdlog::info("recording closed: {} messages", writer.messages());
+    rusage ru{};
+    getrusage(RUSAGE_SELF, &ru);
+    spdlog::info("recording closed: {} messages; recorder CPU {:.2f} s user, {:.2f} s system", writer.messages(),
+                 ru.ru_utime.tv_sec + ru.ru_utime.tv_usec * 1e-6, ru.ru_stime.tv_sec + ru.ru_stime.tv_usec * 1e-6);
     return 0;
   } catch (const std::exception& e) {
     spdlog::error("{}", e.what());

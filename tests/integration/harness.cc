@@ -56,7 +56,8 @@ YAML::Node NodeNamed(YAML::Node& root, const std::string& name) {
   throw std::runtime_error("no node " + name);
 }
 
-Launcher::Launcher(const std::vector<std::string>& args, int domain, const std::string& log_path)
+Launcher::Launcher(const std::vector<std::string>& args, int domain, const std::string& log_path,
+                   const std::string& exe_name)
     : log_path_(log_path) {
   start_ = Now();
   pid_ = fork();
@@ -65,7 +66,7 @@ Launcher::Launcher(const std::vector<std::string>& args, int domain, const std::
     dup2(fd, STDOUT_FILENO);
     dup2(fd, STDERR_FILENO);
     setenv("SATSIM_DOMAIN_ID", std::to_string(domain).c_str(), 1);
-    const std::string exe = BinDir() + "/satsim";
+    const std::string exe = BinDir() + "/" + exe_name;
     std::vector<char*> argv{const_cast<char*>(exe.c_str())};
     for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
     argv.push_back(nullptr);

@@ -30,7 +30,9 @@ struct Result {
 // Starts `satsim ARGS...` with SATSIM_DOMAIN_ID = domain; Wait() collects it.
 class Launcher {
  public:
-  Launcher(const std::vector<std::string>& args, int domain, const std::string& log_path);
+  // Runs BinDir()/exe (the launcher `satsim` unless told otherwise).
+  Launcher(const std::vector<std::string>& args, int domain, const std::string& log_path,
+           const std::string& exe = "satsim");
   ~Launcher();
   pid_t pid() const { return pid_; }
   Result Wait(double timeout_s = 600);

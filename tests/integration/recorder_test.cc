@@ -118,3 +118,35 @@ TEST(Recorder, DamagedFilesGetAClearError) {
   EXPECT_EQ(r.exit_code, 2) << r.output;
   EXPECT_NE(r.output.find("cut.db"), std::string::npos) << r.output;
 }
+
+// Record -> replay -> record again: every topic's payloads identical, in order.
+TEST(Recorder, ReplayIsRecordedAgainByteForByte) {
+  const std::string dir = TestDir("replay");
+  const std::string scenario = Short(dir, 300);
+  const Result r = RunSatsim({"run", scenario, "--out", dir + "/run"}, 40, dir + "/run.txt");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  // A second recorder on another domain, then the replay into it.
+  Launcher second({"--scenario", scenario, "--out", dir + "/again.db"}, 41, dir + "/again.txt", "satsim-record");
+  Launcher rep({dir + "/run/record.db", "--fast", "--wait-readers", "1", "--wait-timeout-s", "30"}, 41,
+               dir + "/replay.txt", "satsim-replay");
+  const Result rr = rep.Wait(120);
+  ASSERT_EQ(rr.exit_code, 0) << rr.output;
+  std::this_thread::sleep_for(std::chrono::milliseconds(500));
+  ::kill(second.pid(), SIGTERM);
+  const Result sr = second.Wait(60);
+  ASSERT_EQ(sr.exit_code, 0) << sr.output;
+  const rec::RecordingReader a(dir + "/run/record.db"), b(dir + "/again.db");
+  std::map<std::string, int64_t> ids_b;
+  for (const auto& t : b.Topics()) ids_b[t.name] = t.id;
+  uint64_t compared = 0;
+  for (const auto& t : a.Topics()) {
+    std::vector<std::vector<uint8_t>> pa, pb;
+    a.ForEach(t.id, 0, INT64_MAX, [&](const rec::MessageRow& m) { pa.push_back(m.payload); });
+    ASSERT_TRUE(ids_b.count(t.name)) << t.name;
+    b.ForEach(ids_b[t.name], 0, INT64_MAX, [&](const rec::MessageRow& m) { pb.push_back(m.payload); });
+    EXPECT_EQ(pa.size(), pb.size()) << t.name;
+    EXPECT_TRUE(pa == pb) << t.name;
+    compared += pa.size();
+  }
+  EXPECT_GT(compared, 2000u);
+}

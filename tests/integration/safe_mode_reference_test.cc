@@ -11,7 +11,8 @@ using namespace satsim::test;
 TEST(SafeModeReference, PapersResultsOverDdsAndInProcessAlike) {
   const std::string dir = TestDir("safe_mode_sso");
   const std::string scenario = SourceDir() + "/scenarios/safe_mode_sso.yaml";
-  const Result r = RunSatsim({"run", scenario, "--out", dir + "/dist"}, 36, dir + "/dist.txt");
+  // --no-record: this test is about the paper; tests/integration/recorder_test.cc covers recording.
+  const Result r = RunSatsim({"run", scenario, "--out", dir + "/dist", "--no-record"}, 36, dir + "/dist.txt");
   ASSERT_EQ(r.exit_code, 0) << r.output;
   const auto s = ReadJson(dir + "/dist/summary.json");
   const auto& m = s["metrics"];

@@ -248,8 +248,11 @@ std::unique_ptr<BusReader> DdsBus::CreateReader(const std::string& topic, const 
                                                 SampleSink* sink) {
   Topic* t = GetTopic(topic, type);
   auto reader = std::make_unique<DdsReader>(*this, type, sink);
-  DataReader* r = subscriber_->create_datareader(t, ReaderQos(qos, options_.paced), reader.get(),
-                                                 StatusMask::data_available());
+  DataReaderQos rq = ReaderQos(qos, options_.paced);
+  if (type.raw) {
+    rq.expects_inline_qos(true);   // keyed topics read raw: the key hash comes inline
+  }
+  DataReader* r = subscriber_->create_datareader(t, rq, reader.get(), StatusMask::data_available());
   if (!r) throw std::runtime_error("cannot create DDS reader on " + topic);
   reader->Attach(subscriber_, r);
   return reader;

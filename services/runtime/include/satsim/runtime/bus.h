@@ -25,6 +25,8 @@ struct TypeOps {
   void* (*create)();
   void (*destroy)(void*);
   SampleHeader (*header)(const void*);   // every type carries MsgHeader
+  const TypeOps& (*raw_ops)();           // the verbatim-payload form of this type (raw_type.h)
+  bool raw;                              // this is a raw form: samples are RawSample
 };
 
 // QoS by kind (docs/runtime.md):

@@ -3,9 +3,12 @@
 
 #include <fastdds/dds/topic/TopicDataType.hpp>
 
+#include <string>
+
 #include "satsimPubSubTypes.h"
 #include "satsim.h"
 #include "satsim/runtime/bus.h"
+#include "satsim/runtime/raw_type.h"
 
 namespace satsim::runtime {
 
@@ -24,39 +27,49 @@ struct MessageTraits;
           [](const void* p) {                                                                     \
             const auto& h = static_cast<const ::satsim::msg::T*>(p)->header();                   \
             return SampleHeader{h.sim_time_ns(), h.step(), h.source_node().to_string()};          \
-          }};                                                                                     \
+          },                                                                                      \
+          &MessageTraits<::satsim::msg::T>::RawOps, false};                                       \
+      return ops;                                                                                 \
+    }                                                                                             \
+    static const TypeOps& RawOps() {                                                              \
+      static const TypeOps ops = MakeRawOps<::satsim::msg::T##PubSubType>("satsim::msg::" #T);     \
       return ops;                                                                                 \
     }                                                                                             \
   };
 
-SATSIM_MESSAGE_TRAITS(StepBegin)
-SATSIM_MESSAGE_TRAITS(StepDone)
-SATSIM_MESSAGE_TRAITS(PlantTruth)
-SATSIM_MESSAGE_TRAITS(Environment)
-SATSIM_MESSAGE_TRAITS(OrbitEvent)
-SATSIM_MESSAGE_TRAITS(DeviceFailureCommand)
-SATSIM_MESSAGE_TRAITS(DeviceFailureStatus)
-SATSIM_MESSAGE_TRAITS(MagnetometerMeasurement)
-SATSIM_MESSAGE_TRAITS(GnssMeasurement)
-SATSIM_MESSAGE_TRAITS(AttitudeMeasurement)
-SATSIM_MESSAGE_TRAITS(MagnetorquerCommand)
-SATSIM_MESSAGE_TRAITS(MagnetorquerStatus)
-SATSIM_MESSAGE_TRAITS(MagnetorquerActuation)
-SATSIM_MESSAGE_TRAITS(CmgCommand)
-SATSIM_MESSAGE_TRAITS(CmgStatus)
-SATSIM_MESSAGE_TRAITS(CmgActuation)
-SATSIM_MESSAGE_TRAITS(SolarArrayCommand)
-SATSIM_MESSAGE_TRAITS(SolarArrayStatus)
-SATSIM_MESSAGE_TRAITS(SolarArrayActuation)
-SATSIM_MESSAGE_TRAITS(ThrusterCommand)
-SATSIM_MESSAGE_TRAITS(ThrusterStatus)
-SATSIM_MESSAGE_TRAITS(ThrusterActuation)
-SATSIM_MESSAGE_TRAITS(FswStatus)
-SATSIM_MESSAGE_TRAITS(FswTelemetry)
-SATSIM_MESSAGE_TRAITS(Telecommand)
-SATSIM_MESSAGE_TRAITS(TelecommandAck)
-SATSIM_MESSAGE_TRAITS(CorrectionPlan)
+#define SATSIM_ALL_MESSAGE_TYPES(X) \
+  X(StepBegin) \
+  X(StepDone) \
+  X(PlantTruth) \
+  X(Environment) \
+  X(OrbitEvent) \
+  X(DeviceFailureCommand) \
+  X(DeviceFailureStatus) \
+  X(MagnetometerMeasurement) \
+  X(GnssMeasurement) \
+  X(AttitudeMeasurement) \
+  X(MagnetorquerCommand) \
+  X(MagnetorquerStatus) \
+  X(MagnetorquerActuation) \
+  X(CmgCommand) \
+  X(CmgStatus) \
+  X(CmgActuation) \
+  X(SolarArrayCommand) \
+  X(SolarArrayStatus) \
+  X(SolarArrayActuation) \
+  X(ThrusterCommand) \
+  X(ThrusterStatus) \
+  X(ThrusterActuation) \
+  X(FswStatus) \
+  X(FswTelemetry) \
+  X(Telecommand) \
+  X(TelecommandAck) \
+  X(CorrectionPlan)
 
+SATSIM_ALL_MESSAGE_TYPES(SATSIM_MESSAGE_TRAITS)
 #undef SATSIM_MESSAGE_TRAITS
+
+// The type support of a generated type by its name ("satsim::msg::PlantTruth"); nullptr if unknown.
+const TypeOps* FindTypeOps(const std::string& type_name);
 
 }  // namespace satsim::runtime
