@@ -148,5 +148,6 @@ TEST(Recorder, ReplayIsRecordedAgainByteForByte) {
     EXPECT_TRUE(pa == pb) << t.name;
     compared += pa.size();
   }
-  EXPECT_GT(compared, 2000u);
+  // 4 data topics and 3 step-protocol topics, one sample per step (301 steps), plus the READY repeats.
+  EXPECT_GE(compared, 7u * 301u - 10u);
 }

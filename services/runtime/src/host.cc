@@ -634,7 +634,9 @@ int Host::ClockFinishStep(const msg::StepBegin& sb) {
 void Host::Finish(const std::string& status, const std::string& detail) {
   // Deliver what is still in flight (the end of the run, the last StepDone) before the process exits.
   // After an abort a reader may be gone or hung: do not wait long for its acknowledgement.
-  const auto flush_deadline = Clock::now() + std::chrono::milliseconds(status == "completed" ? 2000 : 300);
+  // A recorder may lag behind the loop (it reads every topic): give it time to take the tail of the run.
+  const int completed_ms = options_.recorders > 0 ? 15000 : 2000;
+  const auto flush_deadline = Clock::now() + std::chrono::milliseconds(status == "completed" ? completed_ms : 300);
   for (auto& s : expected_writers_) {
     const double left = std::chrono::duration<double>(flush_deadline - Clock::now()).count();
     if (left > 0) s.w->Flush(left);
