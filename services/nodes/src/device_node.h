@@ -35,6 +35,25 @@ class DeviceNode : public runtime::Node {
   }
   // Applies the schedule's changes due by ctx and the commands addressed to this node.
   void ApplyFailures(const runtime::StepContext& ctx, const SetHealthFn& set_health);
+  // Each command of this step: refused if it is for another spacecraft, else `apply(command)`; the
+  // outcome is counted, a refusal logged, and the last one kept for the status (StampLastCommand).
+  template <class Cmd, class Apply>
+  void ApplyCommands(const runtime::Input<Cmd>& in, const std::string& what, Apply&& apply) {
+    for (const auto& c : in.samples()) {
+      devices::CommandResult res = c.spacecraft_id() == spacecraft_id()
+                                       ? apply(c)
+                                       : devices::CommandResult::Reject("spacecraft_id = " + std::to_string(c.spacecraft_id()) +
+                                                                        " is not this device's spacecraft (" +
+                                                                        std::to_string(spacecraft_id()) + ")");
+      CountCommand(res, what);
+      last_command_ = res;
+    }
+  }
+  template <class Status>
+  void StampLastCommand(Status& s) const {
+    s.last_command_accepted(last_command_.accepted);
+    s.reject_reason(last_command_.reason.substr(0, 127));
+  }
   // Logs a rejected command and counts it.
   void CountCommand(const devices::CommandResult& r, const std::string& what);
   void FinalizeCommon(nlohmann::json& m) const;
@@ -45,6 +64,7 @@ class DeviceNode : public runtime::Node {
  private:
   void Report(devices::Health h, const devices::CommandResult& r);
   size_t next_failure_ = 0;
+  devices::CommandResult last_command_;
   runtime::Input<msg::DeviceFailureCommand>* failure_cmd_;
   runtime::Output<msg::DeviceFailureStatus>* failure_status_;
   devices::Health health_now_ = devices::Health::kNominal;

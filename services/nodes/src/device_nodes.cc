@@ -21,19 +21,6 @@ namespace {
 
 constexpr double kDeg = constants::kDegToRad;
 
-template <class M>
-devices::CommandResult CheckSpacecraft(const M& c, uint16_t own) {
-  if (c.spacecraft_id() == own) return devices::CommandResult::Ok();
-  return devices::CommandResult::Reject("spacecraft_id = " + std::to_string(c.spacecraft_id()) +
-                                        " is not this device's spacecraft (" + std::to_string(own) + ")");
-}
-
-template <class Status>
-void StampCommandResult(Status& s, const devices::CommandResult& r) {
-  s.last_command_accepted(r.accepted);
-  s.reject_reason(r.reason.substr(0, 127));
-}
-
 // ------------------------------------------------------------------------------------------ GNSS
 class GnssNode final : public DeviceNode {
  public:
@@ -187,12 +174,9 @@ class MagnetorquerNode final : public DeviceNode {
 
   int64_t Step(const StepContext& ctx) override {
     ApplyFailures(ctx, [&](devices::Health h) { return model_->SetHealth(h); });
-    for (const auto& c : cmd_->samples()) {
-      devices::CommandResult res = CheckSpacecraft(c, spacecraft_id());
-      if (res.accepted) res = model_->Command(c.header().sim_time_ns() * 1e-9, Vector3d(c.m_cmd_B().data()), c.hold());
-      CountCommand(res, "magnetorquer command");
-      last_ = res;
-    }
+    ApplyCommands(*cmd_, "magnetorquer command", [&](const msg::MagnetorquerCommand& c) {
+      return model_->Command(c.header().sim_time_ns() * 1e-9, Vector3d(c.m_cmd_B().data()), c.hold());
+    });
     const Vector3d m = model_->Output(ctx.t(), period_ns_ * 1e-9);
     max_abs_ = std::max(max_abs_, m.cwiseAbs().maxCoeff());
     msg::MagnetorquerActuation a;
@@ -202,7 +186,7 @@ class MagnetorquerNode final : public DeviceNode {
     for (int i = 0; i < 3; ++i) s.m_applied_B()[i] = m[i];
     s.power(model_->power());
     s.energy(model_->energy());
-    StampCommandResult(s, last_);
+    StampLastCommand(s);
     s.health(HealthToMsg(model_->health()));
     status_->Write(s);
     return ctx.t_ns + period_ns_;
@@ -220,7 +204,6 @@ class MagnetorquerNode final : public DeviceNode {
   std::unique_ptr<devices::Magnetorquers> model_;
   int64_t period_ns_;
   double max_abs_ = 0;
-  devices::CommandResult last_;
   Input<msg::MagnetorquerCommand>* cmd_;
   Output<msg::MagnetorquerActuation>* act_;
   Output<msg::MagnetorquerStatus>* status_;
@@ -252,12 +235,9 @@ class CmgNode final : public DeviceNode {
 
   int64_t Step(const StepContext& ctx) override {
     ApplyFailures(ctx, [&](devices::Health h) { return model_->SetHealth(h); });
-    for (const auto& c : cmd_->samples()) {
-      devices::CommandResult res = CheckSpacecraft(c, spacecraft_id());
-      if (res.accepted) res = model_->Command(std::vector<double>(c.gimbal_rate_cmd().begin(), c.gimbal_rate_cmd().end()));
-      CountCommand(res, "CMG command");
-      last_ = res;
-    }
+    ApplyCommands(*cmd_, "CMG command", [&](const msg::CmgCommand& c) {
+      return model_->Command(std::vector<double>(c.gimbal_rate_cmd().begin(), c.gimbal_rate_cmd().end()));
+    });
     const msg::PlantTruth* t = truth_->latest();
     if (!t || t->header().sim_time_ns() != ctx.t_ns) throw std::runtime_error("no plant truth for this step");
     if (static_cast<int>(t->gimbal_angle().size()) != c_.count) {
@@ -273,7 +253,7 @@ class CmgNode final : public DeviceNode {
     s.gimbal_angle_meas(model_->MeasureAngles(std::vector<double>(t->gimbal_angle().begin(), t->gimbal_angle().end())));
     s.gimbal_rate(std::vector<double>(rates.begin(), rates.end()));
     s.h0(c_.h0);
-    StampCommandResult(s, last_);
+    StampLastCommand(s);
     s.health(HealthToMsg(model_->health()));
     status_->Write(s);
     return ctx.t_ns + period_ns_;
@@ -289,7 +269,6 @@ class CmgNode final : public DeviceNode {
   std::unique_ptr<devices::CmgCluster> model_;
   int64_t period_ns_;
   double max_rate_ = 0;
-  devices::CommandResult last_;
   Input<msg::CmgCommand>* cmd_;
   Input<msg::PlantTruth>* truth_;
   Output<msg::CmgActuation>* act_;
@@ -321,17 +300,12 @@ class SolarArrayDriveNode final : public DeviceNode {
 
   int64_t Step(const StepContext& ctx) override {
     ApplyFailures(ctx, [&](devices::Health h) { return model_->SetHealth(h); });
-    for (const auto& c : cmd_->samples()) {
-      devices::CommandResult res = CheckSpacecraft(c, spacecraft_id());
-      if (res.accepted) {
-        const devices::SadMode mode = c.mode() == msg::SAD_GOTO ? devices::SadMode::kGoto
-                                      : c.mode() == msg::SAD_PARK ? devices::SadMode::kPark
-                                                                  : devices::SadMode::kHold;
-        res = model_->Command(mode, c.angle_cmd());
-      }
-      CountCommand(res, "solar-array command");
-      last_ = res;
-    }
+    ApplyCommands(*cmd_, "solar-array command", [&](const msg::SolarArrayCommand& c) {
+      const devices::SadMode mode = c.mode() == msg::SAD_GOTO ? devices::SadMode::kGoto
+                                    : c.mode() == msg::SAD_PARK ? devices::SadMode::kPark
+                                                                : devices::SadMode::kHold;
+      return model_->Command(mode, c.angle_cmd());
+    });
     const double rate = model_->Output(period_ns_ * 1e-9);
     msg::SolarArrayActuation a;
     a.panel_rate(rate);
@@ -342,7 +316,7 @@ class SolarArrayDriveNode final : public DeviceNode {
     s.rate(rate);
     s.step_count(model_->step_count());
     s.moving(model_->moving());
-    StampCommandResult(s, last_);
+    StampLastCommand(s);
     s.health(HealthToMsg(model_->health()));
     status_->Write(s);
     return ctx.t_ns + period_ns_;
@@ -357,7 +331,6 @@ class SolarArrayDriveNode final : public DeviceNode {
   devices::SadConfig c_;
   std::unique_ptr<devices::SolarArrayDrive> model_;
   int64_t period_ns_;
-  devices::CommandResult last_;
   Input<msg::SolarArrayCommand>* cmd_;
   Output<msg::SolarArrayActuation>* act_;
   Output<msg::SolarArrayStatus>* status_;
@@ -389,12 +362,9 @@ class ThrusterNode final : public DeviceNode {
 
   int64_t Step(const StepContext& ctx) override {
     ApplyFailures(ctx, [&](devices::Health h) { return model_->SetHealth(h); });
-    for (const auto& c : cmd_->samples()) {
-      devices::CommandResult res = CheckSpacecraft(c, spacecraft_id());
-      if (res.accepted) res = model_->Command(c.header().sim_time_ns() * 1e-9, c.fire());
-      CountCommand(res, "thruster command");
-      last_ = res;
-    }
+    ApplyCommands(*cmd_, "thruster command", [&](const msg::ThrusterCommand& c) {
+      return model_->Command(c.header().sim_time_ns() * 1e-9, c.fire());
+    });
     // The interval until this node runs again: its period, or sooner when the valve must change.
     int64_t next = ctx.t_ns + period_ns_;
     const double change = model_->NextChange(ctx.t());
@@ -413,7 +383,7 @@ class ThrusterNode final : public DeviceNode {
     s.thrust(o.thrust);
     s.propellant_mass(model_->propellant_mass());
     s.on_time(model_->on_time());
-    StampCommandResult(s, last_);
+    StampLastCommand(s);
     s.health(HealthToMsg(model_->health()));
     status_->Write(s);
     return next;
@@ -430,7 +400,6 @@ class ThrusterNode final : public DeviceNode {
   devices::ThrusterConfig c_;
   std::unique_ptr<devices::Thruster> model_;
   int64_t period_ns_;
-  devices::CommandResult last_;
   Input<msg::ThrusterCommand>* cmd_;
   Output<msg::ThrusterActuation>* act_;
   Output<msg::ThrusterStatus>* status_;
