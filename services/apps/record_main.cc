@@ -46,7 +46,6 @@ const char* QosName(runtime::QosKind q) {
 struct Queue {
   std::mutex mutex;
   std::deque<recorder::MessageRow> rows;
-  uint64_t received = 0;
 };
 
 // Samples arrive as their CDR bytes (the raw form of the type): stored verbatim.
@@ -66,7 +65,6 @@ class RecordingSink final : public runtime::SampleSink {
     row.payload = raw.cdr;
     std::lock_guard<std::mutex> lock(queue_->mutex);
     queue_->rows.push_back(std::move(row));
-    ++queue_->received;
   }
 
  private:

@@ -58,9 +58,8 @@ class SafeModeEvaluatorNode final : public Node {
     const msg::PlantTruth* t = truth_->latest();
     const msg::Environment* env = env_->latest();
     if (!t || !env || t->header().sim_time_ns() != ctx.t_ns) throw std::runtime_error("no plant truth for this step");
-    Vector3d L = Vector3d::Zero();
-    for (const auto& a : mtb_->samples()) L_ = Vector3d(a.m_B().data());
-    L = L_;
+    for (const auto& a : mtb_->samples()) L_ = Vector3d(a.m_B().data());   // held until the next sample
+    const Vector3d& L = L_;
     const Eigen::Quaterniond q_NB(t->q_NB()[0], t->q_NB()[1], t->q_NB()[2], t->q_NB()[3]);
     const double g = t->panel_angle();
     const Vector3d np_N = q_NB * Vector3d(-std::sin(g), std::cos(g), 0);
