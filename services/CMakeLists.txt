@@ -18,6 +18,15 @@ target_link_libraries(satsim_runtime PUBLIC satsim_idl satsim_plant spdlog::spdl
 target_compile_definitions(satsim_runtime PRIVATE
   SATSIM_INSTALLED_PROFILE="${SATSIM_PROFILE_INSTALLED}" SATSIM_SOURCE_PROFILE="${SATSIM_PROFILE_SRC}")
 
+# The recorder: recording file library (SQLite) and satsim-record.
+set(SATSIM_IDL_TEXT ${CMAKE_BINARY_DIR}/generated/satsim_idl_text.h)
+add_custom_command(OUTPUT ${SATSIM_IDL_TEXT}
+  COMMAND ${CMAKE_COMMAND} -DIDL=${CMAKE_SOURCE_DIR}/idl/satsim.idl -DOUT=${SATSIM_IDL_TEXT}
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/recorder/embed_idl.cmake
+  DEPENDS ${CMAKE_SOURCE_DIR}/idl/satsim.idl ${CMAKE_CURRENT_SOURCE_DIR}/recorder/embed_idl.cmake)
+add_library(satsim_recording recorder/recording.cc recorder/idl_schema.cc ${SATSIM_IDL_TEXT})
+target_include_directories(satsim_recording PUBLIC recorder ${CMAKE_BINARY_DIR}/generated)
+target_link_libraries(satsim_recording PUBLIC SQLite::SQLite3)
 add_library(satsim_nodes
   nodes/src/registry.cc
   nodes/src/plant_node.cc
@@ -29,9 +38,10 @@ add_library(satsim_nodes
   nodes/src/safe_mode_node.cc
   nodes/src/safe_mode_evaluator_node.cc
   nodes/src/cmg_slew_node.cc
-  nodes/src/cmg_slew_evaluator_node.cc)
+  nodes/src/cmg_slew_evaluator_node.cc
+  nodes/src/replay_node.cc)
 target_include_directories(satsim_nodes PUBLIC nodes/include)
-target_link_libraries(satsim_nodes PUBLIC satsim_runtime satsim_plant satsim_devices satsim_fsw)
+target_link_libraries(satsim_nodes PUBLIC satsim_runtime satsim_plant satsim_devices satsim_fsw satsim_recording)
 
 foreach(exe satsim-plant satsim-devices satsim-fsw satsim-ground)
   add_executable(${exe} apps/node_process_main.cc)
@@ -39,26 +49,25 @@ foreach(exe satsim-plant satsim-devices satsim-fsw satsim-ground)
   target_link_libraries(${exe} PRIVATE satsim_nodes CLI11::CLI11)
 endforeach()
 
-# The recorder: recording file library (SQLite) and satsim-record.
-set(SATSIM_IDL_TEXT ${CMAKE_BINARY_DIR}/generated/satsim_idl_text.h)
-add_custom_command(OUTPUT ${SATSIM_IDL_TEXT}
-  COMMAND ${CMAKE_COMMAND} -DIDL=${CMAKE_SOURCE_DIR}/idl/satsim.idl -DOUT=${SATSIM_IDL_TEXT}
-          -P ${CMAKE_CURRENT_SOURCE_DIR}/recorder/embed_idl.cmake
-  DEPENDS ${CMAKE_SOURCE_DIR}/idl/satsim.idl ${CMAKE_CURRENT_SOURCE_DIR}/recorder/embed_idl.cmake)
-add_library(satsim_recording recorder/recording.cc ${SATSIM_IDL_TEXT})
-target_include_directories(satsim_recording PUBLIC recorder ${CMAKE_BINARY_DIR}/generated)
-target_link_libraries(satsim_recording PUBLIC SQLite::SQLite3)
 add_executable(satsim-record apps/record_main.cc)
 target_link_libraries(satsim-record PRIVATE satsim_nodes satsim_recording CLI11::CLI11)
 
 add_executable(satsim-replay apps/replay_main.cc)
 target_link_libraries(satsim-replay PRIVATE satsim_runtime satsim_recording CLI11::CLI11)
 
+add_executable(satsim-export apps/export_main.cc)
+target_link_libraries(satsim-export PRIVATE satsim_recording CLI11::CLI11)
+
+if(SATSIM_BUILD_TESTS)
+  satsim_add_test(recording_test SOURCES recorder/test/idl_schema_test.cc LIBS satsim_recording satsim_runtime)
+endif()
+
 add_executable(satsim-fake-magnetometer apps/fake_magnetometer_main.cc)
 target_link_libraries(satsim-fake-magnetometer PRIVATE satsim_devices CLI11::CLI11)
 
 add_executable(satsim apps/satsim_main.cc)
 target_link_libraries(satsim PRIVATE satsim_nodes satsim_recording CLI11::CLI11)
+target_compile_definitions(satsim PRIVATE SATSIM_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 
 if(SATSIM_BUILD_TESTS)
   satsim_add_test(runtime_test

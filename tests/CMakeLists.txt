@@ -9,7 +9,19 @@ target_link_libraries(integration_test PRIVATE satsim_recording satsim_idl yaml-
 target_compile_definitions(integration_test PRIVATE
   SATSIM_SOURCE_DIR_DEFAULT="${CMAKE_SOURCE_DIR}" SATSIM_BIN_DIR_DEFAULT="${CMAKE_BINARY_DIR}/bin")
 set_target_properties(integration_test PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
-add_dependencies(integration_test satsim satsim-plant satsim-devices satsim-fsw satsim-ground satsim-fake-magnetometer satsim-record satsim-replay)
+add_dependencies(integration_test satsim satsim-plant satsim-devices satsim-fsw satsim-ground satsim-fake-magnetometer satsim-record satsim-replay satsim-export)
 # Each test runs several processes: serial, so that two cores are not oversubscribed.
 gtest_discover_tests(integration_test DISCOVERY_TIMEOUT 60
   PROPERTIES RUN_SERIAL TRUE TIMEOUT 300)
+
+# Containers (docs/docker.md): the images are built once, by a fixture, before the docker tests.
+add_executable(docker_test integration/harness.cc integration/docker_test.cc)
+target_link_libraries(docker_test PRIVATE yaml-cpp nlohmann_json::nlohmann_json GTest::gtest GTest::gtest_main)
+target_compile_definitions(docker_test PRIVATE
+  SATSIM_SOURCE_DIR_DEFAULT="${CMAKE_SOURCE_DIR}" SATSIM_BIN_DIR_DEFAULT="${CMAKE_BINARY_DIR}/bin")
+set_target_properties(docker_test PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
+add_dependencies(docker_test satsim satsim-plant satsim-devices satsim-fsw satsim-ground satsim-record)
+add_test(NAME docker_images COMMAND ${CMAKE_SOURCE_DIR}/docker/build-images.sh ${CMAKE_BINARY_DIR})
+set_tests_properties(docker_images PROPERTIES FIXTURES_SETUP docker_images RUN_SERIAL TRUE TIMEOUT 1200)
+gtest_discover_tests(docker_test DISCOVERY_TIMEOUT 60
+  PROPERTIES RUN_SERIAL TRUE TIMEOUT 900 FIXTURES_REQUIRED docker_images)

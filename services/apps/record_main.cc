@@ -34,15 +34,6 @@ namespace {
 std::atomic<bool> g_stop{false};
 void OnSignal(int) { g_stop = true; }
 
-const char* QosName(runtime::QosKind q) {
-  switch (q) {
-    case runtime::QosKind::kClock: return "clock";
-    case runtime::QosKind::kCommand: return "command";
-    case runtime::QosKind::kData: return "data";
-    default: return "state";
-  }
-}
-
 struct Queue {
   std::mutex mutex;
   std::deque<recorder::MessageRow> rows;
@@ -116,7 +107,7 @@ int main(int argc, char** argv) {
     std::vector<std::unique_ptr<RecordingSink>> sinks;
     std::vector<std::unique_ptr<runtime::BusReader>> readers;
     for (const auto& [name, tq] : topics) {
-      recorder::TopicRow t{0, name, tq.first->type_name, recorder::TypeDescription(tq.first->type_name), QosName(tq.second)};
+      recorder::TopicRow t{0, name, tq.first->type_name, recorder::TypeDescription(tq.first->type_name), runtime::QosKindName(tq.second)};
       const int64_t id = writer.AddTopic(t);
       sinks.push_back(std::make_unique<RecordingSink>(id, &queue));
       readers.push_back(bus.CreateReader(name, tq.first->raw_ops(), tq.second, sinks.back().get()));

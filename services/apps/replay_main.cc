@@ -22,15 +22,6 @@
 using namespace satsim;
 using Clock = std::chrono::steady_clock;
 
-namespace {
-runtime::QosKind QosOf(const std::string& s) {
-  if (s == "clock") return runtime::QosKind::kClock;
-  if (s == "command") return runtime::QosKind::kCommand;
-  if (s == "state") return runtime::QosKind::kState;
-  return runtime::QosKind::kData;
-}
-}  // namespace
-
 int main(int argc, char** argv) {
   CLI::App app{"satsim-replay: republish a recording on DDS"};
   std::string file, topics_arg;
@@ -74,7 +65,7 @@ int main(int argc, char** argv) {
         spdlog::warn("topic {}: type {} is not known to this build: skipped", t.name, t.type_name);
         continue;
       }
-      writers[t.id] = bus.CreateWriter(t.name, ops->raw_ops(), QosOf(t.qos));
+      writers[t.id] = bus.CreateWriter(t.name, ops->raw_ops(), runtime::QosKindFromName(t.qos));
       names[t.id] = t.name;
     }
     for (const auto& w : wanted) {

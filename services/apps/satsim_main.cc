@@ -284,13 +284,115 @@ void StopRecorder(Child& rec) {
   rec.how = Describe(status, &rec.exit_code) + " (killed by the launcher)";
 }
 
-int RunDistributed(const runtime::Scenario& sc, const std::string& dir, const std::string& scenario_path, bool record) {
+// Runs a command to its end, output to `log`; its exit code.
+int RunToEnd(const std::string& exe, const std::vector<std::string>& args, const std::string& log) {
+  const pid_t pid = Spawn(exe, args, log);
+  int status = 0;
+  waitpid(pid, &status, 0);
+  return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + (WIFSIGNALED(status) ? WTERMSIG(status) : 0);
+}
+
+// `satsim run --docker`: every process in its own container of satsim:latest on an internal bridge
+// network of this run (no route off the host), discovery through a Fast DDS discovery server container.
+// Each container is started attached by `docker run` as a child of the launcher, so the native
+// supervision (exit codes, status files, the clock's verdict) is the same; paths are mounted at the same
+// absolute paths, so the scenario, its files and DIR read the same inside. docs/docker.md.
+struct Docker {
+  bool on = false;
+  std::string run_id;    // satsim-<pid>: container-name prefix, network name and label value
+  std::string network;
+  std::vector<std::string> mounts;   // absolute host folders mounted at the same path
+  std::string dir;                   // the run's folder (logs)
+  bool cleaned = false;
+  ~Docker() { CleanUp(); }
+
+  std::string Container(const std::string& process) const { return run_id + "-" + process; }
+
+  // The `docker run` argument list for one process (exe: the executable's name inside the image).
+  std::vector<std::string> RunArgs(const std::string& process, const std::string& exe,
+                                   const std::vector<std::string>& args) const {
+    std::vector<std::string> a = {"run", "--rm", "--init", "--name", Container(process), "--hostname", process,
+                                  "--network", network, "--label", "satsim.run=" + run_id};
+    for (const auto& m : mounts) {
+      a.push_back("-v");
+      a.push_back(m + ":" + m);
+    }
+    // The run's SATSIM_* settings (domain, recorders, log level) go in; the image sets its own profile.
+    for (char** e = environ; *e; ++e) {
+      const std::string kv = *e;
+      if (kv.rfind("SATSIM_", 0) == 0 && kv.rfind("SATSIM_DDS_", 0) != 0 && kv.rfind("SATSIM_DISCOVERY_SERVER", 0) != 0) {
+        a.push_back("-e");
+        a.push_back(kv);
+      }
+    }
+    a.push_back("-e");
+    a.push_back("SATSIM_DISCOVERY_SERVER=" + Container("discovery") + ":11811");
+    a.push_back("satsim:latest");
+    a.push_back(exe);
+    a.insert(a.end(), args.begin(), args.end());
+    return a;
+  }
+
+  // Removes every container of the run (whatever state it is in) and the network.
+  void CleanUp() {
+    if (!on || cleaned) return;
+    cleaned = true;
+    const std::string log = dir + "/logs/docker-cleanup.log";
+    RunToEnd("/bin/sh", {"-c", "ids=$(docker ps -aq --filter label=satsim.run=" + run_id +
+                                   "); [ -z \"$ids\" ] || docker rm -f $ids; docker network rm " + network},
+             log);
+  }
+};
+
+int RunDistributed(const runtime::Scenario& sc, const std::string& dir_arg, const std::string& scenario_path, bool record,
+                   bool docker_mode) {
+  const std::string dir = docker_mode ? fs::absolute(dir_arg).lexically_normal().string() : dir_arg;
   runtime::InitLogging("satsim", dir + "/logs/launcher.log", spdlog::level::info);
+  Docker docker;
+  if (docker_mode) {
+    docker.on = true;
+    docker.run_id = "satsim-" + std::to_string(getpid());
+    docker.network = docker.run_id;
+    docker.dir = dir;
+    docker.mounts = {fs::path(scenario_path).parent_path().string(), dir};
+    for (const auto& n : sc.nodes) {   // files a node names (a replay's recording) outside those folders
+      if (n.config["file"]) {
+        const fs::path f = fs::absolute(fs::path(scenario_path).parent_path() / n.config["file"].as<std::string>());
+        docker.mounts.push_back(f.parent_path().lexically_normal().string());
+      }
+    }
+    std::sort(docker.mounts.begin(), docker.mounts.end());
+    docker.mounts.erase(std::unique(docker.mounts.begin(), docker.mounts.end()), docker.mounts.end());
+    const std::string script = std::string(SATSIM_SOURCE_DIR) + "/docker/build-images.sh";
+    std::printf("[satsim] docker: images (%s)\n", script.c_str());
+    std::fflush(stdout);
+    if (RunToEnd("/bin/bash", {script, fs::path(BinDir()).parent_path().string()}, dir + "/logs/docker-images.log") != 0) {
+      throw std::runtime_error("building the docker images failed (see " + dir + "/logs/docker-images.log)");
+    }
+    if (RunToEnd("/usr/bin/docker", {"network", "create", "--internal", "--label", "satsim.run=" + docker.run_id,
+                                     docker.network},
+                 dir + "/logs/docker-network.log") != 0) {
+      throw std::runtime_error("cannot create the docker network " + docker.network + " (see logs/docker-network.log)");
+    }
+    spdlog::info("docker: network {} (internal), containers {}-*", docker.network, docker.run_id);
+  }
+  // Starts one process: natively, or as a container of the run.
+  auto start = [&](const std::string& process, const std::string& exe, const std::vector<std::string>& args,
+                   const std::string& log) {
+    if (!docker.on) return Spawn(exe.front() == '/' ? exe : BinDir() + "/" + exe, args, log);
+    return Spawn("/usr/bin/docker", docker.RunArgs(process, fs::path(exe).filename().string(), args), log);
+  };
   // Discovery through a Fast DDS discovery server: the launcher runs it for the run, unless
   // SATSIM_EXTERNAL_DISCOVERY_SERVER=1 says one is already there (docker compose runs its own).
   Child server;
   const char* external = std::getenv("SATSIM_EXTERNAL_DISCOVERY_SERVER");
-  if (sc.dds.discovery == "server" && !(external && std::string(external) == "1")) {
+  if (docker.on) {   // containers always discover through a server: no multicast, no fixed addresses
+    server.process = "discovery-server";
+    server.executable = "fast-discovery-server";
+    server.pid = start("discovery", "/usr/bin/fast-discovery-server", {"-i", "0", "-p", "11811"},
+                       dir + "/logs/discovery-server.log");
+    spdlog::info("started the discovery server container {}", docker.Container("discovery"));
+  } else if (sc.dds.discovery == "server" && !(external && std::string(external) == "1")) {
     server.process = "discovery-server";
     server.executable = "fast-discovery-server";
     const std::string xml = WriteDiscoveryServerProfile(sc, dir);
@@ -302,9 +404,9 @@ int RunDistributed(const runtime::Scenario& sc, const std::string& dir, const st
   recorder.process = "recorder";
   recorder.executable = "satsim-record";
   if (record) {
-    recorder.pid = Spawn(BinDir() + "/satsim-record", {"--scenario", scenario_path, "--out", dir + "/record.db"},
-                         dir + "/logs/recorder.log");
     setenv("SATSIM_RECORDERS", "1", 1);
+    recorder.pid = start("recorder", "satsim-record", {"--scenario", scenario_path, "--out", dir + "/record.db"},
+                         dir + "/logs/recorder.log");
     spdlog::info("started satsim-record (pid {}): {}/record.db", recorder.pid, dir);
   } else {
     unsetenv("SATSIM_RECORDERS");
@@ -321,11 +423,9 @@ int RunDistributed(const runtime::Scenario& sc, const std::string& dir, const st
     }
     children.push_back(c);
   }
-  const std::string bin = BinDir();
-  const auto start = Clock::now();
+  const auto start_time = Clock::now();
   for (auto& c : children) {
-    const std::string exe = bin + "/" + c.executable;
-    c.pid = Spawn(exe, {"--scenario", scenario_path, "--process", c.process, "--out", dir},
+    c.pid = start(c.process, c.executable, {"--scenario", scenario_path, "--process", c.process, "--out", dir},
                   dir + "/logs/" + c.process + ".log");
     spdlog::info("started {} for process '{}' (pid {}, nodes: {})", c.executable, c.process, c.pid,
                  fmt::join(c.nodes, ", "));
@@ -353,6 +453,10 @@ int RunDistributed(const runtime::Scenario& sc, const std::string& dir, const st
         if (c.pid != pid) continue;
         c.exited = true;
         c.how = Describe(status, &c.exit_code);
+        if (docker.on && c.exit_code > 128 && c.exit_code < 160) {   // docker run: 128 + the container's signal
+          c.how += " (its container " + docker.Container(c.process) + " got signal " + std::to_string(c.exit_code - 128) +
+                   ": stopped or killed)";
+        }
         spdlog::info("process '{}' ended: {}", c.process, c.how);
         if (c.exit_code != 0 && error.empty()) {
           bool all_continue = true;
@@ -380,7 +484,7 @@ int RunDistributed(const runtime::Scenario& sc, const std::string& dir, const st
       break;
     }
     if (Clock::now() - last_show > std::chrono::milliseconds(500)) {
-      ShowProgress(dir, start, false);
+      ShowProgress(dir, start_time, false);
       last_show = Clock::now();
     }
     if (pid <= 0) std::this_thread::sleep_for(std::chrono::milliseconds(20));
@@ -408,9 +512,10 @@ int RunDistributed(const runtime::Scenario& sc, const std::string& dir, const st
     std::vector<Child> s{server};
     StopAll(s);
   }
-  ShowProgress(dir, start, true);
+  docker.CleanUp();
+  ShowProgress(dir, start_time, true);
   Outcome o;
-  o.wall_s = std::chrono::duration<double>(Clock::now() - start).count();
+  o.wall_s = std::chrono::duration<double>(Clock::now() - start_time).count();
   bool all_clean = true;
   for (const auto& c : children) {
     const auto st = ReadStatus(dir, c.process);
@@ -430,8 +535,9 @@ int RunDistributed(const runtime::Scenario& sc, const std::string& dir, const st
   if (record) {
     o.recording = {{"file", dir + "/record.db"}, {"exit_status", recorder.how}, {"complete", recorder.exit_code == 0}};
   }
-  WriteSummary(sc, dir, "distributed", o);
-  PrintSummary(sc, dir, "distributed", o);
+  const std::string mode = docker.on ? "docker" : "distributed";
+  WriteSummary(sc, dir, mode, o);
+  PrintSummary(sc, dir, mode, o);
   if (o.ok) return 0;
   return interrupted ? 130 : 1;
 }
@@ -482,6 +588,77 @@ void MakePlots(const runtime::Scenario& sc, const std::string& dir) {
   }
 }
 
+// satsim plot DIR: the scenario's figures from the run's recording. The nodes that only consume (the
+// evaluators, which write the figures' data) run again in this process, fed by a replay of every other
+// node from DIR/record.db; then the scenario's gnuplot scripts run. Their metrics are compared with the
+// run's summary.json.
+int PlotFromRecording(const std::string& dir, std::string scenario_path) {
+  const std::string db = dir + "/record.db";
+  try {
+    std::string recorded_scenario;
+    {
+      const recorder::RecordingReader rec(db);
+      recorded_scenario = rec.Meta("scenario_file");
+    }
+    if (scenario_path.empty()) scenario_path = recorded_scenario;
+    runtime::Scenario sc = runtime::LoadScenario(scenario_path);
+    nodes::ValidateScenario(sc);
+    runtime::Scenario replayed = sc;
+    replayed.nodes.clear();
+    std::vector<std::string> producers, sinks;
+    std::set<std::string> names;
+    for (const auto& spec : sc.nodes) {
+      names.insert(spec.name);
+      (nodes::MakeNode(spec, sc)->outputs().empty() ? sinks : producers).push_back(spec.name);
+    }
+    runtime::NodeSpec rp;
+    rp.name = names.count("replay") ? "recording" : "replay";
+    rp.kind = "replay";
+    rp.process = "inprocess";
+    rp.config["name"] = rp.name;
+    rp.config["kind"] = rp.kind;
+    rp.config["file"] = fs::absolute(db).string();
+    for (const auto& p : producers) rp.config["nodes"].push_back(p);
+    replayed.nodes.push_back(rp);
+    for (const auto& spec : sc.nodes) {
+      if (std::find(sinks.begin(), sinks.end(), spec.name) != sinks.end()) replayed.nodes.push_back(spec);
+    }
+    fs::create_directories(dir + "/logs");
+    runtime::InitLogging("satsim:plot", dir + "/logs/plot.log", spdlog::level::info);
+    std::printf("%s: replaying %zu node(s) from %s into %zu evaluator(s)\n", sc.name.c_str(), producers.size(),
+                db.c_str(), sinks.size());
+    if (!sinks.empty()) {
+      runtime::InProcessBus bus;
+      std::set<std::string> all;
+      for (const auto& n : replayed.nodes) all.insert(n.name);
+      std::vector<std::unique_ptr<runtime::Node>> built;
+      for (const auto& spec : replayed.nodes) built.push_back(nodes::MakeNode(spec, replayed));
+      runtime::Host host(replayed, std::move(built), all, bus, {"plot", dir});
+      const int rc = host.Run();
+      if (rc != 0) throw std::runtime_error("the replay failed: " + host.abort_reason());
+      nlohmann::json run_metrics = nlohmann::json::object();
+      std::ifstream sf(dir + "/summary.json");
+      if (sf) run_metrics = nlohmann::json::parse(sf, nullptr, false).value("metrics", nlohmann::json::object());
+      int differ = 0, compared = 0;
+      for (const auto& sink : sinks) {
+        for (auto& [k, v] : host.reports().at(sink).metrics.items()) {
+          const bool same = !run_metrics.contains(k) || run_metrics[k] == v;
+          if (run_metrics.contains(k)) ++compared;
+          differ += !same;
+          std::printf("  %-32s %s%s\n", k.c_str(), v.dump().c_str(),
+                      same ? "" : ("   (the run's summary.json: " + run_metrics[k].dump() + ")").c_str());
+        }
+      }
+      std::printf("  metrics: %d of %d equal to the run's summary.json\n", compared - differ, compared);
+    }
+    MakePlots(sc, dir);
+    return 0;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "satsim plot: %s\n", e.what());
+    return 2;
+  }
+}
+
 int main(int argc, char** argv) {
   CLI::App app{"satsim: a distributed satellite simulator"};
   app.require_subcommand(1);
@@ -493,14 +670,23 @@ int main(int argc, char** argv) {
   run->add_flag("--inprocess", inprocess, "run every node wired in this one process");
   run->add_flag("--no-plots", no_plots, "skip the scenario's plots");
   run->add_flag("--no-record", no_record, "do not record the run's DDS traffic into DIR/record.db");
+  bool docker_mode = false;
+  auto* inprocess_flag = run->get_option("--inprocess");
+  run->add_flag("--docker", docker_mode, "every process in its own container (docker/build-images.sh builds the images)")
+      ->excludes(inprocess_flag);
   std::string info_file;
   auto* info = app.add_subcommand("info", "topics, types, counts, time span and rates of a recording");
   info->add_option("file", info_file, "recording (record.db)")->required();
+  std::string plot_dir, plot_scenario;
+  auto* plot = app.add_subcommand("plot", "the scenario's figures (DIR/plots/*.png) from the run's recording");
+  plot->add_option("dir", plot_dir, "run folder holding record.db")->required();
+  plot->add_option("--scenario", plot_scenario, "scenario file (default: the one the recording names)");
   auto* validate = app.add_subcommand("validate", "check a scenario without running it");
   validate->add_option("scenario", scenario_path, "scenario YAML file")->required();
   CLI11_PARSE(app, argc, argv);
 
   if (*info) return PrintInfo(info_file);
+  if (*plot) return PlotFromRecording(plot_dir, plot_scenario);
   runtime::Scenario sc;
   try {
     sc = runtime::LoadScenario(scenario_path);
@@ -527,7 +713,7 @@ int main(int argc, char** argv) {
   fs::remove(out_dir + "/progress", ec);
   const std::string abs_scenario = fs::absolute(scenario_path).string();
   try {
-    const int rc = inprocess ? RunInProcess(sc, out_dir) : RunDistributed(sc, out_dir, abs_scenario, !no_record);
+    const int rc = inprocess ? RunInProcess(sc, out_dir) : RunDistributed(sc, out_dir, abs_scenario, !no_record, docker_mode);
     if (rc == 0 && !no_plots) MakePlots(sc, out_dir);
     return rc;
   } catch (const std::exception& e) {

@@ -199,6 +199,19 @@ RecordingReader::TopicStats RecordingReader::Stats(int64_t topic_id) const {
   return s;
 }
 
+std::map<int64_t, std::set<std::string>> RecordingReader::Sources() const {
+  sqlite3_stmt* st = nullptr;
+  if (sqlite3_prepare_v2(db_, "SELECT DISTINCT topic_id, source_node FROM messages", -1, &st, nullptr) != SQLITE_OK) {
+    Fail(db_, path_, "cannot read the messages");
+  }
+  std::map<int64_t, std::set<std::string>> out;
+  while (sqlite3_step(st) == SQLITE_ROW) {
+    out[sqlite3_column_int64(st, 0)].insert(reinterpret_cast<const char*>(sqlite3_column_text(st, 1)));
+  }
+  sqlite3_finalize(st);
+  return out;
+}
+
 std::string TypeDescription(const std::string& type_name) {
   const std::string idl = kSatsimIdl;
   std::string name = type_name;

@@ -10,6 +10,8 @@
 
 #include <cstdint>
 #include <functional>
+#include <map>
+#include <set>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -70,6 +72,8 @@ class RecordingReader {
     uint64_t bytes = 0;
   };
   TopicStats Stats(int64_t topic_id) const;
+  // The nodes that wrote each topic (topic id -> source_node values).
+  std::map<int64_t, std::set<std::string>> Sources() const;
 
  private:
   sqlite3* db_ = nullptr;

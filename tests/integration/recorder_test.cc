@@ -151,3 +151,132 @@ TEST(Recorder, ReplayIsRecordedAgainByteForByte) {
   // 4 data topics and 3 step-protocol topics, one sample per step (301 steps), plus the READY repeats.
   EXPECT_GE(compared, 7u * 301u - 10u);
 }
+
+namespace {
+std::vector<std::vector<std::string>> ReadCsv(const std::string& path) {
+  std::vector<std::vector<std::string>> rows;
+  std::ifstream f(path);
+  for (std::string line; std::getline(f, line);) {
+    std::vector<std::string> cells;
+    std::stringstream ss(line);
+    for (std::string c; std::getline(ss, c, ',');) cells.push_back(c);
+    rows.push_back(cells);
+  }
+  return rows;
+}
+
+std::map<uint64_t, std::vector<uint8_t>> PayloadsByStep(const std::string& db_path, const std::string& topic) {
+  const rec::RecordingReader db(db_path);
+  std::map<uint64_t, std::vector<uint8_t>> out;
+  for (const auto& t : db.Topics()) {
+    if (t.name != topic) continue;
+    db.ForEach(t.id, INT64_MIN, INT64_MAX, [&](const rec::MessageRow& m) { out[m.step] = m.payload; });
+  }
+  return out;
+}
+}  // namespace
+
+// satsim-export: the truth topic as CSV equals the plant's own truth.csv, field by field, with units.
+TEST(Export, TruthTopicAsCsvWithOneColumnPerField) {
+  const std::string dir = TestDir("export");
+  const Result r = RunSatsim({"run", Short(dir, 60), "--out", dir + "/run"}, 46, dir + "/run.txt");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  Launcher ex({dir + "/run/record.db", "--topic", "satsim/plant/truth", "--csv", dir + "/truth_export.csv"}, 46,
+              dir + "/export.txt", "satsim-export");
+  const Result e = ex.Wait(60);
+  ASSERT_EQ(e.exit_code, 0) << e.output;
+  const auto exported = ReadCsv(dir + "/truth_export.csv");
+  const auto plant = ReadCsv(dir + "/run/truth.csv");
+  ASSERT_EQ(exported.size(), 62u);   // header + steps 0..60
+  ASSERT_EQ(plant.size(), exported.size());
+  const auto& head = exported[0];
+  auto col = [&](const std::string& name) {
+    auto it = std::find(head.begin(), head.end(), name);
+    EXPECT_NE(it, head.end()) << name;
+    return static_cast<size_t>(it - head.begin());
+  };
+  const size_t t = col("header.sim_time_ns [ns]"), x = col("p_NB_N[0] [m]"), q0 = col("q_NB[0]");
+  col("w_NB_B[2] [rad/s]");
+  col("header.source_node");
+  for (size_t i = 1; i < exported.size(); ++i) {
+    EXPECT_EQ(exported[i][t], plant[i][1]);
+    EXPECT_EQ(std::stod(exported[i][x]), std::stod(plant[i][2]));
+    EXPECT_EQ(std::stod(exported[i][q0]), std::stod(plant[i][8]));
+  }
+  // An unknown topic names the known ones; a damaged file is an error, not a crash.
+  Launcher bad({dir + "/run/record.db", "--topic", "satsim/no/such", "--csv", dir + "/x.csv"}, 46, dir + "/bad.txt",
+               "satsim-export");
+  const Result b = bad.Wait(60);
+  EXPECT_EQ(b.exit_code, 2);
+  EXPECT_NE(b.output.find("satsim/plant/truth"), std::string::npos) << b.output;
+  std::ofstream(dir + "/junk.db") << "not a database";
+  Launcher junk({dir + "/junk.db", "--list"}, 46, dir + "/junk.txt", "satsim-export");
+  EXPECT_EQ(junk.Wait(60).exit_code, 2);
+}
+
+// Lockstep replay standing in for nodes: the recorded plant and magnetometer drive a live FSW process
+// over DDS, and the FSW writes exactly what it wrote in the recorded run.
+TEST(Replay, StandsInForThePlantAndSensorOfALiveLockstepFsw) {
+  const std::string dir = TestDir("replay_node");
+  const Result r = RunSatsim({"run", Short(dir, 300), "--out", dir + "/run"}, 47, dir + "/run.txt");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const auto replace_plant = [&](YAML::Node& root) {
+        root["scenario"]["duration_s"] = 300;
+        YAML::Node fsw = NodeNamed(root, "fsw");
+        YAML::Node replay;
+        replay["name"] = "replay";
+        replay["kind"] = "replay";
+        replay["file"] = dir + "/run/record.db";
+        replay["nodes"].push_back("plant");
+        replay["nodes"].push_back("magnetometer");
+        YAML::Node nodes;
+        nodes.push_back(replay);
+        nodes.push_back(fsw);
+        root["nodes"] = nodes;
+  };
+  const std::string replay_scenario = ScenarioVariant("scenarios/tumble.yaml", dir + "/replay.yaml", replace_plant);
+  const Result r2 = RunSatsim({"run", replay_scenario, "--out", dir + "/replayed"}, 47, dir + "/replayed.txt");
+  ASSERT_EQ(r2.exit_code, 0) << r2.output;
+  const auto s2 = ReadJson(dir + "/replayed/summary.json");
+  EXPECT_EQ(s2["nodes"]["fsw"]["process"], "fsw");
+  EXPECT_EQ(s2["nodes"]["replay"]["status"], "completed");
+  const auto original = PayloadsByStep(dir + "/run/record.db", "satsim/fsw/status");
+  const auto replayed = PayloadsByStep(dir + "/replayed/record.db", "satsim/fsw/status");
+  ASSERT_EQ(original.size(), 301u);
+  ASSERT_EQ(replayed.size(), original.size());
+  int equal = 0;
+  for (const auto& [step, payload] : original) equal += replayed.count(step) && replayed.at(step) == payload;
+  EXPECT_EQ(equal, 301);
+  // A replay node that names a node the recording does not have is refused before anything starts.
+  const std::string wrong = ScenarioVariant("scenarios/tumble.yaml", dir + "/wrong.yaml", [&](YAML::Node& root) {
+    replace_plant(root);
+    root["nodes"][0]["nodes"].push_back("gyro");
+  });
+  const Result w = RunSatsim({"validate", wrong}, 47, dir + "/wrong.txt");
+  EXPECT_EQ(w.exit_code, 2);
+  EXPECT_NE(w.output.find("'gyro', which wrote nothing"), std::string::npos) << w.output;
+}
+
+// satsim plot DIR: the evaluator runs again from the recording and gets the run's metrics; the figures
+// are drawn.
+TEST(Plot, FiguresAndMetricsFromTheRecording) {
+  const std::string dir = TestDir("plot");
+  const Result r = RunSatsim({"run", SourceDir() + "/scenarios/cmg_roll30.yaml", "--out", dir + "/run", "--no-plots"},
+                             48, dir + "/run.txt");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const std::string csv_of_run = ReadFile(dir + "/run/cmg_slew.csv");
+  std::filesystem::remove(dir + "/run/cmg_slew.csv");
+  ASSERT_FALSE(std::filesystem::exists(dir + "/run/plots"));
+  const Result p = RunSatsim({"plot", dir + "/run"}, 48, dir + "/plot.txt");
+  ASSERT_EQ(p.exit_code, 0) << p.output;
+  EXPECT_NE(p.output.find("metrics: "), std::string::npos) << p.output;
+  const auto pos = p.output.find("metrics: ");
+  const std::string counts = p.output.substr(pos + 9, p.output.find(" equal", pos) - pos - 9);   // "N of M"
+  const int n = std::stoi(counts), m = std::stoi(counts.substr(counts.find("of ") + 3));
+  EXPECT_GE(m, 4) << p.output;
+  EXPECT_EQ(n, m) << p.output;
+  EXPECT_EQ(ReadFile(dir + "/run/cmg_slew.csv"), csv_of_run);
+  int pngs = 0;
+  for (const auto& e : std::filesystem::directory_iterator(dir + "/run/plots")) pngs += e.path().extension() == ".png";
+  EXPECT_GE(pngs, 4);
+}

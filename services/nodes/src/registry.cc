@@ -9,6 +9,7 @@
 #include "plant_node.h"
 #include "safe_mode_nodes.h"
 #include "cmg_slew_nodes.h"
+#include "replay_node.h"
 
 namespace satsim::nodes {
 
@@ -45,6 +46,7 @@ const std::map<std::string, Kind>& Kinds() {
       {"fsw_safe_mode", {"satsim-fsw", [](const NodeSpec& n, const Scenario& s) { return MakeSafeModeNode(n, s); }}},
       {"safe_mode_evaluator",
        {"satsim-plant", [](const NodeSpec& n, const Scenario& s) { return MakeSafeModeEvaluatorNode(n, s); }}},
+      {"replay", {"satsim-plant", [](const NodeSpec& n, const Scenario& s) { return MakeReplayNode(n, s); }}},
       {"fsw_monitor", {"satsim-fsw", [](const NodeSpec& n, const Scenario& s) { return MakeFswMonitorNode(n, s); }}},
   };
   return kinds;

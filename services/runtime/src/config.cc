@@ -136,6 +136,20 @@ std::vector<double> ConfigReader::Numbers(const std::string& key, size_t n, doub
   return out;
 }
 
+std::vector<std::string> ConfigReader::Strings(const std::string& key) const {
+  if (!Has(key)) return {};
+  const YAML::Node node = Get(key);
+  if (!node.IsSequence()) throw ScenarioError(Where(node) + FieldPath(key) + " must be a list of strings");
+  std::vector<std::string> out;
+  for (size_t i = 0; i < node.size(); ++i) {
+    if (!node[i].IsScalar()) {
+      throw ScenarioError(Where(node[i]) + FieldPath(key) + "[" + std::to_string(i) + "] is not a string");
+    }
+    out.push_back(node[i].as<std::string>());
+  }
+  return out;
+}
+
 Eigen::Vector3d ConfigReader::Vector3(const std::string& key, double min, double max) const {
   const auto v = Numbers(key, 3, min, max);
   return Eigen::Vector3d(v[0], v[1], v[2]);

@@ -13,6 +13,8 @@
 #include <fastdds/rtps/attributes/ServerAttributes.h>
 #include <fastrtps/utils/IPLocator.h>
 #include <spdlog/spdlog.h>
+#include <netdb.h>
+#include <arpa/inet.h>
 #include <unistd.h>
 
 #include <cstdlib>
@@ -50,8 +52,46 @@ void LoadProfilesOnce() {
   });
 }
 
+// SATSIM_DDS_DATA_SHARING=off: no data-sharing delivery (containers with their own ipc namespace).
+bool DataSharingOff() {
+  const char* v = std::getenv("SATSIM_DDS_DATA_SHARING");
+  return v && std::string(v) == "off";
+}
+
+// An IPv4 address for a host name or dotted address (the discovery server's container name, say).
+std::string ResolveIPv4(const std::string& host) {
+  in_addr a{};
+  if (inet_pton(AF_INET, host.c_str(), &a) == 1) return host;
+  addrinfo hints{};
+  hints.ai_family = AF_INET;
+  addrinfo* res = nullptr;
+  for (int attempt = 0; attempt < 50; ++attempt) {   // a container's name may take a moment to appear
+    if (getaddrinfo(host.c_str(), nullptr, &hints, &res) == 0 && res) break;
+    res = nullptr;
+    usleep(100000);
+  }
+  if (!res) throw std::runtime_error("cannot resolve the discovery server host '" + host + "'");
+  char buf[INET_ADDRSTRLEN];
+  inet_ntop(AF_INET, &reinterpret_cast<sockaddr_in*>(res->ai_addr)->sin_addr, buf, sizeof buf);
+  freeaddrinfo(res);
+  return buf;
+}
+
+// SATSIM_DISCOVERY_SERVER=host:port puts every participant on that discovery server (containers).
+DdsOptions WithEnvironment(DdsOptions o) {
+  if (const char* v = std::getenv("SATSIM_DISCOVERY_SERVER")) {
+    const std::string s = v;
+    const auto colon = s.rfind(':');
+    o.discovery = "server";
+    o.server_host = colon == std::string::npos ? s : s.substr(0, colon);
+    if (colon != std::string::npos) o.server_port = std::stoi(s.substr(colon + 1));
+  }
+  return o;
+}
+
 DataWriterQos WriterQos(QosKind kind, bool paced) {
   DataWriterQos q = DATAWRITER_QOS_DEFAULT;
+  if (DataSharingOff()) q.data_sharing().off();
   q.reliability().kind = RELIABLE_RELIABILITY_QOS;
   q.reliability().max_blocking_time = eprosima::fastrtps::Duration_t(30, 0);
   q.durability().kind = VOLATILE_DURABILITY_QOS;
@@ -77,6 +117,7 @@ DataWriterQos WriterQos(QosKind kind, bool paced) {
 
 DataReaderQos ReaderQos(QosKind kind, bool paced) {
   DataReaderQos q = DATAREADER_QOS_DEFAULT;
+  if (DataSharingOff()) q.data_sharing().off();
   q.reliability().kind = RELIABLE_RELIABILITY_QOS;
   q.durability().kind = VOLATILE_DURABILITY_QOS;
   q.history().kind = KEEP_ALL_HISTORY_QOS;
@@ -174,7 +215,8 @@ std::string DdsProfilePath() {
   return SATSIM_SOURCE_PROFILE;
 }
 
-DdsBus::DdsBus(const DdsOptions& options) : options_(options) {
+DdsBus::DdsBus(const DdsOptions& given) : options_(WithEnvironment(given)) {
+  const DdsOptions& options = options_;
   LoadProfilesOnce();
   auto* factory = DomainParticipantFactory::get_instance();
   const std::string profile = options.discovery == "server" ? "satsim_client" : "satsim_peers";
@@ -189,7 +231,7 @@ DdsBus::DdsBus(const DdsOptions& options) : options_(options) {
     eprosima::fastdds::rtps::RemoteServerAttributes server;
     server.ReadguidPrefix(kServerPrefix);
     eprosima::fastrtps::rtps::Locator_t loc;
-    eprosima::fastrtps::rtps::IPLocator::setIPv4(loc, options.server_host);
+    eprosima::fastrtps::rtps::IPLocator::setIPv4(loc, ResolveIPv4(options.server_host));
     loc.port = static_cast<uint32_t>(options.server_port);
     loc.kind = LOCATOR_KIND_UDPv4;
     server.metatrafficUnicastLocatorList.push_back(loc);

@@ -144,7 +144,7 @@ Host::Host(const Scenario& scenario, std::vector<std::unique_ptr<Node>> nodes, c
     e.on_loss = spec->on_loss;
     e.local = local.count(e.name) > 0;
     e.node = nodes_[i].get();
-    if (e.local && spec->kind == "plant") is_clock_ = true;
+    if (e.local && spec->name == clock_name_) is_clock_ = true;
     index_[e.name] = e.order;
     entries_.push_back(e);
     done_sink_->states[e.name];

@@ -32,6 +32,7 @@ const NodeSpec& Scenario::ClockNode() const {
   for (const auto& s : nodes) {
     if (s.kind == "plant") return s;
   }
+  if (!nodes.empty() && nodes.front().kind == "replay") return nodes.front();
   throw ScenarioError(file + ": no node of kind 'plant' (the plant owns sim time)");
 }
 
@@ -117,8 +118,17 @@ Scenario LoadScenario(const std::string& path) {
     }
     s.nodes.push_back(std::move(spec));
   }
-  if (plants != 1) top.Fail("nodes", "must contain exactly one node of kind 'plant' (found " + std::to_string(plants) + ")");
-  if (s.nodes.front().kind != "plant") top.Fail("nodes", "must start with the plant: it runs first in every step");
+  // A recording can stand in for the plant: a scenario without one starts with a 'replay' node, which
+  // then owns time.
+  const bool replayed_plant = plants == 0 && !s.nodes.empty() && s.nodes.front().kind == "replay";
+  if (plants != 1 && !replayed_plant) {
+    top.Fail("nodes", "must contain exactly one node of kind 'plant', or start with a 'replay' node standing in for it"
+                      " (found " + std::to_string(plants) + " plants)");
+  }
+  if (s.nodes.front().kind != "plant" && !replayed_plant) {
+    top.Fail("nodes", "must start with the plant: it runs first in every step");
+  }
+  if (replayed_plant && s.nodes.front().lookahead) top.Fail("nodes", "the first (replay) node owns time: no lookahead");
   if (s.nodes.size() > 60) top.Fail("nodes", "has more than 60 nodes");
   // Figures and metrics are read by later tools; accept them here.
   top.Has("figures");

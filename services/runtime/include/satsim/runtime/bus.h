@@ -27,6 +27,8 @@ struct TypeOps {
   SampleHeader (*header)(const void*);   // every type carries MsgHeader
   const TypeOps& (*raw_ops)();           // the verbatim-payload form of this type (raw_type.h)
   bool raw;                              // this is a raw form: samples are RawSample
+  // Sets the key and header (spacecraft id, sim time, step, source node); nullptr for raw forms.
+  void (*stamp)(void*, uint16_t spacecraft_id, const SampleHeader&) = nullptr;
 };
 
 // QoS by kind (docs/runtime.md):
@@ -35,6 +37,21 @@ struct TypeOps {
 //   kData:    truth, measurements RELIABLE KEEP_ALL in lockstep; BEST_EFFORT KEEP_LAST in paced mode
 //   kState:   configuration, the last plan: RELIABLE, TRANSIENT_LOCAL, KEEP_LAST 1
 enum class QosKind { kClock, kCommand, kData, kState };
+// The kinds' names as recordings store them (docs/recording.md): clock, command, data, state.
+inline const char* QosKindName(QosKind q) {
+  switch (q) {
+    case QosKind::kClock: return "clock";
+    case QosKind::kCommand: return "command";
+    case QosKind::kData: return "data";
+    default: return "state";
+  }
+}
+inline QosKind QosKindFromName(const std::string& s) {
+  if (s == "clock") return QosKind::kClock;
+  if (s == "command") return QosKind::kCommand;
+  if (s == "state") return QosKind::kState;
+  return QosKind::kData;
+}
 
 class SampleSink {
  public:

@@ -35,6 +35,7 @@ class ConfigReader {
   Eigen::Vector3d Vector3(const std::string& key, double min, double max) const;
   Eigen::Vector3d Vector3(const std::string& key, double min, double max, const Eigen::Vector3d& fallback) const;
   std::vector<double> Numbers(const std::string& key, size_t n, double min, double max) const;
+  std::vector<std::string> Strings(const std::string& key) const;   // an optional list of strings ({} when absent)
   ConfigReader Child(const std::string& key) const;   // a required mapping
   ConfigReader OptionalChild(const std::string& key) const;   // an empty mapping when absent
   std::vector<ConfigReader> Sequence(const std::string& key) const;   // a required sequence of mappings

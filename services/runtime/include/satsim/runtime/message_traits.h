@@ -28,7 +28,14 @@ struct MessageTraits;
             const auto& h = static_cast<const ::satsim::msg::T*>(p)->header();                   \
             return SampleHeader{h.sim_time_ns(), h.step(), h.source_node().to_string()};          \
           },                                                                                      \
-          &MessageTraits<::satsim::msg::T>::RawOps, false};                                       \
+          &MessageTraits<::satsim::msg::T>::RawOps, false,                                        \
+          [](void* p, uint16_t id, const SampleHeader& h) {                                       \
+            auto& s = *static_cast<::satsim::msg::T*>(p);                                         \
+            s.spacecraft_id(id);                                                                  \
+            s.header().sim_time_ns(h.sim_time_ns);                                                \
+            s.header().step(h.step);                                                              \
+            s.header().source_node(h.source_node);                                                \
+          }};                                                                                     \
       return ops;                                                                                 \
     }                                                                                             \
     static const TypeOps& RawOps() {                                                              \

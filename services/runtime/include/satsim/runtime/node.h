@@ -181,6 +181,18 @@ class Output final : public OutputBase {
   const Node& owner_;
 };
 
+// An output whose type is known only at run time (by its TypeOps): the replay node's.
+class AnyOutput final : public OutputBase {
+ public:
+  AnyOutput(const Node& owner, std::string port, std::string topic, const TypeOps& ops, QosKind qos)
+      : OutputBase(std::move(port), std::move(topic), ops, qos, OutputRate::kAsWritten), owner_(owner) {}
+  // `sample` is of this output's type; stamped like Output<T>::Write, then written.
+  void Write(void* sample);
+
+ private:
+  const Node& owner_;
+};
+
 // ------------------------------------------------------------------------------------------ node
 class Node {
  public:
@@ -221,6 +233,12 @@ class Node {
     outputs_.push_back(std::move(p));
     return ref;
   }
+  AnyOutput& DeclareAnyOutput(const std::string& port, const std::string& topic, const TypeOps& ops, QosKind qos) {
+    auto p = std::make_unique<AnyOutput>(*this, port, topic, ops, qos);
+    AnyOutput& ref = *p;
+    outputs_.push_back(std::move(p));
+    return ref;
+  }
 
  private:
   std::string name_;
@@ -232,11 +250,13 @@ class Node {
 
 template <class T>
 void Output<T>::Write(T sample) {
-  sample.spacecraft_id(owner_.spacecraft_id());
-  sample.header().sim_time_ns(owner_.context().t_ns);
-  sample.header().step(owner_.context().step);
-  sample.header().source_node(owner_.name());
+  ops().stamp(&sample, owner_.spacecraft_id(), {owner_.context().t_ns, owner_.context().step, owner_.name()});
   WriteRaw(&sample);
+}
+
+inline void AnyOutput::Write(void* sample) {
+  ops().stamp(sample, owner_.spacecraft_id(), {owner_.context().t_ns, owner_.context().step, owner_.name()});
+  WriteRaw(sample);
 }
 
 }  // namespace satsim::runtime

@@ -45,7 +45,8 @@ struct Scenario {
   YAML::Node root;
 
   const NodeSpec* FindNode(const std::string& name) const;
-  // The node that owns time (kind "plant"; exactly one per scenario).
+  // The node that owns time: the plant (exactly one per scenario), or the first node when it is a
+  // 'replay' of a recording standing in for the plant.
   const NodeSpec& ClockNode() const;
   std::vector<std::string> Processes() const;   // in order of first appearance
 };

@@ -1,0 +1,148 @@
+// satsim-export: one topic of a recording as CSV, one column per field (docs/recording.md).
+//   satsim-export FILE --topic T --csv OUT [--from S] [--to S]
+//   satsim-export FILE --list                     the topics and their columns
+// Columns: t [s] (sim time), then every field of the type flattened in declaration order
+// ("header.step", "p_NB_N[0]", "clock_written[1].count"), each headed "name [unit]" with the unit of the
+// IDL comment or, failing that, of the name's suffix. Sequences get as many columns as their longest
+// recorded sample; shorter samples leave them empty. The types come from the IDL stored in the
+// recording, so an old recording exports with a newer build.
+#include <CLI/CLI.hpp>
+
+#include <cstdio>
+#include <fstream>
+#include <iostream>
+#include <list>
+#include <map>
+#include <unordered_map>
+
+#include "idl_schema.h"
+#include "recording.h"
+
+using namespace satsim::recorder;
+
+namespace {
+
+std::string CsvField(const std::string& s) {
+  if (s.find_first_of(",\"\n") == std::string::npos) return s;
+  std::string q = "\"";
+  for (char c : s) {
+    if (c == '"') q += '"';
+    q += c;
+  }
+  return q + "\"";
+}
+
+// Columns in first-seen order, a new column going right after its predecessor in the row that
+// brought it (so the elements of a longer sequence land next to those of shorter ones).
+class Columns {
+ public:
+  void Add(const std::vector<FlatValue>& row) {
+    auto prev = order_.end();
+    for (const auto& v : row) {
+      auto it = index_.find(v.column);
+      if (it == index_.end()) {
+        auto pos = prev == order_.end() ? order_.begin() : std::next(prev);
+        auto ins = order_.insert(pos, v.column);
+        it = index_.emplace(v.column, ins).first;
+        units_[v.column] = v.unit;
+      }
+      prev = it->second;
+    }
+  }
+  std::vector<std::string> List() const { return {order_.begin(), order_.end()}; }
+  const std::string& Unit(const std::string& c) const { return units_.at(c); }
+
+ private:
+  std::list<std::string> order_;
+  std::unordered_map<std::string, std::list<std::string>::iterator> index_;
+  std::unordered_map<std::string, std::string> units_;
+};
+
+std::string Heading(const std::string& column, const std::string& unit) {
+  return unit.empty() ? column : column + " [" + unit + "]";
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"satsim-export: a recorded topic as CSV"};
+  std::string file, topic, csv;
+  double from_s = -1e18, to_s = 1e18;
+  bool list = false;
+  app.add_option("file", file, "recording (record.db)")->required();
+  app.add_option("--topic", topic, "topic name, e.g. satsim/plant/truth");
+  app.add_option("--csv", csv, "output CSV file ('-' for stdout)");
+  app.add_option("--from", from_s, "first sim time [s]");
+  app.add_option("--to", to_s, "last sim time [s]");
+  app.add_flag("--list", list, "list the topics and their columns");
+  CLI11_PARSE(app, argc, argv);
+  try {
+    const RecordingReader rec(file);
+    const std::string idl = rec.Meta("idl");
+    if (idl.empty()) throw RecordingError(file + ": the recording carries no IDL (meta 'idl')");
+    const IdlSchema schema = IdlSchema::Parse(idl);
+    const auto topics = rec.Topics();
+    if (list) {
+      for (const auto& t : topics) {
+        const auto st = rec.Stats(t.id);
+        std::printf("%s  %s  %llu messages\n", t.name.c_str(), t.type_name.c_str(),
+                    static_cast<unsigned long long>(st.count));
+      }
+      return 0;
+    }
+    if (topic.empty() || csv.empty()) throw std::invalid_argument("--topic and --csv are required (or --list)");
+    const TopicRow* row = nullptr;
+    for (const auto& t : topics) {
+      if (t.name == topic) row = &t;
+    }
+    if (!row) {
+      std::string known;
+      for (const auto& t : topics) known += (known.empty() ? "" : ", ") + t.name;
+      throw std::invalid_argument("--topic '" + topic + "' is not in " + file + " (topics: " + known + ")");
+    }
+    const int64_t t0 = from_s <= -1e17 ? INT64_MIN : static_cast<int64_t>(from_s * 1e9);
+    const int64_t t1 = to_s >= 1e17 ? INT64_MAX : static_cast<int64_t>(to_s * 1e9);
+    std::vector<std::pair<int64_t, std::vector<FlatValue>>> rows;
+    Columns columns;
+    rec.ForEach(row->id, t0, t1, [&](const MessageRow& m) {
+      try {
+        rows.emplace_back(m.sim_time_ns, schema.Decode(row->type_name, m.payload.data(), m.payload.size()));
+      } catch (const IdlError& e) {
+        throw IdlError("message at sim time " + std::to_string(m.sim_time_ns) + " ns, step " + std::to_string(m.step) +
+                       ": " + e.what());
+      }
+      columns.Add(rows.back().second);
+    });
+    std::ofstream file_out;
+    if (csv != "-") {
+      file_out.open(csv);
+      if (!file_out) throw std::runtime_error("cannot write " + csv);
+    }
+    std::ostream& out = csv == "-" ? std::cout : file_out;
+    const auto cols = columns.List();
+    out << "t [s]";
+    for (const auto& c : cols) out << ',' << CsvField(Heading(c, columns.Unit(c)));
+    out << '\n';
+    std::unordered_map<std::string, size_t> pos;
+    for (size_t i = 0; i < cols.size(); ++i) pos[cols[i]] = i;
+    std::vector<const std::string*> cells(cols.size());
+    char tbuf[32];
+    for (const auto& [t_ns, values] : rows) {
+      std::fill(cells.begin(), cells.end(), nullptr);
+      for (const auto& v : values) cells[pos[v.column]] = &v.text;
+      std::snprintf(tbuf, sizeof tbuf, "%.9f", static_cast<double>(t_ns) * 1e-9);
+      out << tbuf;
+      for (const auto* c : cells) out << ',' << (c ? CsvField(*c) : "");
+      out << '\n';
+    }
+    out.flush();
+    if (!out) throw std::runtime_error("writing " + csv + " failed");
+    if (csv != "-") {
+      std::printf("%s: %zu rows, %zu columns -> %s\n", topic.c_str(), rows.size(), cols.size() + 1, csv.c_str());
+    }
+    return 0;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "satsim-export: %s\n", e.what());
+    return 2;
+  }
+}

@@ -1,0 +1,13 @@
+// Node kind `replay`: a recording standing in for recorded nodes (replay_node.cc, docs/recording.md).
+#pragma once
+
+#include <memory>
+
+#include "satsim/runtime/node.h"
+#include "satsim/runtime/scenario.h"
+
+namespace satsim::nodes {
+
+std::unique_ptr<runtime::Node> MakeReplayNode(const runtime::NodeSpec& spec, const runtime::Scenario& scenario);
+
+}  // namespace satsim::nodes
