@@ -48,6 +48,11 @@ foreach(exe satsim-plant satsim-devices satsim-fsw satsim-ground)
   target_compile_definitions(${exe} PRIVATE SATSIM_EXECUTABLE="${exe}")
   target_link_libraries(${exe} PRIVATE satsim_nodes CLI11::CLI11)
 endforeach()
+# satsim-ground: also the planner's commands (groundstation/apps/ground_main.cc).
+target_sources(satsim-ground PRIVATE ${CMAKE_SOURCE_DIR}/groundstation/apps/ground_main.cc)
+target_compile_definitions(satsim-ground PRIVATE SATSIM_NODE_MAIN=NodeProcessMain
+  SATSIM_GROUND_PLOTS="${CMAKE_SOURCE_DIR}/groundstation/plots")
+target_link_libraries(satsim-ground PRIVATE satsim_ground)
 
 add_executable(satsim-record apps/record_main.cc)
 target_link_libraries(satsim-record PRIVATE satsim_nodes satsim_recording CLI11::CLI11)

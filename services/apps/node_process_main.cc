@@ -21,7 +21,11 @@
 
 using namespace satsim;
 
-int main(int argc, char** argv) {
+#ifndef SATSIM_NODE_MAIN
+#define SATSIM_NODE_MAIN main   // satsim-ground renames it: its own main adds the planner's commands
+#endif
+
+int SATSIM_NODE_MAIN(int argc, char** argv) {
   // Die with the launcher, whatever happens to it.
   prctl(PR_SET_PDEATHSIG, SIGKILL);
   CLI::App app{std::string(SATSIM_EXECUTABLE) + ": hosts satsim nodes of one process over DDS"};

@@ -18,6 +18,23 @@ namespace satsim::nodes {
 using namespace satsim::runtime;
 using plant::Vec3;
 
+plant::OrbitalElements ReadOrbitElements(const ConfigReader& orbit) {
+  plant::OrbitalElements el{};
+  // altitude_km (circular orbits) or semi_major_axis_km
+  if (orbit.Has("semi_major_axis_km") && orbit.Has("altitude_km")) {
+    orbit.Fail("altitude_km", "and semi_major_axis_km both given: give one");
+  }
+  el.semi_major_axis = orbit.Has("semi_major_axis_km")
+                           ? orbit.Number("semi_major_axis_km", 6478.0, 500000.0) * 1e3
+                           : constants::kWgs84_Re + orbit.Number("altitude_km", 100.0, 400000.0) * 1e3;
+  el.eccentricity = orbit.Number("eccentricity", 0.0, 0.99, 0.0);
+  el.inclination = orbit.Number("inclination_deg", 0.0, 180.0) * constants::kDegToRad;
+  el.raan = orbit.Number("raan_deg", -360.0, 360.0, 0.0) * constants::kDegToRad;
+  el.arg_perigee = orbit.Number("arg_perigee_deg", -360.0, 360.0, 0.0) * constants::kDegToRad;
+  el.true_anomaly = orbit.Number("true_anomaly_deg", -360.0, 360.0, 0.0) * constants::kDegToRad;
+  return el;
+}
+
 namespace {
 
 class PlantNode final : public Node {
@@ -28,16 +45,7 @@ class PlantNode final : public Node {
     mass_ = r.Number("mass_kg", 1e-3, 1e7, 1000.0);
 
     ConfigReader orbit = r.Child("orbit");
-    const double alt_km = orbit.Number("altitude_km", 100.0, 400000.0);
-    const double ecc = orbit.Number("eccentricity", 0.0, 0.99, 0.0);
-    elements_.semi_major_axis = orbit.Has("semi_major_axis_km")
-                                    ? orbit.Number("semi_major_axis_km", 6478.0, 500000.0) * 1e3
-                                    : constants::kWgs84_Re + alt_km * 1e3;
-    elements_.eccentricity = ecc;
-    elements_.inclination = orbit.Number("inclination_deg", 0.0, 180.0) * constants::kDegToRad;
-    elements_.raan = orbit.Number("raan_deg", -360.0, 360.0, 0.0) * constants::kDegToRad;
-    elements_.arg_perigee = orbit.Number("arg_perigee_deg", -360.0, 360.0, 0.0) * constants::kDegToRad;
-    elements_.true_anomaly = orbit.Number("true_anomaly_deg", -360.0, 360.0, 0.0) * constants::kDegToRad;
+    elements_ = ReadOrbitElements(orbit);
     orbit.Finish();
 
     ConfigReader att = r.Child("attitude");
