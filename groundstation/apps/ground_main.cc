@@ -45,6 +45,15 @@ int Allowed(const std::string& scenario_path, const std::string& out, const grou
   std::printf("  %zu orbits: allowed at the apogee %.1f %%, at the perigee %.1f %%, both %.1f %% -> %s\n",
               series.orbits.size(), series.apogee_fraction * 100, series.perigee_fraction * 100,
               series.allowed_fraction * 100, csv.c_str());
+  double hp_min = 1e30, hp_max = -1e30, dev_max = 0;
+  for (const auto& o : series.orbits) {
+    hp_min = std::min(hp_min, o.perigee_height_km);
+    hp_max = std::max(hp_max, o.perigee_height_km);
+    dev_max = std::max(dev_max, std::abs(o.raan_drift_deviation_deg));
+  }
+  std::printf("  without corrections: perigee height %.1f .. %.1f km (from %.1f), RAAN-drift deviation up to %.3f deg "
+              "(nominal drift %.5f deg/day)\n",
+              hp_min, hp_max, series.orbits.front().perigee_height_km, dev_max, series.nominal_raan_rate_degpd);
   const std::string gp = std::string(SATSIM_GROUND_PLOTS) + "/allowed_orbits.gp";
   const pid_t pid = fork();
   if (pid == 0) {
@@ -55,7 +64,7 @@ int Allowed(const std::string& scenario_path, const std::string& out, const grou
   int status = 0;
   waitpid(pid, &status, 0);
   if (WIFEXITED(status) && WEXITSTATUS(status) == 0) {
-    std::printf("  figure: %s/plots/fig6_allowed_orbits.png\n", out.c_str());
+    std::printf("  figures: %s/plots/fig6_allowed_orbits.png, fig7_uncontrolled_hp_raan.png\n", out.c_str());
   } else {
     std::printf("  figure: gnuplot failed (%s)\n", gp.c_str());
   }

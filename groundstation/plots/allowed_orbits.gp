@@ -21,3 +21,15 @@ plot csv every ::1 using 1:3 with lines lc rgb "#4477aa" title "S1", \
      csv every ::1 using 1:4 with lines lc rgb "#ee6677" title "S2", \
      30 with lines dt 2 lc rgb "black" title "psi = 30 deg", -30 with lines dt 2 lc rgb "black" notitle
 unset multiplot
+
+# Figures 7-8 without corrections: the predicted perigee height and RAAN-drift deviation.
+set terminal pngcairo size 1400,700 font ",10" noenhanced
+set output dir."/plots/fig7_uncontrolled_hp_raan.png"
+unset title
+set multiplot layout 2,1 title "Prediction without corrections (J2..J6 + Sun + Moon)"
+set xlabel "time [days]"
+set ylabel "perigee height [km]"
+plot csv every ::1 using 2:10 with lines lc rgb "#4477aa" title "perigee height"
+set ylabel "RAAN-drift deviation [deg]"
+plot csv every ::1 using 2:15 with lines lc rgb "#ee6677" title "Omega - Omega0 - (dOmega/dt nominal) t"
+unset multiplot

@@ -19,6 +19,12 @@ std::string Covering(const SunAngles& sun, const SunLimits& limits, double cente
 }
 }  // namespace
 
+double J2NodeRate(const plant::OrbitalElements& el) {
+  const double a = el.semi_major_axis, p = a * (1 - el.eccentricity * el.eccentricity);
+  const double n = std::sqrt(constants::kEgm96_Mu / (a * a * a));
+  return -1.5 * n * constants::kEgm96_J2 * std::pow(constants::kEgm96_Re / p, 2) * std::cos(el.inclination);
+}
+
 AllowedSeries AllowedOrbitSeries(const plant::Epoch& epoch, const plant::OrbitalElements& initial,
                                  const AllowedSeriesOptions& options, const std::function<void(double)>& progress) {
   using constants::kEgm96_Mu;
@@ -28,6 +34,10 @@ AllowedSeries AllowedOrbitSeries(const plant::Epoch& epoch, const plant::Orbital
   plant::OrbitPropagator prop(options.forces, epoch, {c0.p_N, c0.v_N, options.mass}, {}, 0.0, /*find_events=*/true);
   const double t_end = options.years * 365.25 * 86400.0;
   AllowedSeries out;
+  // The nominal drift: first-order J2 at the first revolution's elements (taken at its node, like every
+  // sample: the scenario's initial elements are osculating at another place of the orbit).
+  double node_rate = 0;
+  double raan0 = 0, raan_unwrapped = 0, raan_prev = 0, t0 = 0;
   double next_report = 0;
   int both = 0, apogee = 0, perigee = 0;
   std::vector<plant::OrbitEventRecord> events;
@@ -52,6 +62,16 @@ AllowedSeries AllowedOrbitSeries(const plant::Epoch& epoch, const plant::Orbital
       o.perigee = !o.perigee_attitudes.empty();
       o.perigee_height_km = (el.semi_major_axis * (1 - el.eccentricity) - constants::kWgs84_Re) * 1e-3;
       o.raan_deg = el.raan * 180 / M_PI;
+      if (out.orbits.empty()) {
+        raan0 = raan_unwrapped = raan_prev = el.raan;
+        t0 = ev.t;
+        node_rate = J2NodeRate(el);
+        out.nominal_raan_rate_degpd = node_rate * 86400 * 180 / M_PI;
+      } else {
+        raan_unwrapped += std::remainder(el.raan - raan_prev, 2 * M_PI);
+        raan_prev = el.raan;
+      }
+      o.raan_drift_deviation_deg = (raan_unwrapped - raan0 - node_rate * (ev.t - t0)) * 180 / M_PI;
       o.arg_perigee_deg = el.arg_perigee * 180 / M_PI;
       o.inclination_deg = el.inclination * 180 / M_PI;
       o.period_s = 2 * M_PI * std::sqrt(std::pow(el.semi_major_axis, 3) / kEgm96_Mu);
@@ -76,12 +96,13 @@ void WriteAllowedSeriesCsv(const AllowedSeries& s, const std::string& path) {
   FILE* f = std::fopen(path.c_str(), "w");
   if (!f) throw std::runtime_error("cannot write " + path);
   std::fprintf(f, "orbit,t_days,S1_deg,S2_deg,apogee_allowed,perigee_allowed,both_allowed,apogee_attitudes,"
-                  "perigee_attitudes,perigee_height_km,raan_deg,arg_perigee_deg,inclination_deg,period_s\n");
+                  "perigee_attitudes,perigee_height_km,raan_deg,arg_perigee_deg,inclination_deg,period_s,"
+                  "raan_drift_deviation_deg\n");
   for (const auto& o : s.orbits) {
-    std::fprintf(f, "%d,%.6f,%.4f,%.4f,%d,%d,%d,%s,%s,%.3f,%.5f,%.5f,%.5f,%.3f\n", o.orbit, o.t / 86400.0,
+    std::fprintf(f, "%d,%.6f,%.4f,%.4f,%d,%d,%d,%s,%s,%.3f,%.5f,%.5f,%.5f,%.3f,%.5f\n", o.orbit, o.t / 86400.0,
                  o.S1 * 180 / M_PI, o.S2 * 180 / M_PI, o.apogee, o.perigee, o.apogee && o.perigee,
                  o.apogee_attitudes.c_str(), o.perigee_attitudes.c_str(), o.perigee_height_km, o.raan_deg,
-                 o.arg_perigee_deg, o.inclination_deg, o.period_s);
+                 o.arg_perigee_deg, o.inclination_deg, o.period_s, o.raan_drift_deviation_deg);
   }
   std::fclose(f);
 }

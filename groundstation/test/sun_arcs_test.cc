@@ -142,3 +142,28 @@ TEST(AllowedOrbits, MolniyaSeriesSweepsTheSunGeometry) {
     EXPECT_EQ(any, o.apogee) << "orbit " << k;
   }
 }
+
+// The RAAN-drift deviation is measured from the first-order J2 drift: with J2 alone it stays small (the
+// second-order and short-period terms), with the Sun and the Moon it grows (their secular node drift).
+TEST(AllowedOrbits, RaanDriftDeviationIsMeasuredFromTheJ2Drift) {
+  satsim::plant::OrbitalElements el{26554e3, 0.72, 63.4 * kDeg, 0.0, 270 * kDeg, 0.0};
+  // Analytic truth: paper 002's per-orbit dOmega = 3 C20 pi R^2 cos i / p^2 over one period.
+  const double p = el.semi_major_axis * (1 - el.eccentricity * el.eccentricity);
+  const double period = 2 * M_PI * std::sqrt(std::pow(el.semi_major_axis, 3) / satsim::constants::kEgm96_Mu);
+  const double per_orbit = 3 * -satsim::constants::kEgm96_J2 * M_PI *
+                           std::pow(satsim::constants::kEgm96_Re, 2) * std::cos(el.inclination) / (p * p);
+  EXPECT_NEAR(J2NodeRate(el) * period, per_orbit, 1e-15);
+  AllowedSeriesOptions j2;
+  j2.years = 0.5;
+  j2.forces = {2, false, false};
+  AllowedSeriesOptions all = j2;
+  all.forces = {6, true, true};
+  const auto epoch = satsim::plant::Epoch::FromIsoUtc("2026-01-01T00:00:00Z");
+  const auto a = AllowedOrbitSeries(epoch, el, j2), b = AllowedOrbitSeries(epoch, el, all);
+  double dev_j2 = 0, dev_all = 0;
+  for (const auto& o : a.orbits) dev_j2 = std::max(dev_j2, std::abs(o.raan_drift_deviation_deg));
+  for (const auto& o : b.orbits) dev_all = std::max(dev_all, std::abs(o.raan_drift_deviation_deg));
+  std::printf("RAAN-drift deviation over half a year: J2 only %.4f deg, J2..J6 + Sun + Moon %.4f deg\n", dev_j2, dev_all);
+  EXPECT_LT(dev_j2, 0.1);
+  EXPECT_GT(dev_all, 3 * dev_j2);
+}

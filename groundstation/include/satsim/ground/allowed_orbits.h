@@ -37,13 +37,20 @@ struct OrbitAllowance {
   std::string apogee_attitudes, perigee_attitudes;   // which ("+Y -Z", ...)
   // Osculating elements at the node.
   double perigee_height_km = 0, raan_deg = 0, arg_perigee_deg = 0, inclination_deg = 0, period_s = 0;
+  // [deg] RAAN-drift deviation: Omega(t) - Omega(0) - dOmega/dt_nominal t, with the first-order J2 drift of
+  // the first revolution (paper 002: per orbit dOmega = 3 C20 pi R^2 cos i / p^2, C20 = -J2) as the nominal.
+  double raan_drift_deviation_deg = 0;
 };
 
 struct AllowedSeries {
   std::vector<OrbitAllowance> orbits;
   double allowed_fraction = 0;           // orbits allowed at the apogee and at the perigee / all
   double apogee_fraction = 0, perigee_fraction = 0;
+  double nominal_raan_rate_degpd = 0;   // [deg/day] the nominal drift the deviation is measured from
 };
+
+// [rad/s] the first-order J2 drift of the ascending node: -3/2 n J2 (R/p)^2 cos i.
+double J2NodeRate(const plant::OrbitalElements& el);
 
 // progress(done_fraction) is called now and then.
 AllowedSeries AllowedOrbitSeries(const plant::Epoch& epoch, const plant::OrbitalElements& initial,
