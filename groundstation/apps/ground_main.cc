@@ -15,6 +15,7 @@
 
 #include "../../services/nodes/src/plant_node.h"
 #include "satsim/ground/allowed_orbits.h"
+#include "satsim/ground/planner.h"
 #include "satsim/nodes/registry.h"
 #include "satsim/runtime/scenario.h"
 
@@ -71,9 +72,95 @@ int Allowed(const std::string& scenario_path, const std::string& out, const grou
   return 0;
 }
 
+struct OrbitOfScenario {
+  runtime::Scenario sc;
+  plant::OrbitalElements el;
+  double mass = 1000;
+};
+OrbitOfScenario LoadOrbit(const std::string& scenario_path) {
+  OrbitOfScenario o;
+  o.sc = runtime::LoadScenario(scenario_path);
+  const runtime::NodeSpec& plant_spec = o.sc.ClockNode();
+  if (plant_spec.kind != "plant") throw std::runtime_error(o.sc.file + ": the scenario has no plant (its orbit is needed)");
+  const runtime::ConfigReader plant = nodes::NodeConfig(plant_spec, o.sc);
+  o.el = nodes::ReadOrbitElements(plant.Child("orbit"));
+  o.mass = plant.Number("mass_kg", 1e-3, 1e7, 1000.0);
+  return o;
+}
+
+int Maintain(const std::string& scenario_path, const std::string& out, const ground::MaintenanceConfig& cfg,
+             double years, double cycle_days, const std::string& mode) {
+  const OrbitOfScenario o = LoadOrbit(scenario_path);
+  std::printf("%s: maintenance over %.2f years, planner '%s', h_pi band [%.0f, %.0f] km, |RAAN-drift deviation| <= %.2f deg\n",
+              o.sc.name.c_str(), years, mode.c_str(), cfg.hp_min_km, cfg.hp_max_km, cfg.raan_dev_max_deg);
+  const auto r = ground::SimulateMaintenance(plant::Epoch::FromIsoUtc(o.sc.epoch_utc), o.el, o.mass, cfg, years,
+                                             cycle_days * 86400, mode != "none", mode == "naive", [](double f) {
+                                               std::printf("  %3.0f %%\r", f * 100);
+                                               std::fflush(stdout);
+                                             });
+  fs::create_directories(out);
+  FILE* f = std::fopen((out + "/maintenance_" + mode + ".csv").c_str(), "w");
+  std::fprintf(f, "t_days,perigee_height_km,raan_drift_deviation_deg\n");
+  for (const auto& s : r.orbits) std::fprintf(f, "%.5f,%.3f,%.5f\n", s.t / 86400, s.hp_km, s.raan_dev_deg);
+  std::fclose(f);
+  f = std::fopen((out + "/burns_" + mode + ".csv").c_str(), "w");
+  std::fprintf(f, "t_start_days,duration_s,dv_mps,at_apogee,attitude,rule,predicted_hp_km\n");
+  for (const auto& b : r.burns) {
+    std::fprintf(f, "%.5f,%.1f,%.4f,%d,%s,%s,%.2f\n", b.t_start / 86400, b.duration, b.dv, b.at_apogee,
+                 b.attitude.c_str(), b.rule.c_str(), b.predicted_hp_km);
+  }
+  std::fclose(f);
+  std::printf("  hp_min_km %.1f  hp_max_km %.1f  raan_dev_max_deg %.3f  bound_violations %d  burns %zu  total_dv_mps %.2f"
+              "  propellant_kg %.3f  sun_constraint_violations %d\n",
+              r.hp_min_km, r.hp_max_km, r.raan_dev_max_deg, r.bound_violations, r.burns.size(), r.total_dv, r.propellant,
+              r.sun_constraint_violations);
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
+  if (argc >= 2 && std::strcmp(argv[1], "maintain") == 0) {
+    CLI::App app{"satsim-ground maintain"};
+    std::string scenario, out = "out/maintenance", mode = "all";
+    ground::MaintenanceConfig cfg;
+    double years = 1, cycle_days = 14;
+    auto* m = app.add_subcommand("maintain", "the planner closed on a propagated orbit (no DDS)");
+    m->add_option("scenario", scenario)->required();
+    m->add_option("--years", years);
+    m->add_option("--cycle-days", cycle_days);
+    m->add_option("--hp-min-km", cfg.hp_min_km);
+    m->add_option("--hp-max-km", cfg.hp_max_km);
+    m->add_option("--raan-dev-max-deg", cfg.raan_dev_max_deg);
+    m->add_option("--thrust-N", cfg.thrust);
+    m->add_option("--isp-s", cfg.isp);
+    m->add_option("--planner", mode, "paper, naive, none (no corrections) or all (the three, and the figure)")
+        ->check(CLI::IsMember({"paper", "naive", "none", "all"}));
+    m->add_option("--out", out);
+    CLI11_PARSE(app, argc, argv);
+    try {
+      if (mode != "all") return Maintain(scenario, out, cfg, years, cycle_days, mode);
+      for (const char* m : {"none", "naive", "paper"}) Maintain(scenario, out, cfg, years, cycle_days, m);
+      fs::create_directories(out + "/plots");
+      const std::string gp = std::string(SATSIM_GROUND_PLOTS) + "/maintenance.gp";
+      const std::string vars = "dir='" + fs::absolute(out).string() + "'; hp_min=" + std::to_string(cfg.hp_min_km) +
+                               "; hp_max=" + std::to_string(cfg.hp_max_km) + "; raan_max=" +
+                               std::to_string(cfg.raan_dev_max_deg);
+      const pid_t pid = fork();
+      if (pid == 0) {
+        execl("/usr/bin/gnuplot", "gnuplot", "-e", vars.c_str(), gp.c_str(), static_cast<char*>(nullptr));
+        _exit(127);
+      }
+      int status = 0;
+      waitpid(pid, &status, 0);
+      std::printf("  figures: %s/plots/fig7_14_maintenance.png%s\n", out.c_str(),
+                  WIFEXITED(status) && WEXITSTATUS(status) == 0 ? "" : " (gnuplot failed)");
+      return 0;
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "satsim-ground: %s\n", e.what());
+      return 2;
+    }
+  }
   if (argc < 2 || std::strcmp(argv[1], "allowed") != 0) return NodeProcessMain(argc, argv);
   CLI::App app{"satsim-ground: paper 002's ground-station planner"};
   std::string scenario, out = "out/allowed_orbits";

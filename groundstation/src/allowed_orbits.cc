@@ -9,16 +9,6 @@
 
 namespace satsim::ground {
 
-namespace {
-std::string Covering(const SunAngles& sun, const SunLimits& limits, double center, double half_width) {
-  std::string out;
-  for (CorrectionAttitude a : kAllCorrectionAttitudes) {
-    if (CoversWindow(AllowedArcs(a, sun, limits), center, half_width)) out += (out.empty() ? "" : " ") + Name(a);
-  }
-  return out;
-}
-}  // namespace
-
 double J2NodeRate(const plant::OrbitalElements& el) {
   const double a = el.semi_major_axis, p = a * (1 - el.eccentricity * el.eccentricity);
   const double n = std::sqrt(constants::kEgm96_Mu / (a * a * a));
@@ -56,8 +46,8 @@ AllowedSeries AllowedOrbitSeries(const plant::Epoch& epoch, const plant::Orbital
       o.t = ev.t;
       o.S1 = sun.S1;
       o.S2 = sun.S2;
-      o.apogee_attitudes = Covering(sun, options.limits, M_PI, options.windows.apogee_half_width);
-      o.perigee_attitudes = Covering(sun, options.limits, 0.0, options.windows.perigee_half_width);
+      o.apogee_attitudes = AttitudesCovering(sun, options.limits, M_PI, options.windows.apogee_half_width);
+      o.perigee_attitudes = AttitudesCovering(sun, options.limits, 0.0, options.windows.perigee_half_width);
       o.apogee = !o.apogee_attitudes.empty();
       o.perigee = !o.perigee_attitudes.empty();
       o.perigee_height_km = (el.semi_major_axis * (1 - el.eccentricity) - constants::kWgs84_Re) * 1e-3;

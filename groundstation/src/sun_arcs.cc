@@ -125,4 +125,12 @@ bool CoversWindow(const std::vector<Arc>& arcs, double center, double half_width
   return false;
 }
 
+std::string AttitudesCovering(const SunAngles& sun, const SunLimits& limits, double center, double half_width) {
+  std::string out;
+  for (CorrectionAttitude a : kAllCorrectionAttitudes) {
+    if (CoversWindow(AllowedArcs(a, sun, limits), center, half_width)) out += (out.empty() ? "" : " ") + Name(a);
+  }
+  return out;
+}
+
 }  // namespace satsim::ground

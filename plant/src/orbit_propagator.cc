@@ -89,7 +89,8 @@ void OrbitPropagator::SetThrust(const Vec3& thrust_N, double mass_flow) {
 
 void OrbitPropagator::PropagateTo(double t, std::vector<OrbitEventRecord>* events) {
   double y[7];
-  while (solver_.time() < t) {
+  // Within a microsecond counts as there: CVODE refuses an output time that close (it cannot take a step).
+  while (t - solver_.time() > 1e-6) {
     const std::vector<int> roots = solver_.AdvanceUntilRoot(t, y);
     state_ = {Vec3(y[0], y[1], y[2]), Vec3(y[3], y[4], y[5]), y[6]};
     if (!events) continue;

@@ -67,5 +67,7 @@ std::vector<Arc> AllowedArcs(CorrectionAttitude a, const SunAngles& sun, const S
 std::vector<Arc> ScanAllowedArcs(CorrectionAttitude a, const Vec3& u_sun_A, const SunLimits& limits, double step);
 // Whether every point of the window [center - half_width, center + half_width] is in one of the arcs.
 bool CoversWindow(const std::vector<Arc>& arcs, double center, double half_width);
+// The attitudes whose arcs cover that window, e.g. "+Y -Z" ("" when none).
+std::string AttitudesCovering(const SunAngles& sun, const SunLimits& limits, double center, double half_width);
 
 }  // namespace satsim::ground

@@ -1,0 +1,58 @@
+// Paper 002's planner closed on a propagated Molniya orbit (J2..J6 + Sun + Moon) for a year: the perigee
+// height and the RAAN-drift deviation stay in their bounds, every burn keeps the Sun limits (checked from
+// the true state), and the propellant matches the perigee change it bought.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "satsim/ground/burn_effects.h"
+#include "satsim/ground/planner.h"
+#include "satsim/plant/constants.h"
+
+using namespace satsim;
+using namespace satsim::ground;
+
+namespace {
+constexpr double kDeg = M_PI / 180;
+const plant::OrbitalElements kMolniya{26554e3, 0.72, 63.4 * kDeg, 0.0, 270 * kDeg, 0.0};
+const plant::Epoch kEpoch = plant::Epoch::FromIsoUtc("2026-01-01T00:00:00Z");
+}  // namespace
+
+TEST(Planner, KeepsTheBoundsForAYearWithinTheSunLimits) {
+  MaintenanceConfig cfg;   // band [1000, 1120] km, |RAAN-drift deviation| <= 1 deg, 1 N, 220 s
+  const auto none = SimulateMaintenance(kEpoch, kMolniya, 1500, cfg, 1.0, 14 * 86400, false, false);
+  const auto paper = SimulateMaintenance(kEpoch, kMolniya, 1500, cfg, 1.0, 14 * 86400, true, false);
+  // Without corrections the lunisolar drift takes the perigee out of its band.
+  EXPECT_GT(none.hp_max_km, cfg.hp_max_km + 50);
+  EXPECT_GT(none.bound_violations, 100);
+  // With them: nothing outside the bounds, no Sun limit broken during any burn.
+  EXPECT_EQ(paper.bound_violations, 0);
+  EXPECT_EQ(paper.sun_constraint_violations, 0);
+  EXPECT_GE(paper.hp_min_km, cfg.hp_min_km);
+  EXPECT_LE(paper.hp_max_km, cfg.hp_max_km);
+  EXPECT_LE(paper.raan_dev_max_deg, cfg.raan_dev_max_deg);
+  ASSERT_GE(paper.burns.size(), 2u);
+  // The perigee bought by the apogee burns: ~11 km per m/s (Gauss), against the difference between
+  // the uncontrolled and the controlled orbit at the end of the year.
+  double dv_apogee = 0;
+  for (const auto& b : paper.burns) dv_apogee += b.at_apogee ? b.dv : 0;
+  const double per_mps = TransversalImpulseEffect(kMolniya, M_PI, 1.0, constants::kEgm96_Mu).dr_perigee * 1e-3;
+  const double bought = none.orbits.back().hp_km - paper.orbits.back().hp_km;
+  EXPECT_NEAR(-dv_apogee * per_mps, bought, 0.15 * bought);
+  // The propellant is the rocket equation's for the total dv (small dv: m dv / ve).
+  EXPECT_NEAR(paper.propellant, 1500 * paper.total_dv / (cfg.isp * 9.80665), 0.02 * paper.propellant);
+  // Every burn is a transversal burn within its window: apogee burns centred on the apogee.
+  for (const auto& b : paper.burns) {
+    EXPECT_FALSE(b.attitude.empty());
+    EXPECT_LE(b.duration, cfg.max_burn + 1);
+  }
+}
+
+// The naive planner (correct when a bound is crossed, at the next allowed arc, to the band's middle, no
+// period compensation) lets the perigee out of its band before each correction.
+TEST(Planner, NaivePlannerCorrectsTooLate) {
+  MaintenanceConfig cfg;
+  const auto naive = SimulateMaintenance(kEpoch, kMolniya, 1500, cfg, 1.0, 14 * 86400, true, true);
+  EXPECT_GT(naive.bound_violations, 0);
+  EXPECT_EQ(naive.sun_constraint_violations, 0);
+}
