@@ -48,6 +48,15 @@ PlannedBurn MakeBurn(double dv, double t_center, double longest, bool at_apogee,
 double HpKm(const plant::OrbitalElements& el) {
   return (el.semi_major_axis * (1 - el.eccentricity) - constants::kWgs84_Re) * 1e-3;
 }
+// The revolution's sample at its ascending node: elements, h_pi, RAAN-drift deviation.
+OrbitSample NodeSample(const plant::OrbitEventRecord& ev, double raan_ref, double rate, double t_ref) {
+  OrbitSample s;
+  s.t = ev.t;
+  s.el = plant::CartesianToElements({ev.state.p_N, ev.state.v_N}, kMu);
+  s.hp_km = HpKm(s.el);
+  s.raan_dev_deg = std::remainder(s.el.raan - raan_ref - rate * (ev.t - t_ref), kTwoPi) * 180 / M_PI;
+  return s;
+}
 }  // namespace
 
 double TimeBetweenTrueAnomalies(const plant::OrbitalElements& el, double nu0, double nu1, double mu) {
@@ -95,11 +104,7 @@ std::vector<OrbitSample> PredictOrbits(const plant::Epoch& epoch, const plant::O
   auto take = [&]() {
     for (const auto& ev : events) {
       if (ev.kind != plant::OrbitEventKind::kAscendingNode) continue;
-      OrbitSample s;
-      s.t = ev.t;
-      s.el = plant::CartesianToElements({ev.state.p_N, ev.state.v_N}, kMu);
-      s.hp_km = HpKm(s.el);
-      s.raan_dev_deg = std::remainder(s.el.raan - raan_ref - nominal_raan_rate * (ev.t - t_ref), kTwoPi) * 180 / M_PI;
+      OrbitSample s = NodeSample(ev, raan_ref, nominal_raan_rate, t_ref);
       const double nu_node = Wrap(-s.el.arg_perigee);
       s.t_apogee = s.t + TimeBetweenTrueAnomalies(s.el, nu_node, M_PI, kMu);
       s.t_next_perigee = s.t_apogee + TimeBetweenTrueAnomalies(s.el, M_PI, 0.0, kMu);
@@ -241,12 +246,7 @@ MaintenanceResult SimulateMaintenance(const plant::Epoch& epoch, const plant::Or
   auto collect = [&]() {
     for (const auto& ev : events) {
       if (ev.kind != plant::OrbitEventKind::kAscendingNode) continue;
-      OrbitSample s;
-      s.t = ev.t;
-      s.el = plant::CartesianToElements({ev.state.p_N, ev.state.v_N}, kMu);
-      s.hp_km = HpKm(s.el);
-      s.raan_dev_deg = std::remainder(s.el.raan - raan_ref - rate * (ev.t - t_ref), kTwoPi) * 180 / M_PI;
-      r.orbits.push_back(s);
+      r.orbits.push_back(NodeSample(ev, raan_ref, rate, t_ref));
     }
     events.clear();
   };
