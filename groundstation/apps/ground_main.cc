@@ -16,7 +16,12 @@
 #include "../../services/nodes/src/plant_node.h"
 #include "satsim/ground/allowed_orbits.h"
 #include "satsim/ground/planner.h"
+#include "satsim/ground/telecommand_plan.h"
+#include <nlohmann/json.hpp>
+#include <fstream>
 #include "satsim/nodes/registry.h"
+#include "satsim/ground/burn_effects.h"
+#include "satsim/plant/constants.h"
 #include "satsim/runtime/scenario.h"
 
 int NodeProcessMain(int argc, char** argv);
@@ -117,9 +122,90 @@ int Maintain(const std::string& scenario_path, const std::string& out, const gro
   return 0;
 }
 
+// satsim-ground plan: the burns of [t0, t1] for the scenario's orbit (propagated without corrections to t0;
+// a live ground station plans from telemetry instead), as time-tagged telecommands in a JSON file.
+int Plan(const std::string& scenario_path, double t0, double t1, const std::string& out, ground::MaintenanceConfig cfg,
+         uint32_t first_sequence) {
+  if (!(t1 > t0) || t0 < 0) throw std::invalid_argument("--to must be after --from, both >= 0 s");
+  const OrbitOfScenario o = LoadOrbit(scenario_path);
+  const plant::Epoch epoch = plant::Epoch::FromIsoUtc(o.sc.epoch_utc);
+  const plant::CartesianState c = plant::ElementsToCartesian(o.el, constants::kEgm96_Mu);
+  // The RAAN reference and nominal drift as SimulateMaintenance takes them: the first node, the first 30 days.
+  const auto first = ground::PredictOrbits(epoch, {c.p_N, c.v_N, o.mass}, 0, 30 * 86400, cfg, 0, 0, 0);
+  if (first.size() < 2) throw std::runtime_error("fewer than two ascending nodes in 30 days");
+  const double raan_ref = first.front().el.raan, t_ref = first.front().t;
+  const double rate = std::remainder(first.back().el.raan - raan_ref, 2 * M_PI) / (first.back().t - t_ref);
+  plant::OrbitPropagator prop(cfg.forces, epoch, {c.p_N, c.v_N, o.mass}, {}, 0.0, false);
+  prop.PropagateTo(t0);
+  cfg.horizon = t1 - t0;
+  cfg.lead_time = 0;
+  const auto burns = ground::PlanCorrections(epoch, prop.state(), t0, cfg, rate, raan_ref, t_ref);
+  std::vector<ground::PlannedBurn> in_window;
+  for (const auto& b : burns) {
+    if (b.t_start >= t0 && b.t_start + b.duration <= t1) in_window.push_back(b);
+  }
+  const auto tcs = ground::BurnsToTelecommands(in_window, first_sequence);
+  nlohmann::json j;
+  j["scenario"] = o.sc.name;
+  j["epoch_utc"] = o.sc.epoch_utc;
+  j["from_s"] = t0;
+  j["to_s"] = t1;
+  double dv = 0, propellant = 0, mass = prop.state().mass;
+  for (const auto& b : in_window) {
+    const auto cost = ground::BurnCostOf(b.dv, cfg.thrust, cfg.isp, mass);
+    mass -= cost.propellant;
+    dv += std::abs(b.dv);
+    propellant += cost.propellant;
+    j["burns"].push_back({{"t_start_s", b.t_start}, {"duration_s", b.duration}, {"dv_mps", b.dv},
+                          {"at_apogee", b.at_apogee}, {"attitude", b.attitude}, {"rule", b.rule},
+                          {"predicted_hp_km", b.predicted_hp_km}});
+  }
+  j["total_dv_mps"] = dv;
+  j["propellant_kg"] = propellant;
+  std::printf("%s: plan for [%.0f, %.0f] s: %zu burns, %.2f m/s, %.3f kg; %zu telecommands -> %s\n", o.sc.name.c_str(),
+              t0, t1, in_window.size(), dv, propellant, tcs.size(), out.c_str());
+  for (const auto& f : tcs) {
+    j["telecommands"].push_back({{"sequence_number", f.sequence_number}, {"command", fsw::TcName(f.command)},
+                                 {"command_id", f.command}, {"exec_time_ns", f.exec_time_ns}, {"args", f.args},
+                                 {"crc32", f.crc32}});
+    std::string args;
+    for (double a : f.args) args += (args.empty() ? "" : ", ") + std::to_string(a);
+    std::printf("  #%-5u %12.1f s  %-14s [%s]\n", f.sequence_number, f.exec_time_ns * 1e-9, fsw::TcName(f.command),
+                args.c_str());
+  }
+  if (j["telecommands"].is_null()) j["telecommands"] = nlohmann::json::array();
+  std::ofstream(out) << j.dump(2) << "\n";
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
+  if (argc >= 2 && std::strcmp(argv[1], "plan") == 0) {
+    CLI::App app{"satsim-ground plan"};
+    std::string scenario, out = "plan.json";
+    ground::MaintenanceConfig cfg;
+    double t0 = 0, t1 = 90 * 86400;
+    uint32_t first_sequence = 1;
+    auto* p = app.add_subcommand("plan", "the correction plan of [--from, --to] as telecommands");
+    p->add_option("scenario", scenario)->required();
+    p->add_option("--from", t0, "start [s of sim time]")->required();
+    p->add_option("--to", t1, "end [s of sim time]")->required();
+    p->add_option("--out", out, "the plan (JSON)")->required();
+    p->add_option("--first-sequence", first_sequence, "sequence number of the first telecommand");
+    p->add_option("--hp-min-km", cfg.hp_min_km);
+    p->add_option("--hp-max-km", cfg.hp_max_km);
+    p->add_option("--raan-dev-max-deg", cfg.raan_dev_max_deg);
+    p->add_option("--thrust-N", cfg.thrust);
+    p->add_option("--isp-s", cfg.isp);
+    CLI11_PARSE(app, argc, argv);
+    try {
+      return Plan(scenario, t0, t1, out, cfg, first_sequence);
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "satsim-ground: %s\n", e.what());
+      return 2;
+    }
+  }
   if (argc >= 2 && std::strcmp(argv[1], "maintain") == 0) {
     CLI::App app{"satsim-ground maintain"};
     std::string scenario, out = "out/maintenance", mode = "all";

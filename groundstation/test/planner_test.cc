@@ -7,6 +7,7 @@
 
 #include "satsim/ground/burn_effects.h"
 #include "satsim/ground/planner.h"
+#include "satsim/ground/telecommand_plan.h"
 #include "satsim/plant/constants.h"
 
 using namespace satsim;
@@ -55,4 +56,31 @@ TEST(Planner, NaivePlannerCorrectsTooLate) {
   const auto naive = SimulateMaintenance(kEpoch, kMolniya, 1500, cfg, 1.0, 14 * 86400, true, true);
   EXPECT_GT(naive.bound_violations, 0);
   EXPECT_EQ(naive.sun_constraint_violations, 0);
+}
+
+// The plan as telecommands: three per burn, in time order, each accepted by the on-board queue (valid
+// CRC, increasing sequence numbers, arguments in range); a corrupted copy is refused.
+TEST(Planner, PlanBecomesTelecommandsTheFswAccepts) {
+  MaintenanceConfig cfg;
+  cfg.horizon = 240 * 86400;
+  const plant::CartesianState c = plant::ElementsToCartesian(kMolniya, constants::kEgm96_Mu);
+  const auto first = PredictOrbits(kEpoch, {c.p_N, c.v_N, 1500}, 0, 86400, cfg, 0, 0, 0);
+  ASSERT_FALSE(first.empty());
+  const auto burns = PlanCorrections(kEpoch, {c.p_N, c.v_N, 1500}, 0, cfg, J2NodeRate(first.front().el),
+                                     first.front().el.raan, first.front().t);
+  ASSERT_GE(burns.size(), 1u);
+  const auto tcs = BurnsToTelecommands(burns, 100);
+  ASSERT_EQ(tcs.size(), 3 * burns.size());
+  fsw::TelecommandQueue q;
+  for (const auto& f : tcs) EXPECT_TRUE(q.Submit(f, 0).accepted) << fsw::TcName(f.command);
+  EXPECT_EQ(q.pending(), tcs.size());
+  fsw::TcFrame bad = tcs.front();
+  bad.exec_time_ns += 1;   // the CRC no longer matches
+  bad.sequence_number = 1000;
+  EXPECT_FALSE(fsw::TelecommandQueue().Submit(bad, 0).accepted);
+  // Attitude first, then on, then off, for each burn.
+  EXPECT_EQ(tcs[0].command, static_cast<int32_t>(fsw::TcCommand::kBurnAttitude));
+  EXPECT_EQ(tcs[1].command, static_cast<int32_t>(fsw::TcCommand::kThrusterOn));
+  EXPECT_EQ(tcs[2].command, static_cast<int32_t>(fsw::TcCommand::kThrusterOff));
+  EXPECT_NEAR((tcs[2].exec_time_ns - tcs[1].exec_time_ns) * 1e-9, tcs[1].args[0], 1e-6);
 }

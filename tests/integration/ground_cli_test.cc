@@ -30,3 +30,24 @@ TEST(GroundCli, AllowedOrbitSeriesOfTheMolniyaScenario) {
   EXPECT_EQ(rb.exit_code, 2);
   EXPECT_NE(rb.output.find("inclination_deg"), std::string::npos) << rb.output;
 }
+
+TEST(GroundCli, PlanWritesTimeTaggedTelecommands) {
+  const std::string dir = TestDir("ground_plan");
+  Launcher l({"plan", SourceDir() + "/scenarios/molniya_coast.yaml", "--from", "0", "--to", "21600000", "--out",
+              dir + "/plan.json"},
+             56, dir + "/plan.txt", "satsim-ground");
+  const Result r = l.Wait(120);
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const auto plan = ReadJson(dir + "/plan.json");
+  ASSERT_TRUE(plan.is_object());
+  ASSERT_GE(plan["burns"].size(), 1u);
+  EXPECT_EQ(plan["telecommands"].size(), 3 * plan["burns"].size());
+  EXPECT_EQ(plan["telecommands"][0]["command"], "BURN_ATTITUDE");
+  EXPECT_GT(plan["total_dv_mps"].get<double>(), 0.0);
+  Launcher bad({"plan", SourceDir() + "/scenarios/molniya_coast.yaml", "--from", "100", "--to", "50", "--out",
+                dir + "/bad.json"},
+               56, dir + "/bad.txt", "satsim-ground");
+  const Result b = bad.Wait(60);
+  EXPECT_EQ(b.exit_code, 2);
+  EXPECT_NE(b.output.find("--to must be after --from"), std::string::npos) << b.output;
+}

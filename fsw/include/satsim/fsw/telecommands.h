@@ -1,0 +1,83 @@
+// On-board telecommand handling (paper 002's uplink, issue 7): validation, a time-tagged queue and release
+// at the tagged time. No DDS: the FSW node feeds it the received Telecommand samples and answers with
+// TelecommandAck (idl/satsim.idl). A rejected command changes nothing on board.
+//
+// Validation, in this order (the first failure is the NACK's reason, naming the field and the limit):
+//   crc32            CRC-32 (zlib's, IEEE 802.3) over sequence_number, command, exec_time_ns (little-endian
+//                    u32, i32, i64) and the args (little-endian IEEE doubles) must match;
+//   sequence_number  strictly greater than the last accepted one;
+//   command          a known TelecommandId;
+//   args             the count and ranges of that command (below);
+//   exec_time_ns     after now + min_lead, and at most max_lead ahead;
+//   queue            at most max_queue pending commands.
+// Commands and their arguments (ids as in the IDL's TelecommandId):
+//   0 NOOP            none
+//   1 SET_MODE        [mode]: an integer FswMode, 0..max_mode
+//   2 SET_ATTITUDE    [q0, q1, q2, q3, slew_time_s]: a unit quaternion q_NB (|q| within 1e-6 of 1), slew 0..3600 s
+//   3 BURN_ATTITUDE   [axis]: 1 = +Y, 2 = -Y, 3 = +Z, 4 = -Z along the transversal (ground/sun_arcs.h)
+//   4 THRUSTER_ON     [duration_s, sign]: 0 < duration <= max_burn_s (the thruster also stops by itself then);
+//                     sign +1 / -1: thrust along / against the burn axis (thrusters on both sides of Y and Z)
+//   5 THRUSTER_OFF    none
+//   6 DEVICE_FAILURE  [device, health]: integers, device 0..15, health 0..5 (DeviceHealth)
+#pragma once
+
+#include <cstdint>
+#include <map>
+#include <string>
+#include <vector>
+
+namespace satsim::fsw {
+
+enum class TcCommand : int32_t {
+  kNoop = 0, kSetMode = 1, kSetAttitude = 2, kBurnAttitude = 3, kThrusterOn = 4, kThrusterOff = 5, kDeviceFailure = 6
+};
+
+struct TcFrame {
+  uint32_t sequence_number = 0;
+  int32_t command = 0;
+  int64_t exec_time_ns = 0;
+  std::vector<double> args;
+  uint32_t crc32 = 0;
+};
+
+// The CRC-32 a frame must carry.
+uint32_t TelecommandCrc32(const TcFrame& f);
+const char* TcName(int32_t command);   // "THRUSTER_ON", ... or "UNKNOWN"
+
+struct TcVerdict {
+  bool accepted = false;
+  std::string reason;   // empty when accepted
+};
+
+class TelecommandQueue {
+ public:
+  struct Limits {
+    int64_t min_lead_ns = 0;                         // exec time strictly after now + this
+    int64_t max_lead_ns = 400LL * 86400 * 1000000000;   // at most this far ahead
+    size_t max_queue = 256;
+    int max_mode = 8;                                // the largest FswMode value (FSW_ORBIT_BURN)
+    double max_burn_s = 6 * 3600;
+  };
+  TelecommandQueue() = default;
+  explicit TelecommandQueue(const Limits& limits) : limits_(limits) {}
+
+  // Validates and, when accepted, queues the frame by execution time (ties: sequence order).
+  TcVerdict Submit(const TcFrame& f, int64_t now_ns);
+  // The queued frames due at `now_ns` (exec_time <= now), in execution order, removed from the queue.
+  std::vector<TcFrame> TakeDue(int64_t now_ns);
+
+  size_t pending() const { return queue_.size(); }
+  uint32_t last_sequence() const { return last_sequence_; }
+  uint64_t accepted() const { return accepted_; }
+  uint64_t rejected() const { return rejected_; }
+
+ private:
+  std::string Check(const TcFrame& f, int64_t now_ns) const;
+  Limits limits_;
+  std::multimap<std::pair<int64_t, uint32_t>, TcFrame> queue_;
+  uint32_t last_sequence_ = 0;
+  bool any_ = false;
+  uint64_t accepted_ = 0, rejected_ = 0;
+};
+
+}  // namespace satsim::fsw
