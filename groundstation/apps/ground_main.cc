@@ -13,7 +13,6 @@
 #include <cstring>
 #include <filesystem>
 
-#include "../../services/nodes/src/plant_node.h"
 #include "satsim/ground/allowed_orbits.h"
 #include "satsim/ground/planner.h"
 #include "satsim/ground/telecommand_plan.h"

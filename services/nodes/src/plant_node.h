@@ -9,14 +9,9 @@
 
 #include <memory>
 
-#include "satsim/plant/kepler.h"
-#include "satsim/runtime/config.h"
 #include "satsim/runtime/node.h"
 #include "satsim/runtime/scenario.h"
 
 namespace satsim::nodes {
 std::unique_ptr<runtime::Node> MakePlantNode(const runtime::NodeSpec& spec, const runtime::Scenario& scenario);
-// The initial orbit of a plant's `orbit:` mapping (docs/scenario.md): altitude_km or semi_major_axis_km,
-// eccentricity, inclination_deg, raan_deg, arg_perigee_deg, true_anomaly_deg.
-plant::OrbitalElements ReadOrbitElements(const runtime::ConfigReader& orbit);
 }

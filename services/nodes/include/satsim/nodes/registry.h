@@ -5,6 +5,8 @@
 #include <string>
 #include <vector>
 
+#include "satsim/plant/kepler.h"
+#include "satsim/runtime/config.h"
 #include "satsim/runtime/node.h"
 #include "satsim/runtime/scenario.h"
 
@@ -22,5 +24,10 @@ void ValidateScenario(const runtime::Scenario& scenario);
 
 // A reader of a node's own fields (the common fields name, kind, process, lookahead, on_loss are known).
 runtime::ConfigReader NodeConfig(const runtime::NodeSpec& spec, const runtime::Scenario& scenario);
+
+// The initial orbit of a plant's `orbit:` mapping (docs/scenario.md): altitude_km or semi_major_axis_km,
+// eccentricity, inclination_deg, raan_deg, arg_perigee_deg, true_anomaly_deg. (The plant node and the
+// ground station's commands read it the same way.)
+plant::OrbitalElements ReadOrbitElements(const runtime::ConfigReader& orbit);
 
 }  // namespace satsim::nodes
