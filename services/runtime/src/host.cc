@@ -386,8 +386,13 @@ bool Host::RunNode(Entry& e, uint64_t k, int64_t t_ns, int64_t prev_t_ns, bool p
     const bool now = step < k || (step == k && p < c && !entries_[p].lookahead);
     return now ? InputBase::kDeliver : InputBase::kKeep;
   };
+  // An external input: samples from outside the scenario are delivered as they come (logged once).
+  const auto eligible_external = [&](const std::string& source, uint64_t step) {
+    return IndexOf(source) >= 0 ? eligible(source, step) : InputBase::kDeliver;
+  };
+  const InputBase::Eligible eligible_fn = eligible, eligible_external_fn = eligible_external;
   const auto order = [&](const std::string& source) { return IndexOf(source); };
-  for (const auto& in : e.node->inputs()) in->Release(eligible, order);
+  for (const auto& in : e.node->inputs()) in->Release(in->external() ? eligible_external_fn : eligible_fn, order);
 
   StepContext ctx;
   ctx.t_ns = t_ns;
@@ -617,7 +622,7 @@ int Host::ClockFinishStep(const msg::StepBegin& sb) {
   for (const auto& e : entries_) {
     const DoneState& st = states[e.name];
     if (st.lost) continue;
-    const bool due = paced_ ? st.next_time_ns <= t_next : st.next_time_ns == t_next;
+    const bool due = paced_ ? st.next_time_ns <= t_next : st.next_time_ns == t_next || e.node->every_step();
     if (e.order == IndexOf(scenario_.ClockNode().name) || due) next_active.push_back(e.name);
   }
   lock.unlock();

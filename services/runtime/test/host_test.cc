@@ -229,3 +229,71 @@ TEST(Host, EveryStepOutputsAreEnforced) {
   EXPECT_NE(run->host->abort_reason().find("declared one sample per step but 0 were written"), std::string::npos)
       << run->host->abort_reason();
 }
+
+// A node that runs at every step (RunEveryStep) asks for no step itself, yet runs whenever anyone runs:
+// the plant every 10 s, a controller every 16 s; the follower also asks for one step of its own at 5 s.
+class Follower : public Node {
+ public:
+  Follower() : Node("follower", 1) { RunEveryStep(); }
+  int64_t Step(const StepContext& ctx) override {
+    times.push_back(ctx.t_ns / kSec);
+    return ctx.t_ns < 5 * kSec ? 5 * kSec : kNever;
+  }
+  std::vector<int64_t> times;
+};
+
+TEST(Host, EveryStepNodesRunAtEveryStepAndMayAskForStepsOfTheirOwn) {
+  auto f = std::make_unique<Follower>();
+  Follower* fp = f.get();
+  std::vector<std::unique_ptr<Node>> nodes;
+  nodes.push_back(std::make_unique<Producer>("plant", "test/clock", 10 * kSec));
+  nodes.push_back(std::make_unique<Producer>("slow", kTopicP, 16 * kSec));
+  nodes.push_back(std::move(f));
+  auto run = Execute(MakeScenario({Spec("plant", "plant"), Spec("slow", "x"), Spec("follower", "y")}, 40 * kSec),
+                     std::move(nodes));
+  ASSERT_EQ(run->rc, 0) << run->host->abort_reason();
+  EXPECT_EQ(fp->times, (std::vector<int64_t>{0, 5, 15, 16, 26, 32, 40}));   // the plant asks for 10 s after each step
+  EXPECT_EQ(run->host->steps(), 7u);
+}
+
+// An external input (AcceptExternal: an operator's console) takes samples from outside the scenario,
+// delivered at the node's next step; a plain input of the same node still drops them.
+class Operator : public Node {
+ public:
+  Operator() : Node("c", 1) {
+    console_ = &DeclareInput<msg::MagnetorquerActuation>("console", kTopicP, QosKind::kCommand);
+    console_->AcceptExternal();
+    plain_ = &DeclareInput<msg::MagnetorquerActuation>("plain", kTopicC);
+  }
+  int64_t Step(const StepContext& ctx) override {
+    console_seen += console_->samples().size();
+    plain_seen += plain_->samples().size();
+    return ctx.t_ns + kSec;
+  }
+  size_t console_seen = 0, plain_seen = 0;
+
+ private:
+  Input<msg::MagnetorquerActuation>* console_;
+  Input<msg::MagnetorquerActuation>* plain_;
+};
+
+TEST(Host, ExternalInputsTakeSamplesFromOutsideTheScenario) {
+  Scenario sc = MakeScenario({Spec("plant", "plant"), Spec("c", "y")}, 2 * kSec);
+  InProcessBus bus;
+  std::vector<std::unique_ptr<Node>> nodes;
+  nodes.push_back(std::make_unique<Producer>("plant", "test/clock", kSec));
+  auto c = std::make_unique<Operator>();
+  Operator* cp = c.get();
+  nodes.push_back(std::move(c));
+  Host host(sc, std::move(nodes), {"plant", "c"}, bus, HostOptions{"test", ""});
+  auto console = bus.CreateWriter(kTopicP, MessageTraits<msg::MagnetorquerActuation>::Ops(), QosKind::kCommand);
+  auto intruder = bus.CreateWriter(kTopicC, MessageTraits<msg::MagnetorquerActuation>::Ops(), QosKind::kData);
+  msg::MagnetorquerActuation m;
+  m.header().source_node("operator-console");
+  console->Write(&m);
+  console->Write(&m);
+  intruder->Write(&m);
+  EXPECT_EQ(host.Run(), 0) << host.abort_reason();
+  EXPECT_EQ(cp->console_seen, 2u);
+  EXPECT_EQ(cp->plain_seen, 0u);
+}

@@ -62,6 +62,11 @@ class InputBase : public SampleSink {
   const std::string& topic() const { return topic_; }
   const TypeOps& ops() const { return ops_; }
   QosKind qos() const { return qos_; }
+  // An external input also takes samples from writers outside the scenario (an operator's console:
+  // `satsim-ground uplink`), delivered at the node's first step after they arrive. Only for command
+  // inputs whose arrival time is an operator's act, not part of the deterministic loop.
+  bool external() const { return external_; }
+  void AcceptExternal() { external_ = true; }
 
   // Host side. The eligibility predicate gets (source node, step) and answers kDeliver, kKeep
   // (not yet: stays pending) or kDrop (e.g. a sample from a node the scenario does not know).
@@ -83,6 +88,7 @@ class InputBase : public SampleSink {
   std::string port_, topic_;
   const TypeOps& ops_;
   QosKind qos_;
+  bool external_ = false;
   std::map<std::string, uint64_t> received_;
 };
 
@@ -216,8 +222,16 @@ class Node {
   const std::vector<std::unique_ptr<OutputBase>>& outputs() const { return outputs_; }
   const StepContext& context() const { return context_; }
   void SetContext(const StepContext& ctx) { context_ = ctx; }
+  // Whether the node runs at every step of the run (besides the times it asks for): set in its
+  // constructor from its configuration, so every host of the scenario knows it.
+  bool every_step() const { return every_step_; }
 
  protected:
+  // A node that runs whenever anything runs, e.g. a GNSS receiver sampled at every step of a run whose
+  // steps are hours long in coasts and a minute during burns, or a thruster that must see every command
+  // at once. Its Step may still ask for times of its own (or return kNever).
+  void RunEveryStep() { every_step_ = true; }
+
   template <class T>
   Input<T>& DeclareInput(const std::string& port, const std::string& topic, QosKind qos = QosKind::kData) {
     auto p = std::make_unique<Input<T>>(port, topic, qos);
@@ -246,6 +260,7 @@ class Node {
   std::vector<std::unique_ptr<InputBase>> inputs_;
   std::vector<std::unique_ptr<OutputBase>> outputs_;
   StepContext context_;
+  bool every_step_ = false;
 };
 
 template <class T>
