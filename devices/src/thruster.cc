@@ -8,14 +8,18 @@
 
 namespace satsim::devices {
 
-Thruster::Thruster(const ThrusterConfig& config) : config_(config), propellant_(config.propellant_mass) {
+Thruster::Thruster(const ThrusterConfig& config)
+    : config_(config), close_at_(std::numeric_limits<double>::infinity()), propellant_(config.propellant_mass) {
   if (!(config.thrust >= 0 && config.isp > 0)) throw std::invalid_argument("thruster thrust must be >= 0 and isp > 0");
   if (!(config.min_on_time >= 0 && config.propellant_mass >= 0)) throw std::invalid_argument("thruster min_on_time and propellant must be >= 0");
   if (!(config.u_thrust_B.norm() > 0)) throw std::invalid_argument("thruster direction must be non-zero");
   config_.u_thrust_B.normalize();
 }
 
-CommandResult Thruster::Command(double t, bool fire) {
+CommandResult Thruster::Command(double t, bool fire, double duration) {
+  if (!(duration >= 0 && std::isfinite(duration))) {
+    return CommandResult::Reject("duration = " + std::to_string(duration) + " s: must be finite and >= 0");
+  }
   if (config_.health == Health::kOff || config_.health == Health::kFailed) {
     return CommandResult::Reject(std::string("device is ") + HealthName(config_.health));
   }
@@ -26,6 +30,7 @@ CommandResult Thruster::Command(double t, bool fire) {
       open_ = true;
       opened_at_ = t;
     }
+    close_at_ = duration > 0 ? t + std::max(duration, config_.min_on_time) : std::numeric_limits<double>::infinity();
     return CommandResult::Ok();
   }
   if (open_ && config_.health != Health::kStuck) {
@@ -46,15 +51,29 @@ CommandResult Thruster::SetHealth(Health h) {
 
 double Thruster::NextChange(double t) const {
   if (!open_) return std::numeric_limits<double>::infinity();
-  double next = t + propellant_ / mass_flow_open();
+  double next = t + propellant_ / mass_flow_now();
   if (close_pending_) next = std::min(next, opened_at_ + config_.min_on_time);
-  return next;
+  return std::min(next, close_at_);
+}
+
+void Thruster::Settle(double t) {
+  if (!open_ || config_.health == Health::kStuck) return;
+  if ((close_pending_ && t - opened_at_ >= config_.min_on_time - 1e-9) || t >= close_at_ - 1e-9) {
+    open_ = close_pending_ = false;
+  }
+}
+
+double Thruster::thrust_now() const {
+  if (!open_) return 0.0;
+  return config_.thrust * (config_.health == Health::kBiased ? config_.failure_thrust_factor : 1.0);
+}
+
+double Thruster::mass_flow_now() const {
+  return open_ ? mass_flow_open() * (config_.health == Health::kBiased ? config_.failure_thrust_factor : 1.0) : 0.0;
 }
 
 ThrusterOutput Thruster::Output(double t, double dt) {
-  if (open_ && close_pending_ && t - opened_at_ >= config_.min_on_time - 1e-9 && config_.health != Health::kStuck) {
-    open_ = close_pending_ = false;
-  }
+  Settle(t);
   ThrusterOutput out;
   if (!open_ || dt <= 0) return out;
   const double factor = config_.health == Health::kBiased ? config_.failure_thrust_factor : 1.0;

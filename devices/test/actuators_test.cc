@@ -179,3 +179,27 @@ TEST(Thruster, MinimumOnTimeDefersAnEarlyClose) {
   EXPECT_FALSE(t.valve_open());
   EXPECT_NEAR(t.on_time(), 3.0, 1e-12);
 }
+
+// A fire command with a duration closes the valve by itself then (the device asks to run at that time).
+TEST(Thruster, TimedFiringClosesByItselfAtItsEnd) {
+  ThrusterConfig c;
+  c.thrust = 2.0;
+  c.isp = 200;
+  c.min_on_time = 1.0;
+  c.propellant_mass = 10.0;
+  Thruster t(c);
+  ASSERT_TRUE(t.Command(100, true, 30).accepted);
+  EXPECT_DOUBLE_EQ(t.NextChange(100), 130);
+  EXPECT_DOUBLE_EQ(t.thrust_now(), 2.0);
+  EXPECT_DOUBLE_EQ(t.mass_flow_now(), 2.0 / (200 * kStandardGravity));
+  t.Output(100, 30);   // the whole interval open
+  t.Settle(130);
+  EXPECT_FALSE(t.valve_open());
+  EXPECT_DOUBLE_EQ(t.on_time(), 30);
+  EXPECT_DOUBLE_EQ(t.impulse(), 60);
+  EXPECT_DOUBLE_EQ(t.thrust_now(), 0.0);
+  // A duration shorter than the minimum on-time is stretched to it; a negative one is refused.
+  ASSERT_TRUE(t.Command(200, true, 0.2).accepted);
+  EXPECT_DOUBLE_EQ(t.NextChange(200), 201);
+  EXPECT_FALSE(t.Command(300, true, -1).accepted);
+}

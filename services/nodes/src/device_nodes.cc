@@ -44,6 +44,10 @@ class GnssNode final : public DeviceNode {
     }
     schedule_ = ReadFailureSchedule(r, &c_.health);
     device_id_ = static_cast<uint16_t>(r.Integer("device_id", 0, 65535, 0));
+    // every_step: a fix at every step of the run (whatever its length) instead of at rate_hz.
+    every_step_ = r.Bool("every_step", false);
+    if (every_step_ && r.Has("rate_hz")) r.Fail("rate_hz", "and every_step both given: give one");
+    if (every_step_) RunEveryStep();
     r.Finish();
     model_ = std::make_unique<devices::GnssReceiver>(c_);
     truth_ = &DeclareInput<msg::PlantTruth>("truth", topics::kPlantTruth);
@@ -76,7 +80,7 @@ class GnssNode final : public DeviceNode {
     out_->Write(m);
     ++fixes_;
     if (!f.valid) ++invalid_;
-    return ctx.t_ns + period_ns_;
+    return every_step_ ? kNever : ctx.t_ns + period_ns_;
   }
 
   void Finalize(nlohmann::json& m) override {
@@ -89,6 +93,7 @@ class GnssNode final : public DeviceNode {
   devices::GnssConfig c_;
   std::unique_ptr<devices::GnssReceiver> model_;
   int64_t period_ns_;
+  bool every_step_ = false;
   uint16_t device_id_ = 0;
   uint64_t fixes_ = 0, invalid_ = 0;
   Input<msg::PlantTruth>* truth_;
@@ -143,6 +148,7 @@ class AttitudeSensorNode final : public DeviceNode {
   devices::AttitudeSensorConfig c_;
   std::unique_ptr<devices::AttitudeSensor> model_;
   int64_t period_ns_;
+  bool every_step_ = false;
   uint16_t device_id_ = 0;
   uint64_t samples_ = 0;
   Input<msg::PlantTruth>* truth_;
@@ -337,6 +343,11 @@ class SolarArrayDriveNode final : public DeviceNode {
 };
 
 // -------------------------------------------------------------------------------------- thruster
+// One thruster, or a set of them (`thrusters: [{direction_B, position_B_m}, ...]`, at most 8) sharing
+// the thrust, Isp, minimum on-time and one propellant tank: paper 002's spacecraft fires along either
+// direction of body Y and Z. A command names the thruster by its index in the set. The actuation is the
+// set's resultant: thrust |F|, direction F/|F|, and the thrust-weighted mean application point (exact
+// when one thruster fires, or parallel ones).
 class ThrusterNode final : public DeviceNode {
  public:
   ThrusterNode(const NodeSpec& spec, const Scenario& sc) : DeviceNode(spec, sc) {
@@ -346,13 +357,34 @@ class ThrusterNode final : public DeviceNode {
     c_.isp = r.Number("isp_s", 1.0, 1e5);
     c_.min_on_time = r.Number("min_on_time_s", 0.0, 1e5, 1.0);
     c_.propellant_mass = r.Number("propellant_kg", 0.0, 1e6);
-    c_.u_thrust_B = r.Vector3("direction_B", -1.0, 1.0, Vector3d::UnitZ());
-    if (c_.u_thrust_B.norm() < 1e-6) r.Fail("direction_B", "must not be the zero vector");
-    c_.p_BT_B = r.Vector3("position_B_m", -100.0, 100.0, Vector3d::Zero());
     c_.failure_thrust_factor = r.Number("failure_thrust_factor", 0.0, 10.0, 0.5);
     schedule_ = ReadFailureSchedule(r, &c_.health);
+    auto add = [&](ConfigReader& t) {
+      devices::ThrusterConfig c = c_;
+      c.u_thrust_B = t.Vector3("direction_B", -1.0, 1.0, Vector3d::UnitZ());
+      if (c.u_thrust_B.norm() < 1e-6) t.Fail("direction_B", "must not be the zero vector");
+      c.p_BT_B = t.Vector3("position_B_m", -100.0, 100.0, Vector3d::Zero());
+      models_.push_back(std::make_unique<devices::Thruster>(c));
+    };
+    // every_step: the device runs at every step of the run (a command takes effect at the step it is
+    // written at, whatever the step grid) and accounts the propellant of each interval afterwards; it
+    // asks for a step of its own when a valve closes by itself or the tank runs dry.
+    every_step_ = r.Bool("every_step", false);
+    if (every_step_ && r.Has("rate_hz")) r.Fail("rate_hz", "and every_step both given: give one");
+    if (every_step_) RunEveryStep();
+    if (r.Has("thrusters")) {
+      if (r.Has("direction_B") || r.Has("position_B_m")) {
+        r.Fail("direction_B", "and thrusters both given: give each thruster's direction in thrusters");
+      }
+      for (ConfigReader& t : r.Sequence("thrusters")) {
+        add(t);
+        t.Finish();
+      }
+      if (models_.empty() || models_.size() > 8) r.Fail("thrusters", "must list 1 to 8 thrusters");
+    } else {
+      add(r);
+    }
     r.Finish();
-    model_ = std::make_unique<devices::Thruster>(c_);
     cmd_ = &DeclareInput<msg::ThrusterCommand>("cmd", topics::kThrusterCommand, QosKind::kCommand);
     act_ = &DeclareOutput<msg::ThrusterActuation>("actuation", topics::kThrusterActuation, QosKind::kData,
                                                  OutputRate::kEveryStep);
@@ -361,45 +393,128 @@ class ThrusterNode final : public DeviceNode {
   }
 
   int64_t Step(const StepContext& ctx) override {
-    ApplyFailures(ctx, [&](devices::Health h) { return model_->SetHealth(h); });
-    ApplyCommands(*cmd_, "thruster command", [&](const msg::ThrusterCommand& c) {
-      return model_->Command(c.header().sim_time_ns() * 1e-9, c.fire());
+    if (every_step_) AccountLastInterval(ctx);   // with the valves as they were, before this step's commands
+    ApplyFailures(ctx, [&](devices::Health h) {
+      devices::CommandResult res;
+      for (auto& m : models_) res = m->SetHealth(h);
+      return res;
     });
-    // The interval until this node runs again: its period, or sooner when the valve must change.
+    ApplyCommands(*cmd_, "thruster command", [&](const msg::ThrusterCommand& c) {
+      if (c.thruster() >= models_.size()) {
+        return devices::CommandResult::Reject("thruster = " + std::to_string(c.thruster()) + " is not in the set (0.." +
+                                              std::to_string(models_.size() - 1) + ")");
+      }
+      return models_[c.thruster()]->Command(c.header().sim_time_ns() * 1e-9, c.fire(), c.duration());
+    });
+    return every_step_ ? StepEvery(ctx) : StepPeriodic(ctx);
+  }
+
+  // Every step: the interval just ended is accounted with the valves as they were over it (the plant
+  // held this device's last actuation), then the actuation for the coming interval is written.
+  void AccountLastInterval(const StepContext& ctx) {
+    if (last_t_ns_ >= 0 && ctx.t_ns > last_t_ns_) {
+      const double t0 = last_t_ns_ * 1e-9, dt = (ctx.t_ns - last_t_ns_) * 1e-9;
+      for (size_t i = 0; i < models_.size(); ++i) {
+        if (i > 0) models_[i]->set_propellant_mass(models_[i - 1]->propellant_mass());
+        models_[i]->Output(t0, dt);
+      }
+      for (auto& m : models_) m->set_propellant_mass(models_.back()->propellant_mass());
+    }
+    last_t_ns_ = ctx.t_ns;
+  }
+
+  int64_t StepEvery(const StepContext& ctx) {
+    Vector3d force_B = Vector3d::Zero(), moment_point_B = Vector3d::Zero();
+    double thrust_sum = 0, mass_flow = 0;
+    uint32_t open_mask = 0;
+    int64_t next = kNever;
+    for (size_t i = 0; i < models_.size(); ++i) {
+      auto& m = *models_[i];
+      m.Settle(ctx.t());
+      const double f = m.thrust_now();
+      force_B += f * m.config().u_thrust_B;
+      moment_point_B += f * m.config().p_BT_B;
+      thrust_sum += f;
+      mass_flow += m.mass_flow_now();
+      if (m.valve_open()) open_mask |= 1u << i;
+      const double change = m.NextChange(ctx.t());
+      if (std::isfinite(change)) next = std::min(next, std::max(ctx.t_ns + 1, static_cast<int64_t>(std::ceil(change * 1e9))));
+    }
+    Publish(force_B, moment_point_B, thrust_sum, mass_flow, open_mask);
+    return next;
+  }
+
+  int64_t StepPeriodic(const StepContext& ctx) {
+    // The interval until this node runs again: its period, or sooner when a valve must change.
     int64_t next = ctx.t_ns + period_ns_;
-    const double change = model_->NextChange(ctx.t());
-    if (std::isfinite(change) && change * 1e9 < next) next = std::max(ctx.t_ns + 1, static_cast<int64_t>(std::ceil(change * 1e9)));
-    const devices::ThrusterOutput o = model_->Output(ctx.t(), (next - ctx.t_ns) * 1e-9);
+    for (const auto& m : models_) {
+      const double change = m->NextChange(ctx.t());
+      if (std::isfinite(change) && change * 1e9 < next) {
+        next = std::max(ctx.t_ns + 1, static_cast<int64_t>(std::ceil(change * 1e9)));
+      }
+    }
+    // One tank: each valve draws from what the ones before it left.
+    Vector3d force_B = Vector3d::Zero(), moment_point_B = Vector3d::Zero();
+    double thrust_sum = 0, mass_flow = 0;
+    uint32_t open_mask = 0;
+    for (size_t i = 0; i < models_.size(); ++i) {
+      auto& m = *models_[i];
+      if (i > 0) m.set_propellant_mass(models_[i - 1]->propellant_mass());
+      const devices::ThrusterOutput o = m.Output(ctx.t(), (next - ctx.t_ns) * 1e-9);
+      force_B += o.thrust * m.config().u_thrust_B;
+      moment_point_B += o.thrust * m.config().p_BT_B;
+      thrust_sum += o.thrust;
+      mass_flow += o.mass_flow;
+      if (m.valve_open()) open_mask |= 1u << i;
+    }
+    for (auto& m : models_) m->set_propellant_mass(models_.back()->propellant_mass());
+    Publish(force_B, moment_point_B, thrust_sum, mass_flow, open_mask);
+    return next;
+  }
+
+  void Publish(const Vector3d& force_B, const Vector3d& moment_point_B, double thrust_sum, double mass_flow,
+               uint32_t open_mask) {
     msg::ThrusterActuation a;
-    a.thrust(o.thrust);
-    a.mass_flow(o.mass_flow);
+    a.thrust(force_B.norm());
+    a.mass_flow(mass_flow);
+    const Vector3d u = force_B.norm() > 0 ? Vector3d(force_B.normalized()) : models_[0]->config().u_thrust_B;
+    const Vector3d p = thrust_sum > 0 ? Vector3d(moment_point_B / thrust_sum) : models_[0]->config().p_BT_B;
     for (int i = 0; i < 3; ++i) {
-      a.u_thrust_B()[i] = c_.u_thrust_B.normalized()[i];
-      a.p_BT_B()[i] = c_.p_BT_B[i];
+      a.u_thrust_B()[i] = u[i];
+      a.p_BT_B()[i] = p[i];
     }
     act_->Write(a);
     msg::ThrusterStatus s;
-    s.valve_open(model_->valve_open());
-    s.thrust(o.thrust);
-    s.propellant_mass(model_->propellant_mass());
-    s.on_time(model_->on_time());
+    s.valve_open(open_mask != 0);
+    s.valves_open_mask(open_mask);
+    s.thrust(force_B.norm());
+    s.propellant_mass(models_.back()->propellant_mass());
+    double on_time = 0;
+    for (const auto& m : models_) on_time += m->on_time();
+    s.on_time(on_time);
     StampLastCommand(s);
-    s.health(HealthToMsg(model_->health()));
+    s.health(HealthToMsg(models_[0]->health()));
     status_->Write(s);
-    return next;
   }
 
   void Finalize(nlohmann::json& m) override {
     FinalizeCommon(m);
-    m["thruster_on_time_s"] = model_->on_time();
-    m["thruster_impulse_Ns"] = model_->impulse();
-    m["thruster_propellant_used_kg"] = c_.propellant_mass - model_->propellant_mass();
+    double on_time = 0, impulse = 0;
+    for (const auto& t : models_) {
+      on_time += t->on_time();
+      impulse += t->impulse();
+    }
+    m["thruster_on_time_s"] = on_time;
+    m["thruster_impulse_Ns"] = impulse;
+    m["thruster_propellant_used_kg"] = c_.propellant_mass - models_.back()->propellant_mass();
   }
 
  private:
   devices::ThrusterConfig c_;
-  std::unique_ptr<devices::Thruster> model_;
+  std::vector<std::unique_ptr<devices::Thruster>> models_;
   int64_t period_ns_;
+  bool every_step_ = false;
+  int64_t last_t_ns_ = -1;
   Input<msg::ThrusterCommand>* cmd_;
   Output<msg::ThrusterActuation>* act_;
   Output<msg::ThrusterStatus>* status_;

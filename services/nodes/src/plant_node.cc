@@ -123,6 +123,7 @@ class PlantNode final : public Node {
     cmg_ = &DeclareInput<msg::CmgActuation>("cmg", topics::kCmgActuation);
     sad_ = &DeclareInput<msg::SolarArrayActuation>("sad", topics::kSadActuation);
     thruster_ = &DeclareInput<msg::ThrusterActuation>("thruster", topics::kThrusterActuation);
+    if (config_.ideal_attitude) attitude_ = &DeclareInput<msg::AttitudeCommand>("attitude", topics::kAttitudeCommand);
     events_out_ = &DeclareOutput<msg::OrbitEvent>("events", topics::kOrbitEvent);
     truth_out_ = &DeclareOutput<msg::PlantTruth>("truth", topics::kPlantTruth, QosKind::kData, OutputRate::kEveryStep);
     env_out_ = &DeclareOutput<msg::Environment>("environment", topics::kEnvironment, QosKind::kData,
@@ -144,6 +145,8 @@ class PlantNode final : public Node {
     s0.panel_angle = panel_angle0_;
     s0.gimbal_angle = gimbal_angles0_;
     plant_ = std::make_unique<plant::SpacecraftPlant>(config_, epoch_, s0);
+    inputs_.q_NB_cmd = s0.q_NB;   // ideal attitude: held until the first attitude command
+    inputs_.w_NB_B_cmd = s0.w_NB_B;
     h0_ = plant_->AngularMomentumN();
     e0_ = plant_->RotationalEnergy();
     if (write_truth_ && !init.out_dir.empty()) {
@@ -175,6 +178,19 @@ class PlantNode final : public Node {
       inputs_.mass_flow = Finite(Vec3(a.mass_flow(), 0, 0), "mass flow", a).x();
       if (inputs_.mass_flow < 0) throw std::invalid_argument("negative propellant mass flow");
     }
+    if (attitude_) {
+      // Ideal attitude (docs/plant.md): the body takes the commanded attitude and rate from the step the
+      // command was written at; without a command it keeps the initial attitude.
+      for (const auto& a : attitude_->samples()) {
+        const plant::Quat q(a.q_NB()[0], a.q_NB()[1], a.q_NB()[2], a.q_NB()[3]);
+        if (!std::isfinite(q.norm()) || std::abs(q.norm() - 1.0) > 1e-6) {
+          throw std::invalid_argument("attitude command from '" + a.header().source_node().to_string() +
+                                      "': q_NB is not a unit quaternion (|q| = " + std::to_string(q.norm()) + ")");
+        }
+        inputs_.q_NB_cmd = q;
+        inputs_.w_NB_B_cmd = Finite(Vec3(a.w_NB_B()[0], a.w_NB_B()[1], a.w_NB_B()[2]), "commanded rate", a);
+      }
+    }
     plant_->AdvanceTo(ctx.t_ns, inputs_);
     const plant::SpacecraftState& s = plant_->state();
     for (const auto& ev : plant_->TakeEvents()) {
@@ -183,6 +199,11 @@ class PlantNode final : public Node {
               : ev.kind == plant::OrbitEventKind::kEclipseEntry ? msg::EVENT_ECLIPSE_ENTRY
                                                                  : msg::EVENT_ECLIPSE_EXIT);
       oe.event_time_ns(static_cast<int64_t>(std::llround(ev.t * 1e9)));
+      for (int i = 0; i < 3; ++i) {
+        oe.p_NB_N()[i] = ev.state.p_N[i];
+        oe.v_NB_N()[i] = ev.state.v_N[i];
+      }
+      oe.mass(ev.state.mass);
       events_out_->Write(oe);
       ++events_published_;
     }
@@ -306,6 +327,7 @@ class PlantNode final : public Node {
   Input<msg::CmgActuation>* cmg_;
   Input<msg::SolarArrayActuation>* sad_;
   Input<msg::ThrusterActuation>* thruster_;
+  Input<msg::AttitudeCommand>* attitude_ = nullptr;
   Output<msg::OrbitEvent>* events_out_;
   Output<msg::PlantTruth>* truth_out_;
   Output<msg::Environment>* env_out_;

@@ -67,6 +67,7 @@ struct MessageTraits;
   X(ThrusterCommand) \
   X(ThrusterStatus) \
   X(ThrusterActuation) \
+  X(AttitudeCommand) \
   X(FswStatus) \
   X(FswTelemetry) \
   X(Telecommand) \
