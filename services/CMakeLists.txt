@@ -39,9 +39,13 @@ add_library(satsim_nodes
   nodes/src/safe_mode_evaluator_node.cc
   nodes/src/cmg_slew_node.cc
   nodes/src/cmg_slew_evaluator_node.cc
-  nodes/src/replay_node.cc)
+  nodes/src/replay_node.cc
+  nodes/src/maintenance_setup.cc
+  nodes/src/orbit_fsw_node.cc
+  nodes/src/ground_station_node.cc
+  nodes/src/maintenance_evaluator_node.cc)
 target_include_directories(satsim_nodes PUBLIC nodes/include)
-target_link_libraries(satsim_nodes PUBLIC satsim_runtime satsim_plant satsim_devices satsim_fsw satsim_recording)
+target_link_libraries(satsim_nodes PUBLIC satsim_runtime satsim_plant satsim_devices satsim_fsw satsim_ground satsim_recording)
 
 foreach(exe satsim-plant satsim-devices satsim-fsw satsim-ground)
   add_executable(${exe} apps/node_process_main.cc)
@@ -52,7 +56,6 @@ endforeach()
 target_sources(satsim-ground PRIVATE ${CMAKE_SOURCE_DIR}/groundstation/apps/ground_main.cc)
 target_compile_definitions(satsim-ground PRIVATE SATSIM_NODE_MAIN=NodeProcessMain
   SATSIM_GROUND_PLOTS="${CMAKE_SOURCE_DIR}/groundstation/plots")
-target_link_libraries(satsim-ground PRIVATE satsim_ground)
 
 add_executable(satsim-record apps/record_main.cc)
 target_link_libraries(satsim-record PRIVATE satsim_nodes satsim_recording CLI11::CLI11)

@@ -3,6 +3,15 @@
 //                 [--psi-deg 30] [--delta-deg 0]
 //       paper 002's allowed-orbit series (figure 6) for the scenario's plant orbit and epoch:
 //       DIR/allowed_orbits.csv, DIR/plots/fig6_allowed_orbits.png, and the allowed fraction.
+//   satsim-ground maintain SCENARIO [--years 1] [--planner all|paper|naive|none] [--out DIR]
+//       the planner closed on a propagated orbit, without DDS (the library reference of the closed loop).
+//   satsim-ground plan SCENARIO --from T0 --to T1 --out PLAN.json [--first-sequence N]
+//       the burns of [T0, T1] as time-tagged telecommands, printed and written.
+//   satsim-ground uplink PLAN.json [--scenario FILE] [--wait-executed] [--timeout-s 60]
+//       sends a plan's telecommands to a running simulation (through its ground station) and reports
+//       each ACK or NACK (exit 0: all accepted, 1: some refused, 2: no simulation or no answer).
+//   The maintenance values (bounds, thrust, Isp, mass, cycle) come from the scenario's ground_station and
+//   thruster nodes (nodes::ReadMaintenanceSetup); the command-line options override them.
 //   satsim-ground --scenario FILE --process NAME [--out DIR]
 //       hosts the scenario's ground-station nodes over DDS (as every satsim-<kind> executable).
 #include <CLI/CLI.hpp>
@@ -21,7 +30,17 @@
 #include "satsim/nodes/registry.h"
 #include "satsim/ground/burn_effects.h"
 #include "satsim/plant/constants.h"
+#include "satsim/runtime/dds_bus.h"
+#include "satsim/runtime/message_traits.h"
 #include "satsim/runtime/scenario.h"
+#include "satsim/runtime/topics.h"
+
+#include <chrono>
+#include <cmath>
+#include <condition_variable>
+#include <map>
+#include <mutex>
+#include <thread>
 
 int NodeProcessMain(int argc, char** argv);
 
@@ -124,28 +143,26 @@ int Maintain(const std::string& scenario_path, const std::string& out, const gro
 // satsim-ground plan: the burns of [t0, t1] for the scenario's orbit (propagated without corrections to t0;
 // a live ground station plans from telemetry instead), as time-tagged telecommands in a JSON file.
 int Plan(const std::string& scenario_path, double t0, double t1, const std::string& out, ground::MaintenanceConfig cfg,
-         uint32_t first_sequence) {
+         uint32_t first_sequence, double settle) {
   if (!(t1 > t0) || t0 < 0) throw std::invalid_argument("--to must be after --from, both >= 0 s");
   const OrbitOfScenario o = LoadOrbit(scenario_path);
   const plant::Epoch epoch = plant::Epoch::FromIsoUtc(o.sc.epoch_utc);
   const plant::CartesianState c = plant::ElementsToCartesian(o.el, constants::kEgm96_Mu);
-  // The RAAN reference and nominal drift as SimulateMaintenance takes them: the first node, the first 30 days.
-  const auto first = ground::PredictOrbits(epoch, {c.p_N, c.v_N, o.mass}, 0, 30 * 86400, cfg, 0, 0, 0);
-  if (first.size() < 2) throw std::runtime_error("fewer than two ascending nodes in 30 days");
-  const double raan_ref = first.front().el.raan, t_ref = first.front().t;
-  const double rate = std::remainder(first.back().el.raan - raan_ref, 2 * M_PI) / (first.back().t - t_ref);
+  // The RAAN reference and nominal drift as SimulateMaintenance takes them.
+  const ground::MaintenanceReference ref = ground::ReferenceOf(epoch, {c.p_N, c.v_N, o.mass}, cfg);
   plant::OrbitPropagator prop(cfg.forces, epoch, {c.p_N, c.v_N, o.mass}, {}, 0.0, false);
   prop.PropagateTo(t0);
   cfg.horizon = t1 - t0;
   cfg.lead_time = 0;
-  const auto burns = ground::PlanCorrections(epoch, prop.state(), t0, cfg, rate, raan_ref, t_ref);
+  const auto burns = ground::PlanCorrections(epoch, prop.state(), t0, cfg, ref.rate, ref.raan_ref, ref.t_ref);
   std::vector<ground::PlannedBurn> in_window;
   for (const auto& b : burns) {
     if (b.t_start >= t0 && b.t_start + b.duration <= t1) in_window.push_back(b);
   }
-  const auto tcs = ground::BurnsToTelecommands(in_window, first_sequence);
+  const auto tcs = ground::BurnsToTelecommands(in_window, first_sequence, settle);
   nlohmann::json j;
   j["scenario"] = o.sc.name;
+  j["scenario_file"] = fs::absolute(o.sc.file).string();
   j["epoch_utc"] = o.sc.epoch_utc;
   j["from_s"] = t0;
   j["to_s"] = t1;
@@ -177,13 +194,175 @@ int Plan(const std::string& scenario_path, double t0, double t1, const std::stri
   return 0;
 }
 
+// Command-line values that override the scenario's (NaN: not given).
+struct Overrides {
+  double hp_min_km = NAN, hp_max_km = NAN, raan_dev_max_deg = NAN, thrust = NAN, isp = NAN, cycle_days = NAN;
+  void Add(CLI::App* app) {
+    app->add_option("--hp-min-km", hp_min_km, "perigee-height band, lower bound (default: the scenario's)");
+    app->add_option("--hp-max-km", hp_max_km, "perigee-height band, upper bound");
+    app->add_option("--raan-dev-max-deg", raan_dev_max_deg, "|RAAN-drift deviation| bound");
+    app->add_option("--thrust-N", thrust, "thrust (default: the scenario's thruster)");
+    app->add_option("--isp-s", isp, "specific impulse");
+  }
+  nodes::MaintenanceSetup Apply(const std::string& scenario_path) const {
+    nodes::MaintenanceSetup m = nodes::ReadMaintenanceSetup(runtime::LoadScenario(scenario_path));
+    auto set = [](double v, double& to) {
+      if (!std::isnan(v)) to = v;
+    };
+    set(hp_min_km, m.config.hp_min_km);
+    set(hp_max_km, m.config.hp_max_km);
+    set(raan_dev_max_deg, m.config.raan_dev_max_deg);
+    set(thrust, m.config.thrust);
+    set(isp, m.config.isp);
+    if (!std::isnan(cycle_days)) m.cycle = cycle_days * 86400;
+    if (!(m.config.hp_max_km > m.config.hp_min_km)) throw std::invalid_argument("--hp-max-km must be above --hp-min-km");
+    return m;
+  }
+};
+
+// The acknowledgements of a running simulation's FSW (satsim/tc/ack), as they come.
+class AckSink final : public runtime::SampleSink {
+ public:
+  void OnSample(const void* sample) override {
+    std::lock_guard<std::mutex> lock(mutex);
+    acks.push_back(*static_cast<const msg::TelecommandAck*>(sample));
+    cv.notify_all();
+  }
+  std::mutex mutex;
+  std::condition_variable cv;
+  std::vector<msg::TelecommandAck> acks;
+};
+
+int Uplink(const std::string& plan_path, std::string scenario_path, bool wait_executed, double timeout_s) {
+  std::ifstream in(plan_path);
+  if (!in) throw std::runtime_error("cannot read " + plan_path);
+  nlohmann::json plan;
+  try {
+    plan = nlohmann::json::parse(in);
+  } catch (const std::exception& e) {
+    throw std::runtime_error(plan_path + ": not a plan (JSON): " + e.what());
+  }
+  if (scenario_path.empty()) scenario_path = plan.value("scenario_file", "");
+  if (scenario_path.empty()) throw std::runtime_error(plan_path + " names no scenario_file: give --scenario");
+  const runtime::Scenario sc = runtime::LoadScenario(scenario_path);
+  if (!plan.contains("telecommands") || !plan["telecommands"].is_array()) {
+    throw std::runtime_error(plan_path + ": no telecommands array");
+  }
+  std::vector<msg::Telecommand> tcs;
+  for (const auto& t : plan["telecommands"]) {
+    msg::Telecommand tc;
+    tc.spacecraft_id(sc.spacecraft_id);
+    tc.header().source_node("satsim-ground-uplink");
+    tc.sequence_number(t.at("sequence_number").get<uint32_t>());
+    tc.command(static_cast<msg::TelecommandId>(t.at("command_id").get<int>()));
+    tc.exec_time_ns(t.at("exec_time_ns").get<int64_t>());
+    for (double a : t.at("args")) tc.args().push_back(a);
+    tc.crc32(t.at("crc32").get<uint32_t>());
+    tcs.push_back(tc);
+  }
+  runtime::DdsOptions dds;
+  dds.domain_id = runtime::EffectiveDomainId(sc);   // SATSIM_DOMAIN_ID overrides the scenario's
+  dds.participant_name = "satsim-ground-uplink";
+  dds.discovery = sc.dds.discovery;
+  dds.server_host = sc.dds.server_host;
+  dds.server_port = sc.dds.server_port;
+  runtime::DdsBus bus(dds);
+  AckSink sink;
+  auto reader = bus.CreateReader(topics::kTelecommandAck, runtime::MessageTraits<msg::TelecommandAck>::Ops(),
+                                 runtime::QosKind::kCommand, &sink);
+  auto writer = bus.CreateWriter(topics::kGroundUplink, runtime::MessageTraits<msg::Telecommand>::Ops(),
+                                 runtime::QosKind::kCommand);
+  using Clock = std::chrono::steady_clock;
+  const auto deadline = Clock::now() + std::chrono::duration<double>(timeout_s);
+  while ((writer->matched() < 1 || reader->matched() < 1) && Clock::now() < deadline) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  if (writer->matched() < 1 || reader->matched() < 1) {
+    std::fprintf(stderr, "satsim-ground uplink: no ground station and FSW answer on domain %d within %.0f s (%s on %s, "
+                 "acks on %s): is a simulation of %s running?\n", dds.domain_id, timeout_s,
+                 writer->matched() < 1 ? "nobody reads" : "somebody reads", topics::kGroundUplink, topics::kTelecommandAck,
+                 sc.file.c_str());
+    return 2;
+  }
+  std::printf("uplink: %zu telecommands of %s to %s (domain %d)\n", tcs.size(), plan_path.c_str(), sc.name.c_str(),
+              dds.domain_id);
+  for (auto& tc : tcs) writer->Write(&tc);
+  writer->Flush(5.0);
+  // The first answer for each number is its ACK or NACK; with --wait-executed also its execution.
+  std::map<uint32_t, int> state;   // 0 waiting, 1 accepted, 2 refused, 3 executed, 4 not executable
+  for (const auto& tc : tcs) state[tc.sequence_number()] = 0;
+  size_t seen = 0;
+  int refused = 0;
+  auto done = [&]() {
+    for (const auto& [seq, st] : state) {
+      if (st == 0 || (wait_executed && st == 1)) return false;
+    }
+    return true;
+  };
+  std::unique_lock<std::mutex> lock(sink.mutex);
+  while (!done()) {
+    if (sink.cv.wait_until(lock, deadline) == std::cv_status::timeout && seen == sink.acks.size()) break;
+    for (; seen < sink.acks.size(); ++seen) {
+      const msg::TelecommandAck& a = sink.acks[seen];
+      auto it = state.find(a.sequence_number());
+      if (it == state.end()) continue;
+      const char* name = "";
+      for (const auto& tc : tcs) {
+        if (tc.sequence_number() == a.sequence_number()) name = fsw::TcName(static_cast<int32_t>(tc.command()));
+      }
+      if (a.executed()) {
+        it->second = 3;
+        std::printf("  #%-6u %-14s executed at t = %.1f s\n", a.sequence_number(), name, a.header().sim_time_ns() * 1e-9);
+      } else if (!a.accepted()) {
+        it->second = 2;
+        ++refused;
+        std::printf("  #%-6u %-14s NACK: %s\n", a.sequence_number(), name, a.reason().c_str());
+      } else if (a.reason().size() > 0) {
+        it->second = 4;
+        std::printf("  #%-6u %-14s accepted, not executed: %s\n", a.sequence_number(), name, a.reason().c_str());
+      } else if (it->second == 0) {
+        it->second = 1;
+        std::printf("  #%-6u %-14s ACK (received at t = %.1f s)\n", a.sequence_number(), name,
+                    a.header().sim_time_ns() * 1e-9);
+      }
+    }
+  }
+  int missing = 0;
+  for (const auto& [seq, st] : state) missing += st == 0 || (wait_executed && st == 1);
+  if (missing) {
+    std::printf("uplink: %d telecommands without %s within %.0f s (has the run ended?)\n", missing,
+                wait_executed ? "an execution report" : "an answer", timeout_s);
+    return 2;
+  }
+  std::printf("uplink: %zu accepted, %d refused\n", tcs.size() - refused, refused);
+  return refused ? 1 : 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
+  if (argc >= 2 && std::strcmp(argv[1], "uplink") == 0) {
+    CLI::App app{"satsim-ground uplink"};
+    std::string plan, scenario;
+    bool wait_executed = false;
+    double timeout_s = 60;
+    auto* u = app.add_subcommand("uplink", "send a plan's telecommands to a running simulation and report the ACKs");
+    u->add_option("plan", plan, "the plan (JSON, from satsim-ground plan)")->required();
+    u->add_option("--scenario", scenario, "the running simulation's scenario (default: the one the plan names)");
+    u->add_flag("--wait-executed", wait_executed, "also wait until every accepted telecommand has been executed");
+    u->add_option("--timeout-s", timeout_s, "wall time to wait for the simulation and its answers")->check(CLI::Range(1.0, 86400.0));
+    CLI11_PARSE(app, argc, argv);
+    try {
+      return Uplink(plan, scenario, wait_executed, timeout_s);
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "satsim-ground: %s\n", e.what());
+      return 2;
+    }
+  }
   if (argc >= 2 && std::strcmp(argv[1], "plan") == 0) {
     CLI::App app{"satsim-ground plan"};
     std::string scenario, out = "plan.json";
-    ground::MaintenanceConfig cfg;
+    Overrides over;
     double t0 = 0, t1 = 90 * 86400;
     uint32_t first_sequence = 1;
     auto* p = app.add_subcommand("plan", "the correction plan of [--from, --to] as telecommands");
@@ -192,14 +371,11 @@ int main(int argc, char** argv) {
     p->add_option("--to", t1, "end [s of sim time]")->required();
     p->add_option("--out", out, "the plan (JSON)")->required();
     p->add_option("--first-sequence", first_sequence, "sequence number of the first telecommand");
-    p->add_option("--hp-min-km", cfg.hp_min_km);
-    p->add_option("--hp-max-km", cfg.hp_max_km);
-    p->add_option("--raan-dev-max-deg", cfg.raan_dev_max_deg);
-    p->add_option("--thrust-N", cfg.thrust);
-    p->add_option("--isp-s", cfg.isp);
+    over.Add(p);
     CLI11_PARSE(app, argc, argv);
     try {
-      return Plan(scenario, t0, t1, out, cfg, first_sequence);
+      const nodes::MaintenanceSetup m = over.Apply(scenario);
+      return Plan(scenario, t0, t1, out, m.config, first_sequence, m.settle);
     } catch (const std::exception& e) {
       std::fprintf(stderr, "satsim-ground: %s\n", e.what());
       return 2;
@@ -208,22 +384,21 @@ int main(int argc, char** argv) {
   if (argc >= 2 && std::strcmp(argv[1], "maintain") == 0) {
     CLI::App app{"satsim-ground maintain"};
     std::string scenario, out = "out/maintenance", mode = "all";
-    ground::MaintenanceConfig cfg;
-    double years = 1, cycle_days = 14;
+    Overrides over;
+    double years = 1;
     auto* m = app.add_subcommand("maintain", "the planner closed on a propagated orbit (no DDS)");
     m->add_option("scenario", scenario)->required();
     m->add_option("--years", years);
-    m->add_option("--cycle-days", cycle_days);
-    m->add_option("--hp-min-km", cfg.hp_min_km);
-    m->add_option("--hp-max-km", cfg.hp_max_km);
-    m->add_option("--raan-dev-max-deg", cfg.raan_dev_max_deg);
-    m->add_option("--thrust-N", cfg.thrust);
-    m->add_option("--isp-s", cfg.isp);
+    m->add_option("--cycle-days", over.cycle_days, "planning cycle (default: the scenario's ground station, else 14)");
+    over.Add(m);
     m->add_option("--planner", mode, "paper, naive, none (no corrections) or all (the three, and the figure)")
         ->check(CLI::IsMember({"paper", "naive", "none", "all"}));
     m->add_option("--out", out);
     CLI11_PARSE(app, argc, argv);
     try {
+      const nodes::MaintenanceSetup setup = over.Apply(scenario);
+      const ground::MaintenanceConfig& cfg = setup.config;
+      const double cycle_days = setup.cycle / 86400;
       if (mode != "all") return Maintain(scenario, out, cfg, years, cycle_days, mode);
       for (const char* m : {"none", "naive", "paper"}) Maintain(scenario, out, cfg, years, cycle_days, m);
       fs::create_directories(out + "/plots");

@@ -59,6 +59,35 @@ OrbitSample NodeSample(const plant::OrbitEventRecord& ev, double raan_ref, doubl
 }
 }  // namespace
 
+OrbitSample NodeSample(const plant::OrbitEventRecord& node, const MaintenanceReference& ref) {
+  return NodeSample(node, ref.raan_ref, ref.rate, ref.t_ref);
+}
+
+MaintenanceReference ReferenceOf(const plant::Epoch& epoch, const plant::OrbitState& start, const MaintenanceConfig& cfg) {
+  const auto first = PredictOrbits(epoch, start, 0, 30 * 86400, cfg, 0, 0, 0);
+  if (first.size() < 2) throw std::runtime_error("fewer than two ascending nodes within 30 days");
+  MaintenanceReference r;
+  r.raan_ref = first.front().el.raan;
+  r.t_ref = first.front().t;
+  const double mean_rate = std::remainder(first.back().el.raan - r.raan_ref, kTwoPi) / (first.back().t - r.t_ref);
+  r.rate = cfg.nominal_raan_rate != 0 ? cfg.nominal_raan_rate : mean_rate;
+  return r;
+}
+
+BoundsSummary SummarizeBounds(const std::vector<OrbitSample>& orbits, const MaintenanceConfig& cfg) {
+  BoundsSummary b;
+  b.hp_min_km = orbits.empty() ? 0 : 1e30;
+  b.hp_max_km = orbits.empty() ? 0 : -1e30;
+  for (const auto& o : orbits) {
+    b.hp_min_km = std::min(b.hp_min_km, o.hp_km);
+    b.hp_max_km = std::max(b.hp_max_km, o.hp_km);
+    b.raan_dev_max_deg = std::max(b.raan_dev_max_deg, std::abs(o.raan_dev_deg));
+    b.bound_violations += o.hp_km < cfg.hp_min_km || o.hp_km > cfg.hp_max_km ||
+                          std::abs(o.raan_dev_deg) > cfg.raan_dev_max_deg;
+  }
+  return b;
+}
+
 double TimeBetweenTrueAnomalies(const plant::OrbitalElements& el, double nu0, double nu1, double mu) {
   const double n = std::sqrt(mu / std::pow(el.semi_major_axis, 3));
   // Mean anomaly is monotonic in nu within one revolution; handle nu = pi exactly (tan(pi/2)).
@@ -231,14 +260,8 @@ MaintenanceResult SimulateMaintenance(const plant::Epoch& epoch, const plant::Or
                                       const std::function<void(double)>& progress) {
   const plant::CartesianState c0 = plant::ElementsToCartesian(initial, kMu);
   const plant::OrbitState s0{c0.p_N, c0.v_N, mass};
-  // The reference: the first revolution's node.
-  // The reference: the first node; the nominal drift: the mean drift of the first 30 days without
-  // corrections (J2..J6 and the Sun and Moon together: the orbit's own drift at its nominal perigee), unless given.
-  const auto first = PredictOrbits(epoch, s0, 0, 30 * 86400, cfg, 0, 0, 0);
-  if (first.size() < 2) throw std::runtime_error("fewer than two ascending nodes within 30 days");
-  const double raan_ref = first.front().el.raan, t_ref = first.front().t;
-  const double mean_rate = std::remainder(first.back().el.raan - raan_ref, kTwoPi) / (first.back().t - t_ref);
-  const double rate = cfg.nominal_raan_rate != 0 ? cfg.nominal_raan_rate : mean_rate;
+  const MaintenanceReference ref = ReferenceOf(epoch, s0, cfg);
+  const double raan_ref = ref.raan_ref, t_ref = ref.t_ref, rate = ref.rate;
   MaintenanceResult r;
   r.nominal_raan_rate = rate;
   plant::OrbitPropagator truth(cfg.forces, epoch, s0, {}, 0.0, /*find_events=*/true);
@@ -292,15 +315,11 @@ MaintenanceResult SimulateMaintenance(const plant::Epoch& epoch, const plant::Or
     if (progress) progress(t_cycle_end / t_end);
   }
   r.propellant = mass - truth.state().mass;
-  r.hp_min_km = 1e30;
-  r.hp_max_km = -1e30;
-  for (const auto& o : r.orbits) {
-    r.hp_min_km = std::min(r.hp_min_km, o.hp_km);
-    r.hp_max_km = std::max(r.hp_max_km, o.hp_km);
-    r.raan_dev_max_deg = std::max(r.raan_dev_max_deg, std::abs(o.raan_dev_deg));
-    r.bound_violations += o.hp_km < cfg.hp_min_km || o.hp_km > cfg.hp_max_km ||
-                          std::abs(o.raan_dev_deg) > cfg.raan_dev_max_deg;
-  }
+  const BoundsSummary b = SummarizeBounds(r.orbits, cfg);
+  r.hp_min_km = b.hp_min_km;
+  r.hp_max_km = b.hp_max_km;
+  r.raan_dev_max_deg = b.raan_dev_max_deg;
+  r.bound_violations = b.bound_violations;
   return r;
 }
 

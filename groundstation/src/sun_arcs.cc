@@ -67,12 +67,16 @@ Eigen::Matrix3d BodyAxesA(CorrectionAttitude a, double nu) {
   return m;
 }
 
-bool LimitsHold(CorrectionAttitude a, const Vec3& u_sun_A, double nu, const SunLimits& limits) {
-  const Eigen::Matrix3d axes = BodyAxesA(a, nu);
-  const Vec3 s = u_sun_A.normalized();
-  const double sun_to_y = std::acos(std::clamp(s.dot(axes.col(1)), -1.0, 1.0));
-  const double sun_to_xy_plane = std::asin(std::min(1.0, std::abs(s.dot(axes.col(2)))));
+bool LimitsHoldInBody(const Vec3& u_sun_B, const SunLimits& limits) {
+  const Vec3 s = u_sun_B.normalized();
+  const double sun_to_y = std::acos(std::clamp(s.y(), -1.0, 1.0));
+  const double sun_to_xy_plane = std::asin(std::min(1.0, std::abs(s.z())));
   return sun_to_y <= M_PI / 2 - limits.delta && sun_to_xy_plane <= limits.psi;
+}
+
+bool LimitsHold(CorrectionAttitude a, const Vec3& u_sun_A, double nu, const SunLimits& limits) {
+  // The Sun in body axes: its components along the body axes (the columns of BodyAxesA).
+  return LimitsHoldInBody(BodyAxesA(a, nu).transpose() * u_sun_A.normalized(), limits);
 }
 
 std::vector<Arc> AllowedArcs(CorrectionAttitude a, const SunAngles& sun, const SunLimits& limits) {

@@ -7,6 +7,7 @@
 #include "fsw_monitor_node.h"
 #include "magnetometer_node.h"
 #include "plant_node.h"
+#include "maintenance_nodes.h"
 #include "safe_mode_nodes.h"
 #include "cmg_slew_nodes.h"
 #include "replay_node.h"
@@ -47,6 +48,11 @@ const std::map<std::string, Kind>& Kinds() {
       {"safe_mode_evaluator",
        {"satsim-plant", [](const NodeSpec& n, const Scenario& s) { return MakeSafeModeEvaluatorNode(n, s); }}},
       {"replay", {"satsim-plant", [](const NodeSpec& n, const Scenario& s) { return MakeReplayNode(n, s); }}},
+      {"fsw_orbit", {"satsim-fsw", [](const NodeSpec& n, const Scenario& s) { return MakeOrbitFswNode(n, s); }}},
+      {"ground_station",
+       {"satsim-ground", [](const NodeSpec& n, const Scenario& s) { return MakeGroundStationNode(n, s); }}},
+      {"maintenance_evaluator",
+       {"satsim-plant", [](const NodeSpec& n, const Scenario& s) { return MakeMaintenanceEvaluatorNode(n, s); }}},
       {"fsw_monitor", {"satsim-fsw", [](const NodeSpec& n, const Scenario& s) { return MakeFswMonitorNode(n, s); }}},
   };
   return kinds;

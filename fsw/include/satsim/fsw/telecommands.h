@@ -67,6 +67,8 @@ class TelecommandQueue {
   std::vector<TcFrame> TakeDue(int64_t now_ns);
 
   size_t pending() const { return queue_.size(); }
+  // The execution time of the first queued frame (INT64_MAX when the queue is empty).
+  int64_t next_exec_ns() const { return queue_.empty() ? INT64_MAX : queue_.begin()->first.first; }
   uint32_t last_sequence() const { return last_sequence_; }
   uint64_t accepted() const { return accepted_; }
   uint64_t rejected() const { return rejected_; }

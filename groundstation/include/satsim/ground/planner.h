@@ -61,6 +61,26 @@ struct OrbitSample {
   double t_apogee = 0, t_next_perigee = 0;   // [s] of this revolution
 };
 
+// What the RAAN-drift deviation is counted from, as the maintenance takes it: the RAAN and time of the
+// first ascending node after the start, and the nominal drift (cfg.nominal_raan_rate, else the mean drift
+// of the first 30 days without corrections: J2..J6 and the Sun and Moon together).
+struct MaintenanceReference {
+  double raan_ref = 0;   // [rad]
+  double t_ref = 0;      // [s]
+  double rate = 0;       // [rad/s]
+};
+MaintenanceReference ReferenceOf(const plant::Epoch& epoch, const plant::OrbitState& start, const MaintenanceConfig& cfg);
+
+// A revolution's sample at its ascending node: osculating elements, h_pi, RAAN-drift deviation.
+OrbitSample NodeSample(const plant::OrbitEventRecord& node, const MaintenanceReference& ref);
+
+// The bounds over a series of revolutions.
+struct BoundsSummary {
+  double hp_min_km = 0, hp_max_km = 0, raan_dev_max_deg = 0;
+  int bound_violations = 0;   // revolutions outside the h_pi band or the RAAN-drift bound
+};
+BoundsSummary SummarizeBounds(const std::vector<OrbitSample>& orbits, const MaintenanceConfig& cfg);
+
 // The per-revolution prediction from a state at t0 (burns already in `burns` are executed on the way).
 std::vector<OrbitSample> PredictOrbits(const plant::Epoch& epoch, const plant::OrbitState& state, double t0, double t1,
                                        const MaintenanceConfig& cfg, double nominal_raan_rate, double raan_ref,

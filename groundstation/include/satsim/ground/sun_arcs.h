@@ -61,6 +61,8 @@ struct Arc {
 Eigen::Matrix3d BodyAxesA(CorrectionAttitude a, double nu);
 // Brute force: do the Sun limits hold, from the axes themselves?
 bool LimitsHold(CorrectionAttitude a, const Vec3& u_sun_A, double nu, const SunLimits& limits);
+// The same limits from the Sun's direction in body axes (a true attitude, whatever built it).
+bool LimitsHoldInBody(const Vec3& u_sun_B, const SunLimits& limits);
 // The allowed arcs of an attitude, from the formulas above (empty: nowhere; one arc of 2 pi: everywhere).
 std::vector<Arc> AllowedArcs(CorrectionAttitude a, const SunAngles& sun, const SunLimits& limits);
 // The allowed arcs found by scanning nu in steps of `step` with LimitsHold (the cross-check).

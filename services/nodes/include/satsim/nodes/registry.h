@@ -31,3 +31,24 @@ runtime::ConfigReader NodeConfig(const runtime::NodeSpec& spec, const runtime::S
 plant::OrbitalElements ReadOrbitElements(const runtime::ConfigReader& orbit);
 
 }  // namespace satsim::nodes
+
+#include "satsim/ground/planner.h"
+
+namespace satsim::nodes {
+
+// Paper 002's maintenance as a scenario states it (docs/ground.md): the `maintenance:` mapping of the
+// scenario's ground_station node (bounds, margins, Sun limits, windows, cycle), the thrust and specific
+// impulse of its thruster node, the mass of its plant. A scenario without a ground station gets the
+// library's defaults (and the thruster's and plant's values when present).
+struct MaintenanceSetup {
+  ground::MaintenanceConfig config;
+  std::string planner = "paper";   // paper | naive | none
+  double cycle = 14 * 86400;       // [s] planning cycle
+  double settle = 600;             // [s] BURN_ATTITUDE this long before each burn
+  double mass = 1000;              // [kg] at the start (the plant's mass_kg)
+  double propellant = 0;           // [kg] at the start (the thruster's propellant_kg)
+  plant::OrbitalElements initial{};   // the plant's initial orbit
+};
+MaintenanceSetup ReadMaintenanceSetup(const runtime::Scenario& scenario);
+
+}  // namespace satsim::nodes

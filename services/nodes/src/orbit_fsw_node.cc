@@ -1,0 +1,193 @@
+// Paper 002's on-board side (fsw/orbit_executive.h): receives the uplinked telecommands, answers each with
+// an ACK or NACK, executes them at their tagged times (the burn attitude to the plant's ideal-attitude
+// input, the thrusters to the thruster device) and reports the executions and the orbit in telemetry.
+// Navigation: the GNSS fix of the step (Earth-fixed, turned to N with the epoch's sidereal time).
+#include <spdlog/spdlog.h>
+
+#include <cmath>
+
+#include "maintenance_nodes.h"
+#include "satsim/fsw/orbit_executive.h"
+#include "satsim/nodes/registry.h"
+#include "satsim/plant/constants.h"
+#include "satsim/plant/epoch.h"
+#include "satsim/runtime/topics.h"
+
+namespace satsim::nodes {
+
+using namespace satsim::runtime;
+using Eigen::Vector3d;
+
+namespace {
+
+class OrbitFswNode final : public Node {
+ public:
+  OrbitFswNode(const NodeSpec& spec, const Scenario& sc)
+      : Node(spec.name, sc.spacecraft_id), epoch_(plant::Epoch::FromIsoUtc(sc.epoch_utc)) {
+    ConfigReader r = NodeConfig(spec, sc);
+    telemetry_ns_ = static_cast<int64_t>(std::llround(r.Number("telemetry_period_s", 1.0, 86400.0, 3600.0) * 1e9));
+    fsw::ExecutiveConfig c;
+    c.aim_step = r.Number("aim_step_s", 1.0, 3600.0, 60.0);
+    c.limits.max_queue = static_cast<size_t>(r.Integer("max_queue", 1, 10000, 256));
+    c.limits.max_burn_s = r.Number("max_burn_s", 1.0, 86400.0, 6 * 3600.0);
+    c.limits.max_lead_ns = static_cast<int64_t>(std::llround(r.Number("max_lead_days", 1.0, 3650.0, 400.0) * 86400e9));
+    r.Finish();
+    exec_ = fsw::OrbitExecutive(c);
+    tc_ = &DeclareInput<msg::Telecommand>("tc", topics::kTelecommand, QosKind::kCommand);
+    gnss_ = &DeclareInput<msg::GnssMeasurement>("gnss", topics::kGnssMeas);
+    thruster_ = &DeclareInput<msg::ThrusterStatus>("thruster", topics::kThrusterStatus);
+    ack_out_ = &DeclareOutput<msg::TelecommandAck>("ack", topics::kTelecommandAck, QosKind::kCommand);
+    valve_out_ = &DeclareOutput<msg::ThrusterCommand>("thruster_cmd", topics::kThrusterCommand, QosKind::kCommand);
+    attitude_out_ = &DeclareOutput<msg::AttitudeCommand>("attitude", topics::kAttitudeCommand);
+    status_out_ = &DeclareOutput<msg::FswStatus>("status", topics::kFswStatus, QosKind::kData, OutputRate::kEveryStep);
+    telemetry_out_ = &DeclareOutput<msg::FswTelemetry>("telemetry", topics::kFswTelemetry);
+  }
+
+  int64_t Step(const StepContext& ctx) override {
+    for (const auto& s : thruster_->samples()) propellant_ = s.propellant_mass(), have_propellant_ = true;
+    // The fix of this step (the receiver runs at every step, before this node).
+    bool fix_valid = false;
+    const msg::GnssMeasurement* g = gnss_->latest();
+    if (g && g->fix_time_ns() == ctx.t_ns && g->valid()) {
+      const double gmst = epoch_.Gmst(ctx.t_ns);
+      const Eigen::Quaterniond q_NE(Eigen::AngleAxisd(gmst, Vector3d::UnitZ()));
+      const Vector3d w_NE_N(0, 0, constants::kIers2010_EarthRate);
+      p_N_ = q_NE * Vector3d(g->p_EB_E().data());
+      v_N_ = q_NE * Vector3d(g->v_EB_E().data()) + w_NE_N.cross(p_N_);
+      fix_valid = true;
+    }
+    bool report = ctx.t_ns >= next_telemetry_ns_;
+    for (const auto& tc : tc_->samples()) {
+      fsw::TcReport r;
+      if (tc.spacecraft_id() != spacecraft_id()) {
+        r = {tc.sequence_number(), false, false,
+             "spacecraft_id = " + std::to_string(tc.spacecraft_id()) + " is not this spacecraft (" +
+                 std::to_string(spacecraft_id()) + ")"};
+      } else {
+        fsw::TcFrame f;
+        f.sequence_number = tc.sequence_number();
+        f.command = static_cast<int32_t>(tc.command());
+        f.exec_time_ns = tc.exec_time_ns();
+        f.args.assign(tc.args().begin(), tc.args().end());
+        f.crc32 = tc.crc32();
+        r = exec_.Receive(f, ctx.t_ns);
+      }
+      if (r.accepted) {
+        spdlog::info("fsw: ACK #{} {} for t = {:.1f} s ({} queued)", r.sequence_number,
+                     fsw::TcName(static_cast<int32_t>(tc.command())), tc.exec_time_ns() * 1e-9, exec_.queue().pending());
+      } else {
+        spdlog::warn("fsw: NACK #{}: {}", r.sequence_number, r.reason);
+        ++nacks_;
+      }
+      Ack(r);
+      report = true;
+    }
+    const fsw::OrbitExecutive::Actions a = exec_.Step(ctx.t_ns, p_N_, v_N_, fix_valid);
+    for (const auto& r : a.reports) {
+      if (r.executed) {
+        spdlog::info("fsw: executed #{} ({})", r.sequence_number, fsw::OrbitModeName(exec_.mode()));
+      } else {
+        spdlog::warn("fsw: #{} not executed: {}", r.sequence_number, r.reason);
+      }
+      Ack(r);
+      report = true;
+    }
+    for (const auto& v : a.valves) {
+      msg::ThrusterCommand c;
+      c.fire(v.fire);
+      c.thruster(static_cast<uint16_t>(v.thruster));
+      c.duration(v.duration);
+      valve_out_->Write(c);
+      spdlog::info("fsw: thruster {} {}{}", v.thruster, v.fire ? "on" : "off",
+                   v.fire ? fmt::format(" for {:.1f} s", v.duration) : std::string());
+    }
+    if (a.attitude) {
+      msg::AttitudeCommand c;
+      c.q_NB() = {a.q_NB.w(), a.q_NB.x(), a.q_NB.y(), a.q_NB.z()};
+      c.w_NB_B() = {0.0, 0.0, 0.0};
+      attitude_out_->Write(c);
+      ++attitude_commands_;
+    }
+    msg::FswStatus st;
+    const bool burn = exec_.mode() == fsw::OrbitMode::kBurnAttitude || exec_.mode() == fsw::OrbitMode::kBurning;
+    st.mode(burn ? msg::FSW_ORBIT_BURN : msg::FSW_STANDBY);
+    st.measurements_received(fixes_ += fix_valid);
+    status_out_->Write(st);
+    if (report) {
+      Telemetry(fix_valid);
+      next_telemetry_ns_ = ctx.t_ns + telemetry_ns_;
+    }
+    return std::min(exec_.NextWake(), next_telemetry_ns_);
+  }
+
+  void Finalize(nlohmann::json& m) override {
+    m["fsw_tc_accepted"] = exec_.queue().accepted();
+    m["fsw_tc_rejected"] = exec_.queue().rejected() + nacks_other_;
+    m["fsw_tc_executed"] = exec_.executed();
+    m["fsw_tc_execution_failures"] = exec_.execution_failures();
+    m["fsw_tc_pending_at_end"] = exec_.queue().pending();
+    m["fsw_burns_started"] = exec_.burns();
+    m["fsw_commanded_burn_time_s"] = exec_.commanded_burn_time();
+    m["fsw_attitude_commands"] = attitude_commands_;
+  }
+
+ private:
+  void Ack(const fsw::TcReport& r) {
+    if (!r.accepted && r.reason.rfind("spacecraft_id", 0) == 0) ++nacks_other_;
+    msg::TelecommandAck a;
+    a.sequence_number(r.sequence_number);
+    a.accepted(r.accepted);
+    a.executed(r.executed);
+    a.reason(r.reason.substr(0, 255));
+    ack_out_->Write(a);
+  }
+
+  void Telemetry(bool fix_valid) {
+    msg::FswTelemetry t;
+    auto put = [&](const std::string& name, double value) {
+      msg::TelemetryPoint p;
+      p.name(name);
+      p.value(value);
+      t.points().push_back(p);
+    };
+    for (int i = 0; i < 3; ++i) put("p_NB_N[" + std::to_string(i) + "]", p_N_[i]);
+    for (int i = 0; i < 3; ++i) put("v_NB_N[" + std::to_string(i) + "]", v_N_[i]);
+    put("fix_valid", fix_valid);
+    if (have_propellant_) put("propellant_mass", propellant_);
+    put("mode", static_cast<double>(exec_.mode()));
+    put("burn_axis", exec_.axis());
+    put("tc_accepted", static_cast<double>(exec_.queue().accepted()));
+    put("tc_rejected", static_cast<double>(exec_.queue().rejected()));
+    put("tc_executed", static_cast<double>(exec_.executed()));
+    put("tc_execution_failures", static_cast<double>(exec_.execution_failures()));
+    put("tc_pending", static_cast<double>(exec_.queue().pending()));
+    put("tc_last_sequence", exec_.queue().last_sequence());
+    put("burns_started", static_cast<double>(exec_.burns()));
+    telemetry_out_->Write(t);
+  }
+
+  plant::Epoch epoch_;
+  int64_t telemetry_ns_ = 0;
+  int64_t next_telemetry_ns_ = 0;
+  fsw::OrbitExecutive exec_;
+  Vector3d p_N_ = Vector3d::Zero(), v_N_ = Vector3d::Zero();
+  double propellant_ = 0;
+  bool have_propellant_ = false;
+  uint64_t fixes_ = 0, nacks_ = 0, nacks_other_ = 0, attitude_commands_ = 0;
+  Input<msg::Telecommand>* tc_;
+  Input<msg::GnssMeasurement>* gnss_;
+  Input<msg::ThrusterStatus>* thruster_;
+  Output<msg::TelecommandAck>* ack_out_;
+  Output<msg::ThrusterCommand>* valve_out_;
+  Output<msg::AttitudeCommand>* attitude_out_;
+  Output<msg::FswStatus>* status_out_;
+  Output<msg::FswTelemetry>* telemetry_out_;
+};
+
+}  // namespace
+
+std::unique_ptr<Node> MakeOrbitFswNode(const NodeSpec& spec, const Scenario& scenario) {
+  return std::make_unique<OrbitFswNode>(spec, scenario);
+}
+
+}  // namespace satsim::nodes

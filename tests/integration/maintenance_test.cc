@@ -1,0 +1,117 @@
+// Paper 002's orbit maintenance closed over DDS (scenarios/molniya_maintenance.yaml): every process
+// separate, a year in lockstep; its result against the library's loop without DDS (the same planner: the
+// same burns), against the same run wired in one process (the same truth, bit for bit), and an operator's
+// plan uplinked into a running simulation (ACKs, executions, a repeat refused).
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+
+#include "harness.h"
+
+using namespace satsim::test;
+
+namespace {
+
+void ExpectMetricNames(const nlohmann::json& m) {
+  for (const char* k : {"allowed_orbit_fraction", "hp_min_km", "hp_max_km", "hp_bounds_km", "raan_dev_max_deg",
+                        "raan_bounds_deg", "bound_violations", "burns", "total_dv_mps", "propellant_kg",
+                        "sun_constraint_violations", "uncontrolled_hp_drift_km"}) {
+    EXPECT_TRUE(m.contains(k)) << "summary.json lacks metric " << k;
+  }
+}
+
+}  // namespace
+
+TEST(Maintenance, ClosedLoopOverDdsKeepsTheOrbitLikeTheLibraryLoopAndLikeOneProcess) {
+  const std::string dir = TestDir("maintenance_loop");
+  const std::string scenario = SourceDir() + "/scenarios/molniya_maintenance.yaml";
+  const Result r = RunSatsim({"run", scenario, "--out", dir + "/dds"}, 57, dir + "/dds.txt");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const auto s = ReadJson(dir + "/dds/summary.json");
+  const auto& m = s["metrics"];
+  ExpectMetricNames(m);
+  // The bounds held all year, the Sun limits during every burn interval, every telecommand accepted and run.
+  EXPECT_EQ(m["bound_violations"], 0);
+  EXPECT_EQ(m["sun_constraint_violations"], 0);
+  EXPECT_GT(m["sun_constraint_checks"].get<int>(), 100);
+  EXPECT_GE(m["burns"].get<int>(), 2);
+  EXPECT_EQ(m["ground_nacks"], 0);
+  EXPECT_EQ(m["fsw_tc_executed"], m["ground_telecommands_sent"]);
+  EXPECT_EQ(m["fsw_tc_execution_failures"], 0);
+  EXPECT_GT(m["hp_min_km"].get<double>(), m["hp_bounds_km"][0].get<double>());
+  EXPECT_LT(m["hp_max_km"].get<double>(), m["hp_bounds_km"][1].get<double>());
+  // Without corrections the same year leaves the band (the corrections did something).
+  EXPECT_GT(m["uncontrolled_bound_violations"].get<int>(), 100);
+  EXPECT_GT(m["uncontrolled_hp_drift_km"].get<double>(), 100);
+  const double fraction = m["allowed_orbit_fraction"];
+  EXPECT_GT(fraction, 0.3);   // paper 002: 30-70 %
+  EXPECT_LT(fraction, 0.7);
+  // The library's loop (the same planner on a propagated truth, no DDS): the same burns.
+  EXPECT_EQ(m["burns"], m["library_burns"]);
+  EXPECT_NEAR(m["total_dv_mps"].get<double>(), m["library_total_dv_mps"].get<double>(),
+              1e-3 * m["library_total_dv_mps"].get<double>());
+  EXPECT_NEAR(m["propellant_kg"].get<double>(), m["library_propellant_kg"].get<double>(),
+              1e-3 * m["library_propellant_kg"].get<double>());
+  EXPECT_NEAR(m["hp_min_km"].get<double>(), m["library_hp_min_km"].get<double>(), 1.0);
+  EXPECT_NEAR(m["hp_max_km"].get<double>(), m["library_hp_max_km"].get<double>(), 1.0);
+  EXPECT_NEAR(m["raan_dev_max_deg"].get<double>(), m["library_raan_dev_max_deg"].get<double>(), 0.01);
+  // The thruster's own accounting, the truth's mass and the FSW's commands agree.
+  EXPECT_NEAR(m["thruster_propellant_used_kg"].get<double>(), m["propellant_kg"].get<double>(), 1e-6);
+  EXPECT_NEAR(m["thruster_on_time_s"].get<double>(), m["fsw_commanded_burn_time_s"].get<double>(), 1e-3);
+  // Long steps: far fewer steps than hours of a year plus the minutes of the burns.
+  EXPECT_LT(s["steps"].get<int>(), 8766 + 600 + 5000);
+  EXPECT_TRUE(std::filesystem::exists(dir + "/dds/plots/fig7_14_maintenance.png"));
+  EXPECT_TRUE(std::filesystem::exists(dir + "/dds/record.db"));
+
+  // Wired in one process: the same truth, bit for bit.
+  const Result in = RunSatsim({"run", scenario, "--inprocess", "--no-record", "--no-plots", "--out", dir + "/inprocess"}, 57,
+                              dir + "/inprocess.txt");
+  ASSERT_EQ(in.exit_code, 0) << in.output;
+  EXPECT_EQ(ReadFile(dir + "/dds/truth.csv"), ReadFile(dir + "/inprocess/truth.csv"));
+  EXPECT_EQ(ReadFile(dir + "/dds/maintenance_orbits.csv"), ReadFile(dir + "/inprocess/maintenance_orbits.csv"));
+}
+
+TEST(Maintenance, OperatorPlanUplinkedIntoARunningSimulationIsAckedExecutedAndARepeatRefused) {
+  const std::string dir = TestDir("maintenance_uplink");
+  // No autonomous planning; shorter plant steps so that the run lasts long enough for the operator.
+  const std::string scenario = ScenarioVariant("scenarios/molniya_maintenance.yaml", dir + "/scenario.yaml", [](YAML::Node& root) {
+    NodeNamed(root, "ground")["planner"] = "none";
+    NodeNamed(root, "evaluator")["compare_with_library"] = false;
+    NodeNamed(root, "plant")["max_step_s"] = 600;
+    root["scenario"]["plots"] = YAML::Node(YAML::NodeType::Sequence);
+  });
+  // The plan: the burns of days 180..359 of the uncorrected orbit, numbered from 100.
+  Launcher p({"plan", scenario, "--from", "15552000", "--to", "31000000", "--first-sequence", "100", "--out",
+              dir + "/plan.json"},
+             58, dir + "/plan.txt", "satsim-ground");
+  ASSERT_EQ(p.Wait(120).exit_code, 0);
+  const auto plan = ReadJson(dir + "/plan.json");
+  const size_t n = plan["telecommands"].size();
+  ASSERT_GE(n, 3u);
+
+  Launcher run({"run", scenario, "--no-record", "--out", dir + "/run"}, 58, dir + "/run.txt");
+  ASSERT_TRUE(WaitForStep(dir + "/run", 1, 60));
+  Launcher up({"uplink", dir + "/plan.json", "--timeout-s", "60"}, 58, dir + "/uplink.txt", "satsim-ground");
+  const Result u = up.Wait(120);
+  ASSERT_EQ(u.exit_code, 0) << u.output;
+  EXPECT_NE(u.output.find(std::to_string(n) + " accepted, 0 refused"), std::string::npos) << u.output;
+  // The same plan again: every number is not above the last accepted one: refused, named, nothing changed.
+  Launcher again({"uplink", dir + "/plan.json", "--timeout-s", "60"}, 58, dir + "/again.txt", "satsim-ground");
+  const Result a = again.Wait(120);
+  EXPECT_EQ(a.exit_code, 1) << a.output;
+  EXPECT_NE(a.output.find("NACK"), std::string::npos) << a.output;
+  EXPECT_NE(a.output.find("sequence_number"), std::string::npos) << a.output;
+  const Result rr = run.Wait(600);
+  ASSERT_EQ(rr.exit_code, 0) << rr.output;
+  const auto m = ReadJson(dir + "/run/summary.json")["metrics"];
+  EXPECT_EQ(m["ground_telecommands_relayed"].get<size_t>(), 2 * n);
+  EXPECT_EQ(m["fsw_tc_accepted"].get<size_t>(), n);
+  EXPECT_EQ(m["fsw_tc_rejected"].get<size_t>(), n);
+  EXPECT_EQ(m["fsw_tc_executed"].get<size_t>(), n);
+  EXPECT_EQ(m["burns"].get<size_t>(), plan["burns"].size());
+  EXPECT_EQ(m["sun_constraint_violations"], 0);
+  // The burns did what the plan said (its orbit and this run's are the same uncorrected orbit up to then).
+  EXPECT_NEAR(m["propellant_kg"].get<double>(), plan["propellant_kg"].get<double>(), 1e-3 * plan["propellant_kg"].get<double>());
+  EXPECT_NEAR(m["total_dv_mps"].get<double>(), plan["total_dv_mps"].get<double>(), 2e-3 * plan["total_dv_mps"].get<double>());
+}
