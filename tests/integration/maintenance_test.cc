@@ -64,6 +64,13 @@ TEST(Maintenance, ClosedLoopOverDdsKeepsTheOrbitLikeTheLibraryLoopAndLikeOneProc
   EXPECT_TRUE(std::filesystem::exists(dir + "/dds/plots/fig7_14_maintenance.png"));
   EXPECT_TRUE(std::filesystem::exists(dir + "/dds/record.db"));
 
+  // The figures again from the recording (`satsim plot`): the evaluator fed by a replay of the others
+  // gives every metric of the run.
+  const Result plot = RunSatsim({"plot", dir + "/dds"}, 57, dir + "/plot.txt");
+  ASSERT_EQ(plot.exit_code, 0) << plot.output;
+  EXPECT_NE(plot.output.find("equal to the run's summary.json"), std::string::npos) << plot.output;
+  EXPECT_EQ(plot.output.find("(the run's summary.json:"), std::string::npos) << plot.output;
+
   // Wired in one process: the same truth, bit for bit.
   const Result in = RunSatsim({"run", scenario, "--inprocess", "--no-record", "--no-plots", "--out", dir + "/inprocess"}, 57,
                               dir + "/inprocess.txt");

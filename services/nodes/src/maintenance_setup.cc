@@ -12,7 +12,21 @@ MaintenanceSetup ReadMaintenanceSetup(const Scenario& sc) {
   constexpr double kDeg = constants::kDegToRad;
   MaintenanceSetup m;
   ground::MaintenanceConfig& c = m.config;
-  for (const NodeSpec& spec : sc.nodes) {
+  // The nodes as the scenario file lists them: a replayed scenario (`satsim plot`) has the plant, the
+  // thruster and the ground station replaced by a replay node, yet their configuration still holds.
+  std::vector<NodeSpec> specs = sc.nodes;
+  const YAML::Node listed = sc.root ? sc.root["nodes"] : YAML::Node();
+  if (listed && listed.IsSequence() && listed.size() >= specs.size()) {
+    specs.clear();
+    for (const YAML::Node& n : listed) {
+      NodeSpec spec;
+      spec.name = n["name"] ? n["name"].as<std::string>() : "";
+      spec.kind = n["kind"] ? n["kind"].as<std::string>() : "";
+      spec.config = n;
+      specs.push_back(spec);
+    }
+  }
+  for (const NodeSpec& spec : specs) {
     if (spec.kind == "plant") {
       // Only the fields needed here; the plant node validates the rest.
       ConfigReader r = NodeConfig(spec, sc);
@@ -29,7 +43,7 @@ MaintenanceSetup ReadMaintenanceSetup(const Scenario& sc) {
       m.propellant = r.Number("propellant_kg", 0.0, 1e6);
     }
   }
-  for (const NodeSpec& spec : sc.nodes) {
+  for (const NodeSpec& spec : specs) {
     if (spec.kind != "ground_station") continue;
     ConfigReader r = NodeConfig(spec, sc);
     m.planner = r.Choice("planner", {"paper", "naive", "none"}, "paper");
