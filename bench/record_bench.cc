@@ -36,6 +36,8 @@ int main(int argc, char** argv) {
   app.add_option("--seconds", seconds, "length of each batch [s]")->check(CLI::PositiveNumber);
   app.add_option("--domain", domain, "DDS domain");
   app.add_option("--source-dir", source_dir, "repository (for scenarios/tumble.yaml)");
+  bool best_effort = false;
+  app.add_flag("--best-effort", best_effort, "the recorder as the launcher starts it for lockstep runs (best effort)");
   CLI11_PARSE(app, argc, argv);
   runtime::InitLogging("satsim-bench-record");
   std::vector<double> rates;
@@ -51,7 +53,7 @@ int main(int argc, char** argv) {
   if (rec == 0) {
     const std::string scenario = source_dir + "/scenarios/tumble.yaml";
     execl((bin + "/satsim-record").c_str(), "satsim-record", "--scenario", scenario.c_str(), "--out", db.c_str(),
-          static_cast<char*>(nullptr));
+          best_effort ? "--best-effort" : static_cast<char*>(nullptr), static_cast<char*>(nullptr));
     _exit(127);
   }
   runtime::DdsOptions opt;

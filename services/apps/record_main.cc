@@ -1,5 +1,5 @@
 // satsim-record: records every topic of a run into one SQLite file (docs/recording.md).
-//   satsim-record --scenario S.yaml --out DIR/record.db [--commit-period-s 0.2]
+//   satsim-record --scenario S.yaml --out DIR/record.db [--commit-period-s 0.2] [--best-effort]
 // The topics and their types come from the scenario's nodes (their declared outputs) and the step
 // protocol. Each sample is read in its raw form (runtime/raw_type.h: the CDR bytes as sent, never
 // deserialized) and stored with its header fields; a writer thread
@@ -40,10 +40,13 @@ struct Queue {
 };
 
 // Samples arrive as their CDR bytes (the raw form of the type): stored verbatim.
+std::atomic<bool> g_run_started{false};   // the first StepBegin has arrived
+
 class RecordingSink final : public runtime::SampleSink {
  public:
-  RecordingSink(int64_t topic_id, Queue* q) : topic_id_(topic_id), queue_(q) {}
+  RecordingSink(int64_t topic_id, Queue* q, bool step_begin) : topic_id_(topic_id), queue_(q), step_begin_(step_begin) {}
   void OnSample(const void* sample) override {
+    if (step_begin_) g_run_started = true;
     const auto& raw = *static_cast<const runtime::RawSample*>(sample);
     recorder::MessageRow row;
     row.topic_id = topic_id_;
@@ -61,6 +64,7 @@ class RecordingSink final : public runtime::SampleSink {
  private:
   int64_t topic_id_;
   Queue* queue_;
+  bool step_begin_;
 };
 
 }  // namespace
@@ -73,21 +77,32 @@ int main(int argc, char** argv) {
   app.add_option("--scenario", scenario_path, "scenario YAML file")->required();
   app.add_option("--out", out, "the recording file (replaced)")->required();
   app.add_option("--commit-period-s", commit_period, "commit period [s]");
+  bool best_effort = false;
+  app.add_flag("--best-effort", best_effort,
+               "best-effort readers (a tap): the writers never wait for the recorder; what it misses is counted "
+               "(the launcher's choice for lockstep runs, whose loop paces the writers)");
   CLI11_PARSE(app, argc, argv);
   runtime::InitLogging("satsim-record");
   std::signal(SIGTERM, OnSignal);
   std::signal(SIGINT, OnSignal);
   try {
     const runtime::Scenario sc = runtime::LoadScenario(scenario_path);
-    // Every topic of the run: the nodes' outputs and the step protocol.
+    // Every topic of the run: the nodes' outputs and the step protocol, with the number of writers each
+    // has (one per output port; the clock's step_begin; one step_done per process).
     std::map<std::string, std::pair<const runtime::TypeOps*, runtime::QosKind>> topics;
+    std::map<std::string, int> writers_of;
     topics[topics::kStepBegin] = {&runtime::MessageTraits<msg::StepBegin>::Ops(), runtime::QosKind::kClock};
+    writers_of[topics::kStepBegin] = 1;
     for (const auto& p : sc.Processes()) {
-      topics[std::string(topics::kStepDone) + "/" + p] = {&runtime::MessageTraits<msg::StepDone>::Ops(),
-                                                          runtime::QosKind::kClock};
+      const std::string t = std::string(topics::kStepDone) + "/" + p;
+      topics[t] = {&runtime::MessageTraits<msg::StepDone>::Ops(), runtime::QosKind::kClock};
+      writers_of[t] = 1;
     }
     for (const auto& node : nodes::MakeAllNodes(sc)) {
-      for (const auto& o : node->outputs()) topics[o->topic()] = {&o->ops(), o->qos()};
+      for (const auto& o : node->outputs()) {
+        topics[o->topic()] = {&o->ops(), o->qos()};
+        ++writers_of[o->topic()];
+      }
     }
     recorder::RecordingWriter writer(out);
     writer.SetMeta("scenario", sc.name);
@@ -102,6 +117,7 @@ int main(int argc, char** argv) {
     dds.server_host = sc.dds.server_host;
     dds.server_port = sc.dds.server_port;
     dds.paced = sc.mode == runtime::TimeMode::kPaced;
+    dds.tap = best_effort;   // best-effort readers: the run never waits for the recorder (docs/recording.md)
     runtime::DdsBus bus(dds);
     Queue queue;
     std::vector<std::unique_ptr<RecordingSink>> sinks;
@@ -109,16 +125,58 @@ int main(int argc, char** argv) {
     for (const auto& [name, tq] : topics) {
       recorder::TopicRow t{0, name, tq.first->type_name, recorder::TypeDescription(tq.first->type_name), runtime::QosKindName(tq.second)};
       const int64_t id = writer.AddTopic(t);
-      sinks.push_back(std::make_unique<RecordingSink>(id, &queue));
+      sinks.push_back(std::make_unique<RecordingSink>(id, &queue, name == topics::kStepBegin));
       readers.push_back(bus.CreateReader(name, tq.first->raw_ops(), tq.second, sinks.back().get()));
     }
     writer.Commit();
+    // READY once every reader has matched every writer of its topic: the clock waits for it before step 0
+    // (the readers are best effort: a sample written before its reader matched would be lost).
+    // (Through StepDone's raw form: this participant has registered the type name raw, for its readers.)
+    auto ready_writer = bus.CreateWriter(topics::kRecorderReady, runtime::MessageTraits<msg::StepDone>::Ops().raw_ops(),
+                                         runtime::QosKind::kClock);
+    {
+      const auto deadline = Clock::now() + std::chrono::seconds(120);
+      std::vector<std::string> topic_names;
+      for (const auto& [name, tq] : topics) topic_names.push_back(name);
+      while (!g_stop) {
+        std::string missing;
+        for (size_t i = 0; i < readers.size(); ++i) {
+          const int want = writers_of[topic_names[i]];
+          if (readers[i]->matched() < want) {
+            missing += " " + topic_names[i] + " (" + std::to_string(readers[i]->matched()) + "/" + std::to_string(want) + ")";
+          }
+        }
+        if (missing.empty()) break;
+        if (Clock::now() > deadline) {
+          spdlog::error("readers still unmatched after 120 s:{}; recording what comes", missing);
+          break;
+        }
+        std::this_thread::sleep_for(std::chrono::milliseconds(20));
+      }
+    }
+    runtime::RawSample ready;
+    {
+      msg::StepDone d;
+      d.header().source_node("satsim-record");
+      d.detail(std::to_string(getpid()));
+      d.state(msg::NODE_READY);
+      msg::StepDonePubSubType support;
+      eprosima::fastrtps::rtps::SerializedPayload_t payload(support.m_typeSize);
+      if (!support.serialize(&d, &payload)) throw std::runtime_error("cannot serialize the recorder's READY");
+      ready.cdr.assign(payload.data, payload.data + payload.length);
+    }
+    auto last_ready = Clock::now() - std::chrono::seconds(1);
     spdlog::info("recording {} topics of '{}' on domain {} into {}", topics.size(), sc.name, dds.domain_id, out);
     auto last_commit = Clock::now(), last_log = Clock::now();
     std::deque<recorder::MessageRow> batch;
     // After SIGTERM: go on until nothing has arrived for 0.5 s (what DDS still holds gets in), at most 15 s.
     Clock::time_point stop_at{}, last_arrival = Clock::now();
     while (true) {
+      // READY, repeated until the run has started (a reader that matches late misses what came before).
+      if (!g_run_started && Clock::now() - last_ready >= std::chrono::milliseconds(200)) {
+        ready_writer->Write(&ready);
+        last_ready = Clock::now();
+      }
       {
         std::lock_guard<std::mutex> lock(queue.mutex);
         batch.swap(queue.rows);
@@ -141,16 +199,23 @@ int main(int argc, char** argv) {
       }
       std::this_thread::sleep_for(std::chrono::milliseconds(5));
     }
+    uint64_t lost = 0;
+    for (const auto& r : readers) lost += r->lost();
     readers.clear();
     {
       std::lock_guard<std::mutex> lock(queue.mutex);
       for (const auto& r : queue.rows) writer.Add(r);
       queue.rows.clear();
     }
+    writer.SetMeta("lost_samples", std::to_string(lost));
+    if (lost > 0) {
+      spdlog::warn("{} samples never reached the recorder (gaps in the writers' sequence numbers): the recording "
+                   "lacks them", lost);
+    }
     writer.Commit();
     rusage ru{};
     getrusage(RUSAGE_SELF, &ru);
-    spdlog::info("recording closed: {} messages; recorder CPU {:.2f} s user, {:.2f} s system", writer.messages(),
+    spdlog::info("recording closed: {} messages, {} lost; recorder CPU {:.2f} s user, {:.2f} s system", writer.messages(), lost,
                  ru.ru_utime.tv_sec + ru.ru_utime.tv_usec * 1e-6, ru.ru_stime.tv_sec + ru.ru_stime.tv_usec * 1e-6);
     return 0;
   } catch (const std::exception& e) {

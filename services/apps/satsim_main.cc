@@ -405,8 +405,11 @@ int RunDistributed(const runtime::Scenario& sc, const std::string& dir_arg, cons
   recorder.executable = "satsim-record";
   if (record) {
     setenv("SATSIM_RECORDERS", "1", 1);
-    recorder.pid = start("recorder", "satsim-record", {"--scenario", scenario_path, "--out", dir + "/record.db"},
-                         dir + "/logs/recorder.log");
+    // Lockstep: the loop paces every writer, so the recorder listens best effort (a reliable recorder
+    // slowed the loop by a quarter; docs/recording.md) and counts what it misses (summary.json).
+    std::vector<std::string> rec_args = {"--scenario", scenario_path, "--out", dir + "/record.db"};
+    if (sc.mode == runtime::TimeMode::kLockstep) rec_args.push_back("--best-effort");
+    recorder.pid = start("recorder", "satsim-record", rec_args, dir + "/logs/recorder.log");
     spdlog::info("started satsim-record (pid {}): {}/record.db", recorder.pid, dir);
   } else {
     unsetenv("SATSIM_RECORDERS");
@@ -534,6 +537,15 @@ int RunDistributed(const runtime::Scenario& sc, const std::string& dir_arg, cons
   o.error = error;
   if (record) {
     o.recording = {{"file", dir + "/record.db"}, {"exit_status", recorder.how}, {"complete", recorder.exit_code == 0}};
+    // The recorder's readers are best effort (a tap): what it missed, as it counted it.
+    try {
+      const recorder::RecordingReader rec(dir + "/record.db");
+      const std::string lost = rec.Meta("lost_samples");
+      if (!lost.empty()) o.recording["lost_samples"] = std::stoull(lost);
+      if (!lost.empty() && lost != "0") spdlog::warn("the recording lacks {} samples (recorder log)", lost);
+    } catch (const std::exception&) {
+      // A recorder that died leaves no count; its exit status says so.
+    }
   }
   const std::string mode = docker.on ? "docker" : "distributed";
   WriteSummary(sc, dir, mode, o);

@@ -1,3 +1,4 @@
+#include <atomic>
 #include "satsim/runtime/dds_bus.h"
 
 #include <fastdds/dds/domain/DomainParticipant.hpp>
@@ -181,11 +182,20 @@ class DdsReader final : public BusReader, public DataReaderListener {
     r_->get_subscription_matched_status(st);
     return st.current_count;
   }
+  uint64_t lost() const override { return lost_; }
   void on_data_available(DataReader* reader) override {
     SampleInfo info;
     bool any = false;
     std::lock_guard<std::mutex> lock(take_mutex_);
     while (reader->take_next_sample(scratch_, &info) == ReturnCode_t::RETCODE_OK) {
+      // Gaps in a writer's sequence numbers: samples this reader never got (best-effort readers only).
+      const auto& id = info.sample_identity;
+      const uint64_t seq = id.sequence_number().to64long();
+      auto [it, first] = last_seq_.try_emplace(id.writer_guid(), seq);
+      if (!first) {
+        if (seq > it->second + 1) lost_ += seq - it->second - 1;
+        if (seq > it->second) it->second = seq;
+      }
       if (info.valid_data) {
         sink_->OnSample(scratch_);
         any = true;
@@ -203,6 +213,8 @@ class DdsReader final : public BusReader, public DataReaderListener {
   SampleSink* sink_;
   void* scratch_;
   std::mutex take_mutex_;
+  std::map<eprosima::fastrtps::rtps::GUID_t, uint64_t> last_seq_;
+  std::atomic<uint64_t> lost_{0};
   Subscriber* sub_ = nullptr;
   DataReader* r_ = nullptr;
 };
@@ -291,6 +303,9 @@ std::unique_ptr<BusReader> DdsBus::CreateReader(const std::string& topic, const 
   Topic* t = GetTopic(topic, type);
   auto reader = std::make_unique<DdsReader>(*this, type, sink);
   DataReaderQos rq = ReaderQos(qos, options_.paced);
+  if (options_.tap && qos != QosKind::kState) {
+    rq.reliability().kind = BEST_EFFORT_RELIABILITY_QOS;
+  }
   if (type.raw) {
     rq.expects_inline_qos(true);   // keyed topics read raw: the key hash comes inline
   }

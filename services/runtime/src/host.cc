@@ -116,6 +116,22 @@ void Host::BeginSink::OnSample(const void* s) {
   for (const auto& c : sb.clock_written()) st.counts[c.topic().to_string()] = c.count();
 }
 
+// The recorders' READY: the clock starts the run only when every recorder has matched all its readers
+// (a recorder's readers are best effort: what is written before they match is lost to it).
+class Host::RecorderReadySink final : public SampleSink {
+ public:
+  explicit RecorderReadySink(Bus& bus) : bus_(bus) {}
+  void OnSample(const void* s) override {
+    const auto& d = *static_cast<const msg::StepDone*>(s);
+    std::lock_guard<std::mutex> lock(bus_.mutex());
+    if (d.state() == msg::NODE_READY) ready.insert(d.header().source_node().to_string() + "#" + d.detail().to_string());
+  }
+  std::set<std::string> ready;   // caller holds the bus mutex
+
+ private:
+  Bus& bus_;
+};
+
 // One reader per topic and process; fans samples out to every local input of that topic.
 class Host::FanOut final : public SampleSink {
  public:
@@ -216,6 +232,12 @@ void Host::CreateEndpoints() {
     begin_writer_ = w.get();
     expected_writers_.push_back({std::move(w), static_cast<int>(processes.size()), topics::kStepBegin});
   }
+  if (is_clock_ && options_.recorders > 0) {
+    recorder_ready_sink_ = std::make_unique<RecorderReadySink>(bus_);
+    readers_.push_back({bus_.CreateReader(topics::kRecorderReady, MessageTraits<msg::StepDone>::Ops(), QosKind::kClock,
+                                         recorder_ready_sink_.get()),
+                        options_.recorders, topics::kRecorderReady});
+  }
   std::set<std::string> done_topics_read;
   for (const auto& mine : local_processes) {
     int readers = 0;
@@ -294,6 +316,9 @@ bool Host::WaitReady() {
     std::string missing;
     for (const auto& e : entries_) {
       if (!done_sink_->states[e.name].ready) missing += (missing.empty() ? "" : ", ") + Describe(e.name);
+    }
+    if (recorder_ready_sink_ && static_cast<int>(recorder_ready_sink_->ready.size()) < options_.recorders) {
+      missing += std::string(missing.empty() ? "" : ", ") + "the recorder (satsim-record: its readers are not all matched)";
     }
     if (missing.empty()) return true;
     if (Clock::now() > deadline) {

@@ -9,7 +9,7 @@ namespace satsim::runtime {
 using eprosima::fastrtps::rtps::InstanceHandle_t;
 using eprosima::fastrtps::rtps::SerializedPayload_t;
 
-RawTopicType::RawTopicType(const std::string& type_name, uint32_t max_size, bool keyed) {
+RawTopicType::RawTopicType(const std::string& type_name, uint32_t max_size, bool keyed, bool bounded) : bounded_(bounded) {
   setName(type_name.c_str());
   m_typeSize = max_size;
   m_isGetKeyDefined = keyed;

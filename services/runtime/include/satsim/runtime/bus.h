@@ -74,6 +74,8 @@ class BusReader {
  public:
   virtual ~BusReader() = default;
   virtual int matched() const = 0;
+  // Samples that never arrived (gaps in the writers' sequence numbers): always 0 for a reliable reader.
+  virtual uint64_t lost() const { return 0; }
 };
 
 class Bus {

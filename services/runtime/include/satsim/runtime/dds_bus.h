@@ -28,6 +28,10 @@ struct DdsOptions {
   std::string server_host = "127.0.0.1"; // discovery server (server mode)
   int server_port = 11811;
   bool paced = false;                    // data topics BEST_EFFORT (paced mode)
+  // A tap (the recorder): its readers are BEST_EFFORT, so that the writers neither wait for it nor keep
+  // samples for it (a reliable recorder slowed the lockstep loop by a quarter, docs/recording.md); what it
+  // misses is counted from the writers' sequence numbers (BusReader::lost).
+  bool tap = false;
 };
 
 // The profile file in force: $SATSIM_DDS_PROFILE, else the one installed beside the binaries,

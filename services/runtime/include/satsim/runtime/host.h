@@ -63,6 +63,7 @@ class Host {
   class BeginSink;
   class DoneSink;
   class FanOut;
+  class RecorderReadySink;
 
   using Clock = std::chrono::steady_clock;
   void CreateEndpoints();
@@ -103,6 +104,7 @@ class Host {
   bool paced_ = false;
   std::unique_ptr<BeginSink> begin_sink_;
   std::unique_ptr<DoneSink> done_sink_;
+  std::unique_ptr<RecorderReadySink> recorder_ready_sink_;
   std::vector<std::unique_ptr<FanOut>> fanouts_;
   std::vector<std::unique_ptr<BusWriter>> writers_;
   struct WriterSlot { std::unique_ptr<BusWriter> w; int expected; std::string topic; };

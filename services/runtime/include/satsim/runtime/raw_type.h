@@ -20,7 +20,10 @@ struct RawSample {
 
 class RawTopicType final : public eprosima::fastdds::dds::TopicDataType {
  public:
-  RawTopicType(const std::string& type_name, uint32_t max_size, bool keyed);
+  // bounded: the real type's is_bounded(). A bounded raw reader is served like the real type's readers
+  // (data-sharing on this host), so a recorder costs the writers no extra transport send.
+  RawTopicType(const std::string& type_name, uint32_t max_size, bool keyed, bool bounded = false);
+  bool is_bounded() const override { return bounded_; }
   bool serialize(void* data, eprosima::fastrtps::rtps::SerializedPayload_t* payload) override;
   bool deserialize(eprosima::fastrtps::rtps::SerializedPayload_t* payload, void* data) override;
   std::function<uint32_t()> getSerializedSizeProvider(void* data) override;
@@ -28,6 +31,9 @@ class RawTopicType final : public eprosima::fastdds::dds::TopicDataType {
   void deleteData(void* data) override;
   // Every satsim type's key is the leading `unsigned short spacecraft_id`.
   bool getKey(void* data, eprosima::fastrtps::rtps::InstanceHandle_t* ihandle, bool force_md5 = false) override;
+
+ private:
+  bool bounded_ = false;
 };
 
 // The header fields of a satsim sample from its CDR bytes (little- or big-endian encapsulation).
@@ -42,7 +48,7 @@ TypeOps MakeRawOps(const char* type_name) {
                  // the name, maximum size and keyedness of the real type
                  []() -> eprosima::fastdds::dds::TopicDataType* {
                    PubSub r;
-                   return new RawTopicType(r.getName(), r.m_typeSize, r.m_isGetKeyDefined);
+                   return new RawTopicType(r.getName(), r.m_typeSize, r.m_isGetKeyDefined, r.is_bounded());
                  },
                  []() -> void* { return new RawSample(); }, [](void* p) { delete static_cast<RawSample*>(p); },
                  [](const void* p) { return RawHeader(*static_cast<const RawSample*>(p)); }, &RawSelf, true};
