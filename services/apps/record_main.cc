@@ -110,6 +110,7 @@ int main(int argc, char** argv) {
     writer.SetMeta("epoch_utc", sc.epoch_utc);
     writer.SetMeta("domain_id", std::to_string(runtime::EffectiveDomainId(sc)));
     writer.SetMeta("idl", kSatsimIdl);
+    writer.SetMeta("readers", best_effort ? "best_effort" : "reliable");
     runtime::DdsOptions dds;
     dds.domain_id = runtime::EffectiveDomainId(sc);
     dds.participant_name = "satsim-record";

@@ -30,7 +30,11 @@ TEST(Recorder, RecordsEveryTopicWithPayloadsThatDecodeToTheTruth) {
   ASSERT_EQ(r.exit_code, 0) << r.output;
   const auto s = ReadJson(dir + "/run/summary.json");
   EXPECT_EQ(s["recording"]["complete"], true);
+  EXPECT_EQ(s["recording"]["lost_samples"], 0);
   const rec::RecordingReader db(dir + "/run/record.db");
+  // The launcher's recorder of a lockstep run listens best effort; the READY handshake makes it miss nothing.
+  EXPECT_EQ(db.Meta("readers"), "best_effort");
+  EXPECT_EQ(db.Meta("lost_samples"), "0");
   std::map<std::string, rec::TopicRow> topics;
   for (const auto& t : db.Topics()) topics[t.name] = t;
   for (const char* t : {"satsim/plant/truth", "satsim/plant/environment", "satsim/dev/magnetometer/meas",
