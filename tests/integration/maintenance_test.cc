@@ -59,8 +59,8 @@ TEST(Maintenance, ClosedLoopOverDdsKeepsTheOrbitLikeTheLibraryLoopAndLikeOneProc
   // The thruster's own accounting, the truth's mass and the FSW's commands agree.
   EXPECT_NEAR(m["thruster_propellant_used_kg"].get<double>(), m["propellant_kg"].get<double>(), 1e-6);
   EXPECT_NEAR(m["thruster_on_time_s"].get<double>(), m["fsw_commanded_burn_time_s"].get<double>(), 1e-3);
-  // Long steps: far fewer steps than hours of a year plus the minutes of the burns.
-  EXPECT_LT(s["steps"].get<int>(), 8766 + 600 + 5000);
+  // Long steps: the hours of a year plus the burns' minutes and the telecommands' times, nothing more.
+  EXPECT_LT(s["steps"].get<int>(), 8767 + 1000);
   EXPECT_TRUE(std::filesystem::exists(dir + "/dds/plots/fig7_14_maintenance.png"));
   EXPECT_TRUE(std::filesystem::exists(dir + "/dds/record.db"));
 

@@ -61,7 +61,7 @@ class GroundStationNode final : public Node {
       Plan(ctx, cycle_ns);
       next_cycle_ns_ += cycle_ns;
     }
-    int64_t next = ctx.t_ns + contact_ns_;
+    int64_t next = (ctx.t_ns / contact_ns_ + 1) * contact_ns_;   // contacts on a fixed grid
     if (setup_.planner != "none") next = std::min(next, next_cycle_ns_);
     return next;
   }

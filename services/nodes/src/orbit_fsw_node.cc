@@ -113,10 +113,10 @@ class OrbitFswNode final : public Node {
     st.mode(burn ? msg::FSW_ORBIT_BURN : msg::FSW_STANDBY);
     st.measurements_received(fixes_ += fix_valid);
     status_out_->Write(st);
-    if (report) {
-      Telemetry(fix_valid);
-      next_telemetry_ns_ = ctx.t_ns + telemetry_ns_;
-    }
+    if (report) Telemetry(fix_valid);
+    // The periodic telemetry keeps its grid (multiples of the period) whatever else made this step, so that
+    // it falls on the plant's steps and adds none of its own.
+    if (ctx.t_ns >= next_telemetry_ns_) next_telemetry_ns_ = (ctx.t_ns / telemetry_ns_ + 1) * telemetry_ns_;
     return std::min(exec_.NextWake(), next_telemetry_ns_);
   }
 
