@@ -55,7 +55,7 @@ class GroundStationNode final : public Node {
   int64_t Step(const StepContext& ctx) override {
     for (const auto& a : acks_->samples()) OnAck(a);
     for (const auto& t : telemetry_->samples()) OnTelemetry(t);
-    for (const auto& tc : uplink_->samples()) Relay(tc, ctx);
+    for (const auto& tc : uplink_->samples()) Relay(tc);
     const int64_t cycle_ns = static_cast<int64_t>(std::llround(setup_.cycle * 1e9));
     if (setup_.planner != "none" && ctx.t_ns >= next_cycle_ns_) {
       Plan(ctx, cycle_ns);
@@ -113,7 +113,7 @@ class GroundStationNode final : public Node {
     have_orbit_ = true;
   }
 
-  void Relay(const msg::Telecommand& in, const StepContext& ctx) {
+  void Relay(const msg::Telecommand& in) {
     msg::Telecommand tc = in;
     spdlog::info("ground: relaying operator telecommand #{} ({}) from '{}' for t = {:.1f} s", tc.sequence_number(),
                  fsw::TcName(static_cast<int32_t>(tc.command())), in.header().source_node().to_string(),
@@ -122,7 +122,6 @@ class GroundStationNode final : public Node {
     ++relayed_;
     // The planner's numbering continues above what was relayed (the FSW refuses a number not above the last).
     next_sequence_ = std::max(next_sequence_, tc.sequence_number() + 1);
-    (void)ctx;
   }
 
   void Plan(const StepContext& ctx, int64_t cycle_ns) {
