@@ -166,12 +166,9 @@ int Plan(const std::string& scenario_path, double t0, double t1, const std::stri
   j["epoch_utc"] = o.sc.epoch_utc;
   j["from_s"] = t0;
   j["to_s"] = t1;
-  double dv = 0, propellant = 0, mass = prop.state().mass;
+  const ground::BurnsCost cost = ground::CostOfBurns(in_window, cfg.thrust, cfg.isp, prop.state().mass);
+  const double dv = cost.total_dv, propellant = cost.propellant;
   for (const auto& b : in_window) {
-    const auto cost = ground::BurnCostOf(b.dv, cfg.thrust, cfg.isp, mass);
-    mass -= cost.propellant;
-    dv += std::abs(b.dv);
-    propellant += cost.propellant;
     j["burns"].push_back({{"t_start_s", b.t_start}, {"duration_s", b.duration}, {"dv_mps", b.dv},
                           {"at_apogee", b.at_apogee}, {"attitude", b.attitude}, {"rule", b.rule},
                           {"predicted_hp_km", b.predicted_hp_km}});

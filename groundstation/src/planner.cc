@@ -59,6 +59,18 @@ OrbitSample NodeSample(const plant::OrbitEventRecord& ev, double raan_ref, doubl
 }
 }  // namespace
 
+BurnsCost CostOfBurns(const std::vector<PlannedBurn>& burns, double thrust, double isp, double m0) {
+  BurnsCost c;
+  double mass = m0;
+  for (const auto& b : burns) {
+    const BurnCost one = BurnCostOf(b.dv, thrust, isp, mass);
+    mass -= one.propellant;
+    c.total_dv += std::abs(b.dv);
+    c.propellant += one.propellant;
+  }
+  return c;
+}
+
 OrbitSample NodeSample(const plant::OrbitEventRecord& node, const MaintenanceReference& ref) {
   return NodeSample(node, ref.raan_ref, ref.rate, ref.t_ref);
 }

@@ -412,35 +412,20 @@ class ThrusterNode final : public DeviceNode {
   // Every step: the interval just ended is accounted with the valves as they were over it (the plant
   // held this device's last actuation), then the actuation for the coming interval is written.
   void AccountLastInterval(const StepContext& ctx) {
-    if (last_t_ns_ >= 0 && ctx.t_ns > last_t_ns_) {
-      const double t0 = last_t_ns_ * 1e-9, dt = (ctx.t_ns - last_t_ns_) * 1e-9;
-      for (size_t i = 0; i < models_.size(); ++i) {
-        if (i > 0) models_[i]->set_propellant_mass(models_[i - 1]->propellant_mass());
-        models_[i]->Output(t0, dt);
-      }
-      for (auto& m : models_) m->set_propellant_mass(models_.back()->propellant_mass());
-    }
+    if (last_t_ns_ >= 0 && ctx.t_ns > last_t_ns_) DrawFromTank(last_t_ns_ * 1e-9, (ctx.t_ns - last_t_ns_) * 1e-9);
     last_t_ns_ = ctx.t_ns;
   }
 
   int64_t StepEvery(const StepContext& ctx) {
-    Vector3d force_B = Vector3d::Zero(), moment_point_B = Vector3d::Zero();
-    double thrust_sum = 0, mass_flow = 0;
-    uint32_t open_mask = 0;
+    std::vector<devices::ThrusterOutput> each;
     int64_t next = kNever;
-    for (size_t i = 0; i < models_.size(); ++i) {
-      auto& m = *models_[i];
-      m.Settle(ctx.t());
-      const double f = m.thrust_now();
-      force_B += f * m.config().u_thrust_B;
-      moment_point_B += f * m.config().p_BT_B;
-      thrust_sum += f;
-      mass_flow += m.mass_flow_now();
-      if (m.valve_open()) open_mask |= 1u << i;
-      const double change = m.NextChange(ctx.t());
+    for (auto& m : models_) {
+      m->Settle(ctx.t());
+      each.push_back({m->thrust_now(), m->mass_flow_now()});
+      const double change = m->NextChange(ctx.t());
       if (std::isfinite(change)) next = std::min(next, std::max(ctx.t_ns + 1, static_cast<int64_t>(std::ceil(change * 1e9))));
     }
-    Publish(force_B, moment_point_B, thrust_sum, mass_flow, open_mask);
+    Publish(each);
     return next;
   }
 
@@ -453,27 +438,35 @@ class ThrusterNode final : public DeviceNode {
         next = std::max(ctx.t_ns + 1, static_cast<int64_t>(std::ceil(change * 1e9)));
       }
     }
-    // One tank: each valve draws from what the ones before it left.
+    Publish(DrawFromTank(ctx.t(), (next - ctx.t_ns) * 1e-9));
+    return next;
+  }
+
+  // One tank: each valve draws over [t, t + dt) from what the ones before it left; then all hold the rest.
+  std::vector<devices::ThrusterOutput> DrawFromTank(double t, double dt) {
+    std::vector<devices::ThrusterOutput> each;
+    for (size_t i = 0; i < models_.size(); ++i) {
+      if (i > 0) models_[i]->set_propellant_mass(models_[i - 1]->propellant_mass());
+      each.push_back(models_[i]->Output(t, dt));
+    }
+    for (auto& m : models_) m->set_propellant_mass(models_.back()->propellant_mass());
+    return each;
+  }
+
+  // The set's resultant (thrust |F| along F/|F|, the thrust-weighted mean point) and its status, from each
+  // thruster's thrust and flow over the coming interval.
+  void Publish(const std::vector<devices::ThrusterOutput>& each) {
     Vector3d force_B = Vector3d::Zero(), moment_point_B = Vector3d::Zero();
     double thrust_sum = 0, mass_flow = 0;
     uint32_t open_mask = 0;
     for (size_t i = 0; i < models_.size(); ++i) {
-      auto& m = *models_[i];
-      if (i > 0) m.set_propellant_mass(models_[i - 1]->propellant_mass());
-      const devices::ThrusterOutput o = m.Output(ctx.t(), (next - ctx.t_ns) * 1e-9);
-      force_B += o.thrust * m.config().u_thrust_B;
-      moment_point_B += o.thrust * m.config().p_BT_B;
-      thrust_sum += o.thrust;
-      mass_flow += o.mass_flow;
-      if (m.valve_open()) open_mask |= 1u << i;
+      const auto& c = models_[i]->config();
+      force_B += each[i].thrust * c.u_thrust_B;
+      moment_point_B += each[i].thrust * c.p_BT_B;
+      thrust_sum += each[i].thrust;
+      mass_flow += each[i].mass_flow;
+      if (models_[i]->valve_open()) open_mask |= 1u << i;
     }
-    for (auto& m : models_) m->set_propellant_mass(models_.back()->propellant_mass());
-    Publish(force_B, moment_point_B, thrust_sum, mass_flow, open_mask);
-    return next;
-  }
-
-  void Publish(const Vector3d& force_B, const Vector3d& moment_point_B, double thrust_sum, double mass_flow,
-               uint32_t open_mask) {
     msg::ThrusterActuation a;
     a.thrust(force_B.norm());
     a.mass_flow(mass_flow);

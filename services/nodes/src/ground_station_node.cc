@@ -12,7 +12,6 @@
 
 #include "maintenance_nodes.h"
 #include "satsim/fsw/telecommands.h"
-#include "satsim/ground/burn_effects.h"
 #include "satsim/ground/telecommand_plan.h"
 #include "satsim/nodes/registry.h"
 #include "satsim/plant/constants.h"
@@ -147,12 +146,9 @@ class GroundStationNode final : public Node {
     const auto frames = ground::BurnsToTelecommands(burns, next_sequence_, setup_.settle);
     msg::CorrectionPlan plan;
     plan.plan_id(static_cast<uint32_t>(plans_));
-    double dv = 0, propellant = 0, mass = s.mass;
+    const ground::BurnsCost cost = ground::CostOfBurns(burns, setup_.config.thrust, setup_.config.isp, s.mass);
+    const double dv = cost.total_dv, propellant = cost.propellant;
     for (const auto& b : burns) {
-      const auto cost = ground::BurnCostOf(b.dv, setup_.config.thrust, setup_.config.isp, mass);
-      mass -= cost.propellant;
-      dv += std::abs(b.dv);
-      propellant += cost.propellant;
       spdlog::info("ground: plan {}: burn at t = {:.0f} s ({:.2f} days), {:.0f} s, dv {:+.3f} m/s, attitude {}, rule '{}'",
                    plans_, b.t_start, b.t_start / 86400, b.duration, b.dv, b.attitude, b.rule);
     }

@@ -77,7 +77,6 @@ class OrbitFswNode final : public Node {
                      fsw::TcName(static_cast<int32_t>(tc.command())), tc.exec_time_ns() * 1e-9, exec_.queue().pending());
       } else {
         spdlog::warn("fsw: NACK #{}: {}", r.sequence_number, r.reason);
-        ++nacks_;
       }
       Ack(r);
       report = true;
@@ -173,7 +172,7 @@ class OrbitFswNode final : public Node {
   Vector3d p_N_ = Vector3d::Zero(), v_N_ = Vector3d::Zero();
   double propellant_ = 0;
   bool have_propellant_ = false;
-  uint64_t fixes_ = 0, nacks_ = 0, nacks_other_ = 0, attitude_commands_ = 0;
+  uint64_t fixes_ = 0, nacks_other_ = 0, attitude_commands_ = 0;   // nacks_other_: frames for another spacecraft
   Input<msg::Telecommand>* tc_;
   Input<msg::GnssMeasurement>* gnss_;
   Input<msg::ThrusterStatus>* thruster_;

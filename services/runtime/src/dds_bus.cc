@@ -167,8 +167,10 @@ class DdsWriter final : public BusWriter {
 
 class DdsReader final : public BusReader, public DataReaderListener {
  public:
-  DdsReader(Bus& bus, const TypeOps& type, SampleSink* sink)
-      : bus_(bus), type_(type), sink_(sink), scratch_(type.create()) {}
+  // count_gaps: a best-effort reader (a tap) counts what it missed; a reliable one misses nothing, and the
+  // lockstep readers skip the bookkeeping.
+  DdsReader(Bus& bus, const TypeOps& type, SampleSink* sink, bool count_gaps)
+      : bus_(bus), type_(type), sink_(sink), scratch_(type.create()), count_gaps_(count_gaps) {}
   ~DdsReader() override {
     if (r_) {
       r_->set_listener(nullptr);
@@ -189,12 +191,14 @@ class DdsReader final : public BusReader, public DataReaderListener {
     std::lock_guard<std::mutex> lock(take_mutex_);
     while (reader->take_next_sample(scratch_, &info) == ReturnCode_t::RETCODE_OK) {
       // Gaps in a writer's sequence numbers: samples this reader never got (best-effort readers only).
-      const auto& id = info.sample_identity;
-      const uint64_t seq = id.sequence_number().to64long();
-      auto [it, first] = last_seq_.try_emplace(id.writer_guid(), seq);
-      if (!first) {
-        if (seq > it->second + 1) lost_ += seq - it->second - 1;
-        if (seq > it->second) it->second = seq;
+      if (count_gaps_) {
+        const auto& id = info.sample_identity;
+        const uint64_t seq = id.sequence_number().to64long();
+        auto [it, first] = last_seq_.try_emplace(id.writer_guid(), seq);
+        if (!first) {
+          if (seq > it->second + 1) lost_ += seq - it->second - 1;
+          if (seq > it->second) it->second = seq;
+        }
       }
       if (info.valid_data) {
         sink_->OnSample(scratch_);
@@ -213,6 +217,7 @@ class DdsReader final : public BusReader, public DataReaderListener {
   SampleSink* sink_;
   void* scratch_;
   std::mutex take_mutex_;
+  bool count_gaps_;
   std::map<eprosima::fastrtps::rtps::GUID_t, uint64_t> last_seq_;
   std::atomic<uint64_t> lost_{0};
   Subscriber* sub_ = nullptr;
@@ -301,11 +306,11 @@ std::unique_ptr<BusWriter> DdsBus::CreateWriter(const std::string& topic, const 
 std::unique_ptr<BusReader> DdsBus::CreateReader(const std::string& topic, const TypeOps& type, QosKind qos,
                                                 SampleSink* sink) {
   Topic* t = GetTopic(topic, type);
-  auto reader = std::make_unique<DdsReader>(*this, type, sink);
   DataReaderQos rq = ReaderQos(qos, options_.paced);
   if (options_.tap && qos != QosKind::kState) {
     rq.reliability().kind = BEST_EFFORT_RELIABILITY_QOS;
   }
+  auto reader = std::make_unique<DdsReader>(*this, type, sink, rq.reliability().kind == BEST_EFFORT_RELIABILITY_QOS);
   if (type.raw) {
     rq.expects_inline_qos(true);   // keyed topics read raw: the key hash comes inline
   }

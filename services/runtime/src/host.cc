@@ -411,7 +411,7 @@ bool Host::RunNode(Entry& e, uint64_t k, int64_t t_ns, int64_t prev_t_ns, bool p
     const bool now = step < k || (step == k && p < c && !entries_[p].lookahead);
     return now ? InputBase::kDeliver : InputBase::kKeep;
   };
-  // An external input: samples from outside the scenario are delivered as they come (logged once).
+  // An external input: samples from outside the scenario are delivered at this step (not logged as unknown).
   const auto eligible_external = [&](const std::string& source, uint64_t step) {
     return IndexOf(source) >= 0 ? eligible(source, step) : InputBase::kDeliver;
   };

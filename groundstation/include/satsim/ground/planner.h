@@ -61,6 +61,14 @@ struct OrbitSample {
   double t_apogee = 0, t_next_perigee = 0;   // [s] of this revolution
 };
 
+// The cost of a series of burns flown in order: the sum of |dv| [m/s] and the propellant [kg] (the rocket
+// equation from the mass each burn starts with).
+struct BurnsCost {
+  double total_dv = 0;
+  double propellant = 0;
+};
+BurnsCost CostOfBurns(const std::vector<PlannedBurn>& burns, double thrust, double isp, double m0);
+
 // What the RAAN-drift deviation is counted from, as the maintenance takes it: the RAAN and time of the
 // first ascending node after the start, and the nominal drift (cfg.nominal_raan_rate, else the mean drift
 // of the first 30 days without corrections: J2..J6 and the Sun and Moon together).
