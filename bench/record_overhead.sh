@@ -27,6 +27,8 @@ print("steps per run      :", rec[0]["steps"])
 print("recorded   steps/s :", " ".join(f"{x:.0f}" for x in r), f"  median {statistics.median(r):.0f}")
 print("unrecorded steps/s :", " ".join(f"{x:.0f}" for x in u), f"  median {statistics.median(u):.0f}")
 print(f"slowdown (median)  : {100 * (1 - statistics.median(r) / statistics.median(u)):.1f} %")
+pairs = [100 * (1 - a / b) for a, b in zip(r, u)]
+print("slowdown per pair  :", " ".join(f"{x:.1f}" for x in pairs), f"  median {statistics.median(pairs):.1f} %")
 msgs = [sqlite3.connect(f"{work}/rec{i}/record.db").execute("select count(*) from messages").fetchone()[0] for i in range(1, n + 1)]
 print("messages recorded  :", " ".join(map(str, msgs)))
 print("lost samples       :", " ".join(str(s.get("recording", {}).get("lost_samples", "?")) for s in rec))

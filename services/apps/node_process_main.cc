@@ -60,12 +60,15 @@ int SATSIM_NODE_MAIN(int argc, char** argv) {
     dds.server_host = scenario.dds.server_host;
     dds.server_port = scenario.dds.server_port;
     dds.paced = scenario.mode == runtime::TimeMode::kPaced;
+    // The launcher's recorder reads a tap of every process in lockstep runs (docs/recording.md).
+    if (const char* tap = std::getenv("SATSIM_RECORD_TAP"); tap && std::string(tap) == "1") dds.tap_process = process;
     runtime::DdsBus bus(dds);
     runtime::HostOptions options{process, out_dir};
     // The launcher says how many recorders read the run (satsim-record): the host waits for them at start.
     if (const char* rec = std::getenv("SATSIM_RECORDERS")) options.recorders = std::atoi(rec);
     runtime::Host host(scenario, nodes::MakeAllNodes(scenario), local, bus, options);
     const int rc = host.Run();
+    bus.FinishTap(15);   // the tap's last batch reaches the recorder before the process ends
     host.WriteStatus(rc);
     spdlog::info("exit {}", rc);
     return rc;

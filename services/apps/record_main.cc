@@ -1,12 +1,15 @@
 // satsim-record: records every topic of a run into one SQLite file (docs/recording.md).
-//   satsim-record --scenario S.yaml --out DIR/record.db [--commit-period-s 0.2] [--best-effort]
+//   satsim-record --scenario S.yaml --out DIR/record.db [--commit-period-s 0.2] [--best-effort | --taps]
 // The topics and their types come from the scenario's nodes (their declared outputs) and the step
 // protocol. Each sample is read in its raw form (runtime/raw_type.h: the CDR bytes as sent, never
-// deserialized) and stored with its header fields; a writer thread
+// deserialized) and stored with its header fields. With --taps (the launcher's lockstep runs) the samples
+// come instead from every node process's recording tap (satsim/record/tap/<process>: batches of the
+// samples each process wrote, as serialized on the bus). The main loop
 // commits every commit period, so a recorder killed with SIGKILL leaves a file that lacks at most
 // that period. SIGTERM or SIGINT: the last samples are committed and the file is closed.
 #include <CLI/CLI.hpp>
 #include <spdlog/spdlog.h>
+#include <sched.h>
 #include <sys/prctl.h>
 #include <sys/resource.h>
 #include <unistd.h>
@@ -16,6 +19,7 @@
 #include <csignal>
 #include <deque>
 #include <map>
+#include <set>
 #include <thread>
 
 #include "../recorder/recording.h"
@@ -37,6 +41,8 @@ void OnSignal(int) { g_stop = true; }
 struct Queue {
   std::mutex mutex;
   std::deque<recorder::MessageRow> rows;
+  // Tapped samples of topics the scenario does not declare: the main loop adds their topics first.
+  std::deque<std::pair<recorder::TopicRow, recorder::MessageRow>> new_topic_rows;
 };
 
 // Samples arrive as their CDR bytes (the raw form of the type): stored verbatim.
@@ -67,6 +73,69 @@ class RecordingSink final : public runtime::SampleSink {
   bool step_begin_;
 };
 
+// The taps' batches: unpacked into rows; gaps in a process's batches are counted as lost samples.
+class TapSink final : public runtime::SampleSink {
+ public:
+  TapSink(const std::map<std::string, int64_t>* topic_ids, Queue* q) : topic_ids_(topic_ids), queue_(q) {}
+  void OnSample(const void* sample) override {
+    const auto& b = *static_cast<const msg::TapBatch*>(sample);
+    const std::string process = b.header().source_node().to_string();
+    std::lock_guard<std::mutex> lock(queue_->mutex);
+    uint64_t& seen = samples_seen_[process];
+    if (b.first_sample() > seen) {
+      lost_ += b.first_sample() - seen;
+      spdlog::warn("tap of process '{}': samples {}..{} never arrived", process, seen, b.first_sample() - 1);
+    }
+    seen = b.first_sample() + b.samples().size();
+    if (b.last()) finished_.insert(process);
+    for (const auto& t : b.samples()) {
+      recorder::MessageRow row;
+      runtime::RawSample raw{t.cdr()};
+      const runtime::SampleHeader h = runtime::RawHeader(raw);
+      row.sim_time_ns = h.sim_time_ns;
+      row.step = h.step;
+      row.source_node = h.source_node;
+      row.recv_wall_ns = t.wall_ns();   // the write's wall time, in the writing process
+      row.payload = std::move(raw.cdr);
+      if (t.topic() >= b.topics().size()) {
+        ++lost_;
+        spdlog::error("tap of process '{}': a sample names topic {} of {}: dropped", process, t.topic(), b.topics().size());
+        continue;
+      }
+      const msg::TapTopic& topic = b.topics()[t.topic()];
+      if (topic.topic() == topics::kStepBegin) g_run_started = true;
+      auto it = topic_ids_->find(topic.topic());
+      if (it != topic_ids_->end()) {
+        row.topic_id = it->second;
+        queue_->rows.push_back(std::move(row));
+      } else {
+        recorder::TopicRow tr{0, topic.topic(), topic.type_name(), recorder::TypeDescription(topic.type_name()), topic.qos()};
+        queue_->new_topic_rows.emplace_back(std::move(tr), std::move(row));
+      }
+    }
+  }
+  uint64_t lost() {
+    std::lock_guard<std::mutex> lock(queue_->mutex);
+    return lost_;
+  }
+  // The processes whose final batch has not arrived.
+  std::vector<std::string> Unfinished(const std::vector<std::string>& processes) {
+    std::lock_guard<std::mutex> lock(queue_->mutex);
+    std::vector<std::string> out;
+    for (const auto& p : processes) {
+      if (!finished_.count(p)) out.push_back(p);
+    }
+    return out;
+  }
+
+ private:
+  const std::map<std::string, int64_t>* topic_ids_;
+  Queue* queue_;
+  std::map<std::string, uint64_t> samples_seen_;
+  std::set<std::string> finished_;
+  uint64_t lost_ = 0;
+};
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -77,12 +146,22 @@ int main(int argc, char** argv) {
   app.add_option("--scenario", scenario_path, "scenario YAML file")->required();
   app.add_option("--out", out, "the recording file (replaced)")->required();
   app.add_option("--commit-period-s", commit_period, "commit period [s]");
-  bool best_effort = false;
-  app.add_flag("--best-effort", best_effort,
-               "best-effort readers (a tap): the writers never wait for the recorder; what it misses is counted "
-               "(the launcher's choice for lockstep runs, whose loop paces the writers)");
+  bool best_effort = false, taps = false;
+  auto* be = app.add_flag("--best-effort", best_effort,
+                          "best-effort readers: the writers never wait for the recorder; what it misses is counted");
+  app.add_flag("--taps", taps,
+               "read the node processes' recording taps (satsim/record/tap/<process>) instead of their topics: the "
+               "launcher's choice for lockstep runs, whose processes it starts with SATSIM_RECORD_TAP=1")
+      ->excludes(be);
   CLI11_PARSE(app, argc, argv);
   runtime::InitLogging("satsim-record");
+  if (taps) {
+    // Nothing waits for a tap's recorder: it runs only on time the loop leaves idle (its batches wait for it
+    // in the writers' histories), so that it never takes a core from the lockstep loop.
+    sched_param idle{};
+    idle.sched_priority = 0;
+    if (sched_setscheduler(0, SCHED_IDLE, &idle) != 0) spdlog::debug("SCHED_IDLE refused: normal priority");
+  }
   std::signal(SIGTERM, OnSignal);
   std::signal(SIGINT, OnSignal);
   try {
@@ -110,7 +189,7 @@ int main(int argc, char** argv) {
     writer.SetMeta("epoch_utc", sc.epoch_utc);
     writer.SetMeta("domain_id", std::to_string(runtime::EffectiveDomainId(sc)));
     writer.SetMeta("idl", kSatsimIdl);
-    writer.SetMeta("readers", best_effort ? "best_effort" : "reliable");
+    writer.SetMeta("readers", taps ? "taps" : best_effort ? "best_effort" : "reliable");
     runtime::DdsOptions dds;
     dds.domain_id = runtime::EffectiveDomainId(sc);
     dds.participant_name = "satsim-record";
@@ -123,11 +202,26 @@ int main(int argc, char** argv) {
     Queue queue;
     std::vector<std::unique_ptr<RecordingSink>> sinks;
     std::vector<std::unique_ptr<runtime::BusReader>> readers;
+    std::vector<std::string> reader_topics;
+    std::map<std::string, int64_t> topic_ids;
     for (const auto& [name, tq] : topics) {
       recorder::TopicRow t{0, name, tq.first->type_name, recorder::TypeDescription(tq.first->type_name), runtime::QosKindName(tq.second)};
       const int64_t id = writer.AddTopic(t);
+      topic_ids[name] = id;
+      if (taps) continue;
       sinks.push_back(std::make_unique<RecordingSink>(id, &queue, name == topics::kStepBegin));
       readers.push_back(bus.CreateReader(name, tq.first->raw_ops(), tq.second, sinks.back().get()));
+      reader_topics.push_back(name);
+    }
+    TapSink tap_sink(&topic_ids, &queue);
+    if (taps) {
+      for (const auto& p : sc.Processes()) {
+        const std::string name = std::string(topics::kRecordTap) + "/" + p;
+        readers.push_back(bus.CreateReader(name, runtime::MessageTraits<msg::TapBatch>::Ops(), runtime::QosKind::kCommand,
+                                           &tap_sink));
+        reader_topics.push_back(name);
+        writers_of[name] = 1;
+      }
     }
     writer.Commit();
     // READY once every reader has matched every writer of its topic: the clock waits for it before step 0
@@ -137,8 +231,7 @@ int main(int argc, char** argv) {
                                          runtime::QosKind::kClock);
     {
       const auto deadline = Clock::now() + std::chrono::seconds(120);
-      std::vector<std::string> topic_names;
-      for (const auto& [name, tq] : topics) topic_names.push_back(name);
+      const std::vector<std::string>& topic_names = reader_topics;
       while (!g_stop) {
         std::string missing;
         for (size_t i = 0; i < readers.size(); ++i) {
@@ -178,13 +271,25 @@ int main(int argc, char** argv) {
         ready_writer->Write(&ready);
         last_ready = Clock::now();
       }
+      std::deque<std::pair<recorder::TopicRow, recorder::MessageRow>> new_topic_rows;
       {
         std::lock_guard<std::mutex> lock(queue.mutex);
         batch.swap(queue.rows);
+        new_topic_rows.swap(queue.new_topic_rows);
       }
-      if (!batch.empty()) last_arrival = Clock::now();
+      if (!batch.empty() || !new_topic_rows.empty()) last_arrival = Clock::now();
       for (const auto& r : batch) writer.Add(r);
       batch.clear();
+      for (auto& [topic, row] : new_topic_rows) {
+        auto it = topic_ids.find(topic.name);
+        if (it == topic_ids.end()) {
+          spdlog::info("tapped topic {} ({}) is not declared by the scenario's nodes: recorded too", topic.name,
+                       topic.type_name);
+          it = topic_ids.emplace(topic.name, writer.AddTopic(topic)).first;
+        }
+        row.topic_id = it->second;
+        writer.Add(row);
+      }
       if (std::chrono::duration<double>(Clock::now() - last_commit).count() >= commit_period) {
         writer.Commit();
         last_commit = Clock::now();
@@ -196,19 +301,37 @@ int main(int argc, char** argv) {
       if (g_stop) {
         if (stop_at == Clock::time_point{}) stop_at = Clock::now();
         const bool quiet = Clock::now() - last_arrival > std::chrono::milliseconds(500);
-        if (quiet || Clock::now() - stop_at > std::chrono::seconds(15)) break;
+        const bool taps_done = taps && tap_sink.Unfinished(sc.Processes()).empty();
+        if (quiet || taps_done || Clock::now() - stop_at > std::chrono::seconds(15)) break;
       }
       std::this_thread::sleep_for(std::chrono::milliseconds(5));
     }
-    uint64_t lost = 0;
+    uint64_t lost = tap_sink.lost();
     for (const auto& r : readers) lost += r->lost();
     readers.clear();
     {
       std::lock_guard<std::mutex> lock(queue.mutex);
       for (const auto& r : queue.rows) writer.Add(r);
       queue.rows.clear();
+      for (auto& [topic, row] : queue.new_topic_rows) {
+        auto it = topic_ids.find(topic.name);
+        if (it == topic_ids.end()) it = topic_ids.emplace(topic.name, writer.AddTopic(topic)).first;
+        row.topic_id = it->second;
+        writer.Add(row);
+      }
+      queue.new_topic_rows.clear();
     }
     writer.SetMeta("lost_samples", std::to_string(lost));
+    if (taps) {
+      // A process that ended without its final batch (killed, say): what it wrote last is not here.
+      std::string unfinished;
+      for (const auto& p : tap_sink.Unfinished(sc.Processes())) unfinished += (unfinished.empty() ? "" : " ") + p;
+      writer.SetMeta("taps_unfinished", unfinished);
+      if (!unfinished.empty()) {
+        spdlog::warn("the taps of process(es) {} sent no final batch: the recording may lack their last samples",
+                     unfinished);
+      }
+    }
     if (lost > 0) {
       spdlog::warn("{} samples never reached the recorder (gaps in the writers' sequence numbers): the recording "
                    "lacks them", lost);

@@ -405,14 +405,21 @@ int RunDistributed(const runtime::Scenario& sc, const std::string& dir_arg, cons
   recorder.executable = "satsim-record";
   if (record) {
     setenv("SATSIM_RECORDERS", "1", 1);
-    // Lockstep: the loop paces every writer, so the recorder listens best effort (a reliable recorder
-    // slowed the loop by a quarter; docs/recording.md) and counts what it misses (summary.json).
+    // Lockstep: every node process taps its own writes and ships them in batches to the recorder
+    // (SATSIM_RECORD_TAP), instead of the recorder reading every topic: a reader of every topic slowed
+    // the loop by a quarter or more (docs/recording.md). Paced runs: the recorder reads the topics.
     std::vector<std::string> rec_args = {"--scenario", scenario_path, "--out", dir + "/record.db"};
-    if (sc.mode == runtime::TimeMode::kLockstep) rec_args.push_back("--best-effort");
+    if (sc.mode == runtime::TimeMode::kLockstep) {
+      rec_args.push_back("--taps");
+      setenv("SATSIM_RECORD_TAP", "1", 1);
+    } else {
+      unsetenv("SATSIM_RECORD_TAP");
+    }
     recorder.pid = start("recorder", "satsim-record", rec_args, dir + "/logs/recorder.log");
     spdlog::info("started satsim-record (pid {}): {}/record.db", recorder.pid, dir);
   } else {
     unsetenv("SATSIM_RECORDERS");
+    unsetenv("SATSIM_RECORD_TAP");
   }
   std::vector<Child> children;
   for (const auto& process : sc.Processes()) {
@@ -537,12 +544,18 @@ int RunDistributed(const runtime::Scenario& sc, const std::string& dir_arg, cons
   o.error = error;
   if (record) {
     o.recording = {{"file", dir + "/record.db"}, {"exit_status", recorder.how}, {"complete", recorder.exit_code == 0}};
-    // The recorder's readers are best effort (a tap): what it missed, as it counted it.
+    // How the recorder read the run (taps | reliable), and what it missed, as it counted it.
     try {
       const recorder::RecordingReader rec(dir + "/record.db");
+      o.recording["readers"] = rec.Meta("readers");
       const std::string lost = rec.Meta("lost_samples");
       if (!lost.empty()) o.recording["lost_samples"] = std::stoull(lost);
       if (!lost.empty() && lost != "0") spdlog::warn("the recording lacks {} samples (recorder log)", lost);
+      const std::string unfinished = rec.Meta("taps_unfinished");
+      if (!unfinished.empty()) {
+        o.recording["taps_unfinished"] = unfinished;
+        spdlog::warn("the recording may lack the last samples of process(es) {} (no final tap batch)", unfinished);
+      }
     } catch (const std::exception&) {
       // A recorder that died leaves no count; its exit status says so.
     }

@@ -99,6 +99,9 @@ RecordingReader::RecordingReader(const std::string& path) : path_(path) {
   if (sqlite3_open_v2(path.c_str(), &db_, SQLITE_OPEN_READONLY, nullptr) != SQLITE_OK) {
     Fail(db_, path, "cannot open the recording");
   }
+  // Several processes open a recording at once (a replay node and the scenario checks of the others):
+  // whoever comes second waits for the first one's brief lock instead of failing with "database is locked".
+  sqlite3_busy_timeout(db_, 10000);
   // A truncated or foreign file: SQLite says "file is not a database" or "malformed" here.
   sqlite3_stmt* st = nullptr;
   if (sqlite3_prepare_v2(db_, "SELECT value FROM meta WHERE key = 'format_version'", -1, &st, nullptr) != SQLITE_OK) {
@@ -158,9 +161,9 @@ void RecordingReader::ForEach(int64_t topic_id, int64_t t0, int64_t t1,
   sqlite3_stmt* st = nullptr;
   const char* sql = topic_id > 0
                         ? "SELECT topic_id, sim_time_ns, step, source_node, recv_wall_ns, payload FROM messages "
-                          "WHERE topic_id = ?1 AND sim_time_ns BETWEEN ?2 AND ?3 ORDER BY sim_time_ns, id"
+                          "WHERE topic_id = ?1 AND sim_time_ns BETWEEN ?2 AND ?3 ORDER BY sim_time_ns, recv_wall_ns, id"
                         : "SELECT topic_id, sim_time_ns, step, source_node, recv_wall_ns, payload FROM messages "
-                          "WHERE ?1 = 0 AND sim_time_ns BETWEEN ?2 AND ?3 ORDER BY sim_time_ns, id";
+                          "WHERE ?1 = 0 AND sim_time_ns BETWEEN ?2 AND ?3 ORDER BY sim_time_ns, recv_wall_ns, id";
   if (sqlite3_prepare_v2(db_, sql, -1, &st, nullptr) != SQLITE_OK) Fail(db_, path_, "cannot read the messages");
   sqlite3_bind_int64(st, 1, topic_id);
   sqlite3_bind_int64(st, 2, t0);

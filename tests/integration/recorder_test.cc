@@ -32,9 +32,11 @@ TEST(Recorder, RecordsEveryTopicWithPayloadsThatDecodeToTheTruth) {
   EXPECT_EQ(s["recording"]["complete"], true);
   EXPECT_EQ(s["recording"]["lost_samples"], 0);
   const rec::RecordingReader db(dir + "/run/record.db");
-  // The launcher's recorder of a lockstep run listens best effort; the READY handshake makes it miss nothing.
-  EXPECT_EQ(db.Meta("readers"), "best_effort");
+  // The launcher's recorder of a lockstep run reads the node processes' taps, and every tap's final batch came.
+  EXPECT_EQ(db.Meta("readers"), "taps");
+  EXPECT_EQ(s["recording"]["readers"], "taps");
   EXPECT_EQ(db.Meta("lost_samples"), "0");
+  EXPECT_EQ(db.Meta("taps_unfinished"), "");
   std::map<std::string, rec::TopicRow> topics;
   for (const auto& t : db.Topics()) topics[t.name] = t;
   for (const char* t : {"satsim/plant/truth", "satsim/plant/environment", "satsim/dev/magnetometer/meas",

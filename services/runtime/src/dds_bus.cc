@@ -1,4 +1,3 @@
-#include <atomic>
 #include "satsim/runtime/dds_bus.h"
 
 #include <fastdds/dds/domain/DomainParticipant.hpp>
@@ -18,9 +17,18 @@
 #include <arpa/inet.h>
 #include <unistd.h>
 
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <condition_variable>
 #include <cstdlib>
 #include <mutex>
 #include <stdexcept>
+#include <thread>
+#include <vector>
+
+#include "satsim/runtime/message_traits.h"
+#include "satsim/runtime/topics.h"
 
 #ifndef SATSIM_INSTALLED_PROFILE
 #define SATSIM_INSTALLED_PROFILE ""
@@ -139,13 +147,165 @@ DataReaderQos ReaderQos(QosKind kind, bool paced) {
   return q;
 }
 
+}  // namespace
+
+// The recording tap of a node process (DdsOptions::tap_process): the writers hand it a copy of each sample
+// as serialized; a thread of its own writes what has gathered as one TapBatch every period.
+class DdsBus::Tap {
+ public:
+  struct Source {   // one tapped writer's topic, and its index in the batches' topic lists
+    std::string topic, type_name, qos;
+    uint16_t index = 0;
+  };
+  Tap(std::unique_ptr<BusWriter> writer, std::string process, double period_s)
+      : writer_(std::move(writer)), process_(std::move(process)),
+        period_(std::chrono::duration_cast<std::chrono::steady_clock::duration>(std::chrono::duration<double>(period_s))),
+        thread_([this] { Loop(); }) {}
+  ~Tap() { Finish(1.0); }
+
+  // A tapped writer's topic (a topic two writers share is listed once).
+  std::unique_ptr<Source> AddSource(const std::string& topic, const char* type_name, QosKind qos) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    auto source = std::make_unique<Source>(Source{topic, type_name, QosKindName(qos), 0});
+    auto it = std::find_if(topics_.begin(), topics_.end(), [&](const msg::TapTopic& t) { return t.topic() == topic; });
+    source->index = static_cast<uint16_t>(it - topics_.begin());
+    if (it == topics_.end()) {
+      msg::TapTopic t;
+      t.topic(topic);
+      t.type_name(type_name);
+      t.qos(source->qos);
+      topics_.push_back(t);
+    }
+    return source;
+  }
+
+  // On the writer's thread, right after its write: the copy waits in memory for the next batch.
+  void Add(const Source* source, const uint8_t* cdr, uint32_t length) {
+    Captured c{source->index, std::chrono::duration_cast<std::chrono::nanoseconds>(
+                           std::chrono::system_clock::now().time_since_epoch()).count(),
+               std::vector<uint8_t>(cdr, cdr + length)};
+    // As the readers get it: the RTPS layer pads a payload with zeros to a multiple of 4 bytes.
+    c.cdr.resize((length + 3u) & ~3u, 0);
+    std::lock_guard<std::mutex> lock(mutex_);
+    pending_.push_back(std::move(c));
+  }
+
+  // The final batch, then the recorder's acknowledgement of every batch.
+  bool Finish(double timeout_s) {
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      if (finished_) return acknowledged_;
+      finished_ = true;
+    }
+    cv_.notify_all();
+    if (thread_.joinable()) thread_.join();
+    acknowledged_ = writer_->matched() == 0 || writer_->Flush(timeout_s);   // no recorder left: nothing to wait for
+    if (!acknowledged_) {
+      spdlog::warn("recording tap: the recorder has not acknowledged every batch of process '{}' within {:.0f} s "
+                   "(is satsim-record running?)", process_, timeout_s);
+    }
+    return acknowledged_;
+  }
+
+ private:
+  struct Captured {
+    uint16_t topic;
+    int64_t wall_ns;
+    std::vector<uint8_t> cdr;
+  };
+
+  void Loop() {
+    std::unique_lock<std::mutex> lock(mutex_);
+    while (!finished_) {
+      cv_.wait_for(lock, period_, [this] { return finished_; });
+      const bool last = finished_;
+      // Samples written before the recorder has matched the tap (start-up) wait for it: a batch written
+      // to nobody would be lost.
+      // (Only until the first match: a recorder that ends later leaves the batches to nobody, and no
+      // process keeps a run's samples in memory.)
+      if (!last && !matched_once_) {
+        if (writer_->matched() == 0) continue;
+        matched_once_ = true;
+      }
+      std::vector<Captured> batch;
+      batch.swap(pending_);
+      lock.unlock();
+      if (!batch.empty() || last) Ship(batch, last);
+      lock.lock();
+    }
+  }
+
+  void Ship(std::vector<Captured>& captured, bool last) {
+    msg::TapBatch b;
+    b.spacecraft_id(0);
+    b.header().source_node(process_);
+    b.batch_seq(batches_++);
+    b.first_sample(samples_);
+    b.last(last);
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      b.topics(topics_);
+    }
+    b.samples().reserve(captured.size());
+    for (auto& c : captured) {
+      msg::TappedSample t;
+      t.topic(c.topic);
+      t.wall_ns(c.wall_ns);
+      t.cdr(std::move(c.cdr));
+      b.samples().push_back(std::move(t));
+    }
+    if (!b.samples().empty()) {
+      RawSample last_raw{b.samples().back().cdr()};
+      const SampleHeader h = RawHeader(last_raw);
+      b.header().sim_time_ns(h.sim_time_ns);
+      b.header().step(h.step);
+    }
+    samples_ += captured.size();
+    try {
+      writer_->Write(&b);
+    } catch (const std::exception& e) {
+      spdlog::error("recording tap of process '{}': {} ({} samples not recorded)", process_, e.what(), captured.size());
+    }
+  }
+
+  std::unique_ptr<BusWriter> writer_;
+  const std::string process_;
+  const std::chrono::steady_clock::duration period_;
+  std::mutex mutex_;
+  std::condition_variable cv_;
+  std::vector<Captured> pending_;
+  std::vector<msg::TapTopic> topics_;
+  bool finished_ = false;
+  bool matched_once_ = false;
+  bool acknowledged_ = true;
+  uint64_t batches_ = 0, samples_ = 0;
+  std::thread thread_;   // last: starts once the rest is built
+};
+
+namespace {
+
 class DdsWriter final : public BusWriter {
  public:
-  DdsWriter(Publisher* pub, DataWriter* w) : pub_(pub), w_(w) {}
+  // tap: the process's recording tap, or nullptr; source: this writer's topic as the tap reports it.
+  DdsWriter(Publisher* pub, DataWriter* w, DdsBus::Tap* tap = nullptr, std::unique_ptr<DdsBus::Tap::Source> source = {})
+      : pub_(pub), w_(w), tap_(tap), source_(std::move(source)) {
+    if (tap_) type_ = w_->get_type();
+  }
   ~DdsWriter() override { pub_->delete_datawriter(w_); }
   void Write(const void* sample) override {
     if (!w_->write(const_cast<void*>(sample))) {
       throw std::runtime_error("DDS write failed on topic " + w_->get_topic()->get_name());
+    }
+    if (tap_) {
+      // The same serialization the write did: the tap's copy is the sample as the readers got it.
+      void* data = const_cast<void*>(sample);
+      const uint32_t size = type_->getSerializedSizeProvider(data)();
+      if (scratch_.max_size < size) scratch_.reserve(size);
+      scratch_.length = 0;
+      if (!type_->serialize(data, &scratch_)) {
+        throw std::runtime_error("the recording tap cannot serialize a sample of topic " + source_->topic);
+      }
+      tap_->Add(source_.get(), scratch_.data, scratch_.length);
     }
   }
   bool Flush(double timeout_s) override {
@@ -163,6 +323,10 @@ class DdsWriter final : public BusWriter {
  private:
   Publisher* pub_;
   DataWriter* w_;
+  DdsBus::Tap* tap_;
+  std::unique_ptr<DdsBus::Tap::Source> source_;
+  TypeSupport type_;
+  eprosima::fastrtps::rtps::SerializedPayload_t scratch_;
 };
 
 class DdsReader final : public BusReader, public DataReaderListener {
@@ -261,9 +425,18 @@ DdsBus::DdsBus(const DdsOptions& given) : options_(WithEnvironment(given)) {
   subscriber_ = participant_->create_subscriber(SUBSCRIBER_QOS_DEFAULT);
   spdlog::debug("DDS participant '{}' on domain {} ({} discovery)", options.participant_name, options.domain_id,
                 options.discovery);
+  if (!options.tap_process.empty()) {
+    // Reliable, kept until acknowledged: the recorder reads every batch (and the loop never waits for it).
+    auto w = CreateWriter(std::string(topics::kRecordTap) + "/" + options.tap_process,
+                          MessageTraits<msg::TapBatch>::Ops(), QosKind::kCommand);
+    tap_ = std::make_unique<Tap>(std::move(w), options.tap_process, options.tap_period_s);
+  }
 }
 
+bool DdsBus::FinishTap(double timeout_s) { return tap_ ? tap_->Finish(timeout_s) : true; }
+
 DdsBus::~DdsBus() {
+  tap_.reset();
   if (participant_) {
     participant_->delete_contained_entities();
     DomainParticipantFactory::get_instance()->delete_participant(participant_);
@@ -300,7 +473,8 @@ std::unique_ptr<BusWriter> DdsBus::CreateWriter(const std::string& topic, const 
   Topic* t = GetTopic(topic, type);
   DataWriter* w = publisher_->create_datawriter(t, WriterQos(qos, options_.paced), nullptr, StatusMask::none());
   if (!w) throw std::runtime_error("cannot create DDS writer on " + topic);
-  return std::make_unique<DdsWriter>(publisher_, w);
+  if (!tap_) return std::make_unique<DdsWriter>(publisher_, w);
+  return std::make_unique<DdsWriter>(publisher_, w, tap_.get(), tap_->AddSource(topic, type.type_name, qos));
 }
 
 std::unique_ptr<BusReader> DdsBus::CreateReader(const std::string& topic, const TypeOps& type, QosKind qos,

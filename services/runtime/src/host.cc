@@ -274,8 +274,9 @@ void Host::CreateEndpoints() {
 }
 
 bool Host::WaitMatched() {
-  // A recorder (satsim-record) reads every topic: wait for it too, so that it misses nothing.
-  if (options_.recorders > 0 && !recorders_added_) {
+  // A recorder (satsim-record) reads every topic: wait for it too, so that it misses nothing. (A tapped
+  // bus's recorder reads the tap instead; its READY says it has matched every process's tap.)
+  if (options_.recorders > 0 && !recorders_added_ && !bus_.tapped()) {
     for (auto& s : expected_writers_) s.expected += options_.recorders;
     recorders_added_ = true;
   }

@@ -85,6 +85,9 @@ class Bus {
   virtual std::unique_ptr<BusReader> CreateReader(const std::string& topic, const TypeOps& type, QosKind qos,
                                                   SampleSink* sink) = 0;
   virtual bool distributed() const = 0;
+  // Whether a recording tap copies what this bus's writers write (DdsOptions::tap_process): the recorder
+  // then reads the tap, not the writers' topics.
+  virtual bool tapped() const { return false; }
 
   // Every sample delivery notifies this; hosts wait on it.
   std::mutex& mutex() { return mutex_; }

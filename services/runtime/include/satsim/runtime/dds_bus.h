@@ -32,6 +32,12 @@ struct DdsOptions {
   // samples for it (a reliable recorder slowed the lockstep loop by a quarter, docs/recording.md); what it
   // misses is counted from the writers' sequence numbers (BusReader::lost).
   bool tap = false;
+  // A recording tap in a node process (lockstep runs of the launcher; docs/recording.md): the process's
+  // name. Every sample written through this bus is also copied as serialized, and the copies are written
+  // in batches (TapBatch) on satsim/record/tap/<process> every tap_period_s, for satsim-record --taps:
+  // the recorder then costs the loop one batch per period instead of one delivery per sample.
+  std::string tap_process;
+  double tap_period_s = 0.05;
 };
 
 // The profile file in force: $SATSIM_DDS_PROFILE, else the one installed beside the binaries,
@@ -46,7 +52,12 @@ class DdsBus final : public Bus {
   std::unique_ptr<BusReader> CreateReader(const std::string& topic, const TypeOps& type, QosKind qos,
                                           SampleSink* sink) override;
   bool distributed() const override { return true; }
+  bool tapped() const override { return tap_ != nullptr; }
+  // Writes what the tap still holds as its final batch and waits (at most timeout_s) until the recorder
+  // has acknowledged every batch; false if it has not. Without a tap: true at once. The destructor calls it.
+  bool FinishTap(double timeout_s);
   eprosima::fastdds::dds::DomainParticipant* participant() { return participant_; }
+  class Tap;   // the recording tap (dds_bus.cc)
 
  private:
   eprosima::fastdds::dds::Topic* GetTopic(const std::string& name, const TypeOps& type);
@@ -55,6 +66,7 @@ class DdsBus final : public Bus {
   eprosima::fastdds::dds::Publisher* publisher_ = nullptr;
   eprosima::fastdds::dds::Subscriber* subscriber_ = nullptr;
   std::map<std::string, eprosima::fastdds::dds::Topic*> topics_;
+  std::unique_ptr<Tap> tap_;
 };
 
 }  // namespace satsim::runtime

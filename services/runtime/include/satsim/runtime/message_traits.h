@@ -75,6 +75,8 @@ struct MessageTraits;
   X(CorrectionPlan)
 
 SATSIM_ALL_MESSAGE_TYPES(SATSIM_MESSAGE_TRAITS)
+// The recording taps' batches (not a recorded topic: the recorder unpacks them; docs/recording.md).
+SATSIM_MESSAGE_TRAITS(TapBatch)
 #undef SATSIM_MESSAGE_TRAITS
 
 // The type support of a generated type by its name ("satsim::msg::PlantTruth"); nullptr if unknown.

@@ -7,6 +7,8 @@ inline constexpr const char* kStepBegin = "satsim/clock/step_begin";
 inline constexpr const char* kStepDone = "satsim/clock/step_done";
 // A recorder's READY (StepDone, state NODE_READY): all of its readers are matched (docs/recording.md).
 inline constexpr const char* kRecorderReady = "satsim/clock/recorder_ready";
+// A node process's recording tap (TapBatch), + "/" + the process name (docs/recording.md).
+inline constexpr const char* kRecordTap = "satsim/record/tap";
 inline constexpr const char* kPlantTruth = "satsim/plant/truth";
 inline constexpr const char* kEnvironment = "satsim/plant/environment";
 inline constexpr const char* kOrbitEvent = "satsim/plant/event";
