@@ -1,9 +1,10 @@
 // satsim-bench-record: sustained messages per second the recorder keeps without loss.
-//   satsim-bench-record [--rates 1000,5000,10000,20000,0] [--seconds 3] [--domain 49]
+//   satsim-bench-record [--rates 1000,5000,10000,20000,0] [--seconds 3] [--domain 49] [--best-effort | --taps]
 // Starts satsim-record (for scenarios/tumble.yaml's topics) and one writer of small messages
 // (MagnetometerMeasurement, 92 bytes of CDR) on satsim/dev/magnetometer/meas, RELIABLE KEEP_ALL as in
 // lockstep runs. For each asked rate (0 = as fast as the writer goes) it writes for --seconds, waits for
-// the recorder's acknowledgements, and afterwards counts what landed in the file, per batch.
+// the recorder's acknowledgements, and afterwards counts what landed in the file, per batch. With --taps the
+// writer's process taps its writes (as the launcher's lockstep runs do) and the recorder reads the tap.
 // The 1 Hz lockstep figures come from real runs: `satsim run` + `satsim info` (docs/recording.md).
 #include <CLI/CLI.hpp>
 #include <signal.h>
@@ -36,8 +37,10 @@ int main(int argc, char** argv) {
   app.add_option("--seconds", seconds, "length of each batch [s]")->check(CLI::PositiveNumber);
   app.add_option("--domain", domain, "DDS domain");
   app.add_option("--source-dir", source_dir, "repository (for scenarios/tumble.yaml)");
-  bool best_effort = false;
-  app.add_flag("--best-effort", best_effort, "the recorder as the launcher starts it for lockstep runs (best effort)");
+  bool best_effort = false, taps = false;
+  auto* be = app.add_flag("--best-effort", best_effort, "a best-effort recorder reading the topic");
+  app.add_flag("--taps", taps, "the writer's process taps its writes and the recorder reads the tap (lockstep runs)")
+      ->excludes(be);
   CLI11_PARSE(app, argc, argv);
   runtime::InitLogging("satsim-bench-record");
   std::vector<double> rates;
@@ -53,18 +56,22 @@ int main(int argc, char** argv) {
   if (rec == 0) {
     const std::string scenario = source_dir + "/scenarios/tumble.yaml";
     execl((bin + "/satsim-record").c_str(), "satsim-record", "--scenario", scenario.c_str(), "--out", db.c_str(),
-          best_effort ? "--best-effort" : static_cast<char*>(nullptr), static_cast<char*>(nullptr));
+          best_effort ? "--best-effort" : taps ? "--taps" : static_cast<char*>(nullptr), static_cast<char*>(nullptr));
     _exit(127);
   }
   runtime::DdsOptions opt;
   opt.domain_id = domain;
   opt.participant_name = "bench-writer";
+  if (taps) opt.tap_process = "devices";   // the magnetometer's process in tumble.yaml
   runtime::DdsBus bus(opt);
   auto writer = bus.CreateWriter(topics::kMagnetometerMeas,
                                  runtime::MessageTraits<msg::MagnetometerMeasurement>::Ops(), runtime::QosKind::kData);
+  // The tap's batches wait for the recorder's match: nothing written before it is lost.
   const auto deadline = Clock::now() + std::chrono::seconds(30);
-  while (writer->matched() < 1 && Clock::now() < deadline) std::this_thread::sleep_for(std::chrono::milliseconds(20));
-  if (writer->matched() < 1) {
+  while (!taps && writer->matched() < 1 && Clock::now() < deadline) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  if (!taps && writer->matched() < 1) {
     std::fprintf(stderr, "the recorder did not match within 30 s\n");
     kill(rec, SIGKILL);
     return 1;
@@ -104,6 +111,7 @@ int main(int argc, char** argv) {
     b.t1_ns = static_cast<int64_t>(seq) * 1000 - 1;
     batches.push_back(b);
   }
+  if (taps && !bus.FinishTap(60)) std::fprintf(stderr, "the recorder did not acknowledge every tap batch\n");
   std::this_thread::sleep_for(std::chrono::seconds(1));
   kill(rec, SIGTERM);
   int status = 0;
@@ -115,7 +123,8 @@ int main(int argc, char** argv) {
     if (t.name == topics::kMagnetometerMeas) topic = t.id;
   }
   // written/s: the writer's rate while writing; received/s: what reached the recorder per second of its
-  // receive clock (first to last message of the batch); acked after: the wait for the last acknowledgement.
+  // receive clock (first to last message of the batch; with --taps the write times, so = written/s);
+  // acked after: the wait for the last acknowledgement (with --taps none: the writer has no recorder reader).
   std::printf("%-12s %10s %12s %12s %12s %8s %14s\n", "asked [1/s]", "sent", "written/s", "received/s", "recorded",
               "lost", "acked after [s]");
   for (const auto& b : batches) {

@@ -141,3 +141,82 @@ TEST(DdsProfile, ReliableKeepAllDeliversEverySampleInOrder) {
   ASSERT_EQ(c.steps.size(), static_cast<size_t>(n));
   for (int i = 0; i < n; ++i) ASSERT_EQ(c.steps[i], static_cast<uint64_t>(i));
 }
+
+namespace {
+// Copies of whatever arrives (the tap's batches, raw samples).
+template <class T>
+class Keep final : public runtime::SampleSink {
+ public:
+  explicit Keep(runtime::Bus& bus) : bus_(bus) {}
+  void OnSample(const void* s) override {
+    std::lock_guard<std::mutex> l(bus_.mutex());
+    got.push_back(*static_cast<const T*>(s));
+  }
+  std::vector<T> got;
+
+ private:
+  runtime::Bus& bus_;
+};
+}  // namespace
+
+// A recording tap (docs/recording.md): every write, also those before the recorder matched the tap, reaches
+// the tap's reader in order, byte for byte as the topic's readers got it, in numbered batches ending with `last`.
+TEST(DdsProfile, TapCopiesEveryWriteAsTheReadersGetIt) {
+  runtime::DdsOptions o;
+  o.domain_id = TestDomain();
+  o.participant_name = "tap_writer";
+  o.tap_process = "tapped_process";
+  runtime::DdsBus wbus(o);
+  EXPECT_TRUE(wbus.tapped());
+  o.participant_name = "tap_reader";
+  o.tap_process.clear();
+  runtime::DdsBus rbus(o);
+  const auto& ops = runtime::MessageTraits<msg::MagnetorquerActuation>::Ops();
+  Keep<runtime::RawSample> raw(rbus);
+  auto r = rbus.CreateReader("satsim/test/tapped", ops.raw_ops(), runtime::QosKind::kData, &raw);
+  auto w = wbus.CreateWriter("satsim/test/tapped", ops, runtime::QosKind::kData);
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(10);
+  while ((w->matched() < 1 || r->matched() < 1) && std::chrono::steady_clock::now() < deadline) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  ASSERT_GE(w->matched(), 1);
+  msg::MagnetorquerActuation m;
+  m.header().source_node("tap_writer_node");
+  const int n = 1000, before_match = 10;
+  auto write = [&](int i) {
+    m.header().step(static_cast<uint64_t>(i));
+    m.header().sim_time_ns(i * 1000);
+    w->Write(&m);
+  };
+  for (int i = 0; i < before_match; ++i) write(i);
+  std::this_thread::sleep_for(std::chrono::milliseconds(200));   // several tap periods: nothing may be lost
+  Keep<msg::TapBatch> batches(rbus);
+  auto tr = rbus.CreateReader("satsim/record/tap/tapped_process", runtime::MessageTraits<msg::TapBatch>::Ops(),
+                              runtime::QosKind::kCommand, &batches);
+  for (int i = before_match; i < n; ++i) write(i);
+  EXPECT_TRUE(w->Flush(10.0));
+  EXPECT_TRUE(wbus.FinishTap(10.0));
+  std::unique_lock<std::mutex> l(rbus.mutex());
+  rbus.cv().wait_for(l, std::chrono::seconds(10), [&] { return !batches.got.empty() && batches.got.back().last(); });
+  ASSERT_FALSE(batches.got.empty());
+  EXPECT_TRUE(batches.got.back().last());
+  ASSERT_EQ(raw.got.size(), static_cast<size_t>(n));
+  uint64_t next = 0, seq = 0;
+  size_t k = 0;
+  for (const auto& b : batches.got) {
+    EXPECT_EQ(b.batch_seq(), seq++);
+    EXPECT_EQ(b.first_sample(), next);
+    ASSERT_EQ(b.topics().size(), 1u);
+    EXPECT_EQ(b.topics()[0].topic(), "satsim/test/tapped");
+    EXPECT_EQ(b.topics()[0].type_name(), "satsim::msg::MagnetorquerActuation");
+    EXPECT_EQ(b.topics()[0].qos(), "data");
+    for (const auto& s : b.samples()) {
+      ASSERT_LT(k, raw.got.size());
+      EXPECT_EQ(s.topic(), 0);
+      EXPECT_EQ(s.cdr(), raw.got[k].cdr) << "sample " << k;
+      ++k;
+    }
+    next += b.samples().size();
+  }
+  EXPECT_EQ(k, static_cast<size_t>(n));
+}
