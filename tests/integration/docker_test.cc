@@ -38,6 +38,8 @@ void ExpectSameTruth(const std::string& scenario, const std::string& dir, int do
   const auto s = ReadJson(dir + "/docker/summary.json");
   EXPECT_EQ(s["mode"], "docker");
   EXPECT_EQ(s["recording"]["complete"], true);
+  EXPECT_EQ(s["recording"]["readers"], "taps");   // the containers' processes tap their writes for the recorder
+  EXPECT_EQ(s["recording"]["lost_samples"], 0);
   const std::string a = ReadFile(dir + "/native/truth.csv"), b = ReadFile(dir + "/docker/truth.csv");
   EXPECT_GT(a.size(), 1000u);
   EXPECT_TRUE(a == b) << "truth differs between the native and the docker run";
