@@ -58,19 +58,20 @@ std::vector<std::string> LocalAddresses(const std::string& table, const std::set
   return out;
 }
 
-class Collector final : public runtime::SampleSink {
+// Copies of whatever arrives (the tap's batches, raw samples).
+template <class T>
+class Keep final : public runtime::SampleSink {
  public:
-  explicit Collector(runtime::Bus& bus) : bus_(bus) {}
+  explicit Keep(runtime::Bus& bus) : bus_(bus) {}
   void OnSample(const void* s) override {
     std::lock_guard<std::mutex> l(bus_.mutex());
-    steps.push_back(static_cast<const msg::MagnetorquerActuation*>(s)->header().step());
+    got.push_back(*static_cast<const T*>(s));
   }
-  std::vector<uint64_t> steps;
+  std::vector<T> got;
 
  private:
   runtime::Bus& bus_;
 };
-
 }  // namespace
 
 TEST(DdsProfile, ParticipantProfilesDisableBuiltinTransportsAndMulticast) {
@@ -119,7 +120,7 @@ TEST(DdsProfile, ReliableKeepAllDeliversEverySampleInOrder) {
   runtime::DdsBus wbus(o);
   o.participant_name = "qos_reader";
   runtime::DdsBus rbus(o);
-  Collector c(rbus);
+  Keep<msg::MagnetorquerActuation> c(rbus);
   const auto& ops = runtime::MessageTraits<msg::MagnetorquerActuation>::Ops();
   auto r = rbus.CreateReader("satsim/test/burst", ops, runtime::QosKind::kData, &c);
   auto w = wbus.CreateWriter("satsim/test/burst", ops, runtime::QosKind::kData);
@@ -137,27 +138,10 @@ TEST(DdsProfile, ReliableKeepAllDeliversEverySampleInOrder) {
   }
   EXPECT_TRUE(w->Flush(20.0));
   std::unique_lock<std::mutex> l(rbus.mutex());
-  rbus.cv().wait_for(l, std::chrono::seconds(10), [&] { return c.steps.size() >= static_cast<size_t>(n); });
-  ASSERT_EQ(c.steps.size(), static_cast<size_t>(n));
-  for (int i = 0; i < n; ++i) ASSERT_EQ(c.steps[i], static_cast<uint64_t>(i));
+  rbus.cv().wait_for(l, std::chrono::seconds(10), [&] { return c.got.size() >= static_cast<size_t>(n); });
+  ASSERT_EQ(c.got.size(), static_cast<size_t>(n));
+  for (int i = 0; i < n; ++i) ASSERT_EQ(c.got[i].header().step(), static_cast<uint64_t>(i));
 }
-
-namespace {
-// Copies of whatever arrives (the tap's batches, raw samples).
-template <class T>
-class Keep final : public runtime::SampleSink {
- public:
-  explicit Keep(runtime::Bus& bus) : bus_(bus) {}
-  void OnSample(const void* s) override {
-    std::lock_guard<std::mutex> l(bus_.mutex());
-    got.push_back(*static_cast<const T*>(s));
-  }
-  std::vector<T> got;
-
- private:
-  runtime::Bus& bus_;
-};
-}  // namespace
 
 // A recording tap (docs/recording.md): every write, also those before the recorder matched the tap, reaches
 // the tap's reader in order, byte for byte as the topic's readers got it, in numbered batches ending with `last`.
