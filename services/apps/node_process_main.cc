@@ -68,7 +68,7 @@ int SATSIM_NODE_MAIN(int argc, char** argv) {
     if (const char* rec = std::getenv("SATSIM_RECORDERS")) options.recorders = std::atoi(rec);
     runtime::Host host(scenario, nodes::MakeAllNodes(scenario), local, bus, options);
     const int rc = host.Run();
-    bus.FinishTap(15);   // the tap's last batch reaches the recorder before the process ends
+    bus.FinishTap(60);   // the tap's last batch reaches the recorder before the process ends
     host.WriteStatus(rc);
     spdlog::info("exit {}", rc);
     return rc;

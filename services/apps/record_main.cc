@@ -9,7 +9,6 @@
 // that period. SIGTERM or SIGINT: the last samples are committed and the file is closed.
 #include <CLI/CLI.hpp>
 #include <spdlog/spdlog.h>
-#include <sched.h>
 #include <sys/prctl.h>
 #include <sys/resource.h>
 #include <unistd.h>
@@ -155,13 +154,10 @@ int main(int argc, char** argv) {
       ->excludes(be);
   CLI11_PARSE(app, argc, argv);
   runtime::InitLogging("satsim-record");
-  if (taps) {
-    // Nothing waits for a tap's recorder: it runs only on time the loop leaves idle (its batches wait for it
-    // in the writers' histories), so that it never takes a core from the lockstep loop.
-    sched_param idle{};
-    idle.sched_priority = 0;
-    if (sched_setscheduler(0, SCHED_IDLE, &idle) != 0) spdlog::debug("SCHED_IDLE refused: normal priority");
-  }
+  // Nothing waits for a tap's recorder (its batches wait for it in the writers' histories): it runs at
+  // nice 10, inherited by every thread created later, so that it yields a core to the lockstep loop but
+  // still gets its share when other work loads the machine (SCHED_IDLE starved it then: lost batches).
+  if (taps && setpriority(PRIO_PROCESS, 0, 10) != 0) spdlog::debug("nice 10 refused: normal priority");
   std::signal(SIGTERM, OnSignal);
   std::signal(SIGINT, OnSignal);
   try {
@@ -197,7 +193,7 @@ int main(int argc, char** argv) {
     dds.server_host = sc.dds.server_host;
     dds.server_port = sc.dds.server_port;
     dds.paced = sc.mode == runtime::TimeMode::kPaced;
-    dds.tap = best_effort;   // best-effort readers: the run never waits for the recorder (docs/recording.md)
+    dds.best_effort_readers = best_effort;   // the run never waits for the recorder (docs/recording.md)
     runtime::DdsBus bus(dds);
     Queue queue;
     std::vector<std::unique_ptr<RecordingSink>> sinks;
@@ -225,7 +221,7 @@ int main(int argc, char** argv) {
     }
     writer.Commit();
     // READY once every reader has matched every writer of its topic: the clock waits for it before step 0
-    // (the readers are best effort: a sample written before its reader matched would be lost).
+    // (the readers are volatile: a sample written before its reader matched would be lost).
     // (Through StepDone's raw form: this participant has registered the type name raw, for its readers.)
     auto ready_writer = bus.CreateWriter(topics::kRecorderReady, runtime::MessageTraits<msg::StepDone>::Ops().raw_ops(),
                                          runtime::QosKind::kClock);
@@ -262,24 +258,17 @@ int main(int argc, char** argv) {
     auto last_ready = Clock::now() - std::chrono::seconds(1);
     spdlog::info("recording {} topics of '{}' on domain {} into {}", topics.size(), sc.name, dds.domain_id, out);
     auto last_commit = Clock::now(), last_log = Clock::now();
-    std::deque<recorder::MessageRow> batch;
-    // After SIGTERM: go on until nothing has arrived for 0.5 s (what DDS still holds gets in), at most 15 s.
-    Clock::time_point stop_at{}, last_arrival = Clock::now();
-    while (true) {
-      // READY, repeated until the run has started (a reader that matches late misses what came before).
-      if (!g_run_started && Clock::now() - last_ready >= std::chrono::milliseconds(200)) {
-        ready_writer->Write(&ready);
-        last_ready = Clock::now();
-      }
+    // Stores what the sinks have queued (adding the topics of tapped samples the scenario does not declare);
+    // whether anything came.
+    const auto drain = [&]() {
+      std::deque<recorder::MessageRow> rows;
       std::deque<std::pair<recorder::TopicRow, recorder::MessageRow>> new_topic_rows;
       {
         std::lock_guard<std::mutex> lock(queue.mutex);
-        batch.swap(queue.rows);
+        rows.swap(queue.rows);
         new_topic_rows.swap(queue.new_topic_rows);
       }
-      if (!batch.empty() || !new_topic_rows.empty()) last_arrival = Clock::now();
-      for (const auto& r : batch) writer.Add(r);
-      batch.clear();
+      for (const auto& r : rows) writer.Add(r);
       for (auto& [topic, row] : new_topic_rows) {
         auto it = topic_ids.find(topic.name);
         if (it == topic_ids.end()) {
@@ -290,6 +279,17 @@ int main(int argc, char** argv) {
         row.topic_id = it->second;
         writer.Add(row);
       }
+      return !rows.empty() || !new_topic_rows.empty();
+    };
+    // After SIGTERM: go on until what DDS still holds is in (below).
+    Clock::time_point stop_at{}, last_arrival = Clock::now();
+    while (true) {
+      // READY, repeated until the run has started (a reader that matches late misses what came before).
+      if (!g_run_started && Clock::now() - last_ready >= std::chrono::milliseconds(200)) {
+        ready_writer->Write(&ready);
+        last_ready = Clock::now();
+      }
+      if (drain()) last_arrival = Clock::now();
       if (std::chrono::duration<double>(Clock::now() - last_commit).count() >= commit_period) {
         writer.Commit();
         last_commit = Clock::now();
@@ -300,27 +300,19 @@ int main(int argc, char** argv) {
       }
       if (g_stop) {
         if (stop_at == Clock::time_point{}) stop_at = Clock::now();
-        const bool quiet = Clock::now() - last_arrival > std::chrono::milliseconds(500);
-        const bool taps_done = taps && tap_sink.Unfinished(sc.Processes()).empty();
-        if (quiet || taps_done || Clock::now() - stop_at > std::chrono::seconds(15)) break;
+        // Taps: until every process's final batch is in (a process that died sends none: then 3 s of quiet);
+        // readers per topic: 0.5 s of quiet. At most 60 s.
+        const auto quiet_for = Clock::now() - last_arrival;
+        const bool done = taps ? tap_sink.Unfinished(sc.Processes()).empty() || quiet_for > std::chrono::seconds(3)
+                               : quiet_for > std::chrono::milliseconds(500);
+        if (done || Clock::now() - stop_at > std::chrono::seconds(60)) break;
       }
       std::this_thread::sleep_for(std::chrono::milliseconds(5));
     }
     uint64_t lost = tap_sink.lost();
     for (const auto& r : readers) lost += r->lost();
     readers.clear();
-    {
-      std::lock_guard<std::mutex> lock(queue.mutex);
-      for (const auto& r : queue.rows) writer.Add(r);
-      queue.rows.clear();
-      for (auto& [topic, row] : queue.new_topic_rows) {
-        auto it = topic_ids.find(topic.name);
-        if (it == topic_ids.end()) it = topic_ids.emplace(topic.name, writer.AddTopic(topic)).first;
-        row.topic_id = it->second;
-        writer.Add(row);
-      }
-      queue.new_topic_rows.clear();
-    }
+    drain();
     writer.SetMeta("lost_samples", std::to_string(lost));
     if (taps) {
       // A process that ended without its final batch (killed, say): what it wrote last is not here.
@@ -333,8 +325,8 @@ int main(int argc, char** argv) {
       }
     }
     if (lost > 0) {
-      spdlog::warn("{} samples never reached the recorder (gaps in the writers' sequence numbers): the recording "
-                   "lacks them", lost);
+      spdlog::warn("{} samples never reached the recorder (gaps in the writers' sequence numbers or in the taps' "
+                   "sample counts): the recording lacks them", lost);
     }
     writer.Commit();
     rusage ru{};

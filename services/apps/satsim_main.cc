@@ -268,7 +268,7 @@ std::string WriteDiscoveryServerProfile(const runtime::Scenario& sc, const std::
 void StopRecorder(Child& rec) {
   if (rec.pid <= 0 || rec.exited) return;
   kill(rec.pid, SIGTERM);
-  const auto deadline = Clock::now() + std::chrono::seconds(30);
+  const auto deadline = Clock::now() + std::chrono::seconds(90);   // it may have a backlog to store (≤ 60 s)
   int status = 0;
   while (Clock::now() < deadline) {
     if (waitpid(rec.pid, &status, WNOHANG) == rec.pid) {

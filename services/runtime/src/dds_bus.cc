@@ -331,7 +331,7 @@ class DdsWriter final : public BusWriter {
 
 class DdsReader final : public BusReader, public DataReaderListener {
  public:
-  // count_gaps: a best-effort reader (a tap) counts what it missed; a reliable one misses nothing, and the
+  // count_gaps: a best-effort reader counts what it missed; a reliable one misses nothing, and the
   // lockstep readers skip the bookkeeping.
   DdsReader(Bus& bus, const TypeOps& type, SampleSink* sink, bool count_gaps)
       : bus_(bus), type_(type), sink_(sink), scratch_(type.create()), count_gaps_(count_gaps) {}
@@ -481,7 +481,7 @@ std::unique_ptr<BusReader> DdsBus::CreateReader(const std::string& topic, const 
                                                 SampleSink* sink) {
   Topic* t = GetTopic(topic, type);
   DataReaderQos rq = ReaderQos(qos, options_.paced);
-  if (options_.tap && qos != QosKind::kState) {
+  if (options_.best_effort_readers && qos != QosKind::kState) {
     rq.reliability().kind = BEST_EFFORT_RELIABILITY_QOS;
   }
   auto reader = std::make_unique<DdsReader>(*this, type, sink, rq.reliability().kind == BEST_EFFORT_RELIABILITY_QOS);

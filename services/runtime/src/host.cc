@@ -117,7 +117,7 @@ void Host::BeginSink::OnSample(const void* s) {
 }
 
 // The recorders' READY: the clock starts the run only when every recorder has matched all its readers
-// (a recorder's readers are best effort: what is written before they match is lost to it).
+// (they are volatile: what is written before they match is lost to them).
 class Host::RecorderReadySink final : public SampleSink {
  public:
   explicit RecorderReadySink(Bus& bus) : bus_(bus) {}

@@ -28,10 +28,9 @@ struct DdsOptions {
   std::string server_host = "127.0.0.1"; // discovery server (server mode)
   int server_port = 11811;
   bool paced = false;                    // data topics BEST_EFFORT (paced mode)
-  // A tap (the recorder): its readers are BEST_EFFORT, so that the writers neither wait for it nor keep
-  // samples for it (a reliable recorder slowed the lockstep loop by a quarter, docs/recording.md); what it
-  // misses is counted from the writers' sequence numbers (BusReader::lost).
-  bool tap = false;
+  // Best-effort readers (satsim-record --best-effort): the writers neither wait for them nor keep samples for
+  // them; what they miss is counted from the writers' sequence numbers (BusReader::lost).
+  bool best_effort_readers = false;
   // A recording tap in a node process (lockstep runs of the launcher; docs/recording.md): the process's
   // name. Every sample written through this bus is also copied as serialized, and the copies are written
   // in batches (TapBatch) on satsim/record/tap/<process> every tap_period_s, for satsim-record --taps:

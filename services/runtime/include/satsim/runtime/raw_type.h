@@ -20,8 +20,8 @@ struct RawSample {
 
 class RawTopicType final : public eprosima::fastdds::dds::TopicDataType {
  public:
-  // bounded: the real type's is_bounded(). A bounded raw reader is served like the real type's readers
-  // (data-sharing on this host), so a recorder costs the writers no extra transport send.
+  // bounded: the real type's is_bounded() (Fast DDS sizes its payload pools from it). No satsim type is
+  // served by data-sharing: they are keyed (docs/recording.md).
   RawTopicType(const std::string& type_name, uint32_t max_size, bool keyed, bool bounded = false);
   bool is_bounded() const override { return bounded_; }
   bool serialize(void* data, eprosima::fastrtps::rtps::SerializedPayload_t* payload) override;
