@@ -192,6 +192,16 @@ class DdsBus::Tap {
 
   // The final batch, then the recorder's acknowledgement of every batch.
   bool Finish(double timeout_s) {
+    // A recorder still being discovered: give it the time to match, or the final batch reaches nobody.
+    const auto match_deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
+    const bool ever_matched = [this] {
+      std::lock_guard<std::mutex> lock(mutex_);
+      return matched_once_;
+    }();
+    // (Once matched, a recorder that has gone is not waited for.)
+    while (!ever_matched && writer_->matched() == 0 && std::chrono::steady_clock::now() < match_deadline) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    }
     {
       std::lock_guard<std::mutex> lock(mutex_);
       if (finished_) return acknowledged_;

@@ -177,6 +177,9 @@ TEST(DdsProfile, TapCopiesEveryWriteAsTheReadersGetIt) {
   Keep<msg::TapBatch> batches(rbus);
   auto tr = rbus.CreateReader("satsim/record/tap/tapped_process", runtime::MessageTraits<msg::TapBatch>::Ops(),
                               runtime::QosKind::kCommand, &batches);
+  while (tr->matched() < 1 && std::chrono::steady_clock::now() < deadline + std::chrono::seconds(10)) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
   for (int i = before_match; i < n; ++i) write(i);
   EXPECT_TRUE(w->Flush(10.0));
   EXPECT_TRUE(wbus.FinishTap(10.0));
