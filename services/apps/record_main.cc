@@ -37,11 +37,10 @@ namespace {
 std::atomic<bool> g_stop{false};
 void OnSignal(int) { g_stop = true; }
 
+// The readers per topic queue their rows for the main loop (their DDS threads never wait for the database).
 struct Queue {
   std::mutex mutex;
   std::deque<recorder::MessageRow> rows;
-  // Tapped samples of topics the scenario does not declare: the main loop adds their topics first.
-  std::deque<std::pair<recorder::TopicRow, recorder::MessageRow>> new_topic_rows;
 };
 
 // Samples arrive as their CDR bytes (the raw form of the type): stored verbatim.
@@ -72,14 +71,17 @@ class RecordingSink final : public runtime::SampleSink {
   bool step_begin_;
 };
 
-// The taps' batches: unpacked into rows; gaps in a process's batches are counted as lost samples.
+// The taps' batches, stored as they arrive (on the DDS thread that delivers them, under the writer's lock:
+// each sample goes from the batch into the database with no copy of its own); gaps in a process's batches
+// are counted as lost samples.
 class TapSink final : public runtime::SampleSink {
  public:
-  TapSink(const std::map<std::string, int64_t>* topic_ids, Queue* q) : topic_ids_(topic_ids), queue_(q) {}
+  TapSink(recorder::RecordingWriter* writer, std::mutex* writer_mutex, std::map<std::string, int64_t>* topic_ids)
+      : writer_(writer), writer_mutex_(writer_mutex), topic_ids_(topic_ids) {}
   void OnSample(const void* sample) override {
     const auto& b = *static_cast<const msg::TapBatch*>(sample);
     const std::string process = b.header().source_node().to_string();
-    std::lock_guard<std::mutex> lock(queue_->mutex);
+    std::lock_guard<std::mutex> lock(*writer_mutex_);
     uint64_t& seen = samples_seen_[process];
     if (b.first_sample() > seen) {
       lost_ += b.first_sample() - seen;
@@ -87,52 +89,54 @@ class TapSink final : public runtime::SampleSink {
     }
     seen = b.first_sample() + b.samples().size();
     if (b.last()) finished_.insert(process);
+    // The batch's topic list as topic ids; a topic the scenario does not declare is added.
+    ids_.clear();
+    int step_begin = -1;   // the index of the step protocol's StepBegin in this batch's topics
+    for (const msg::TapTopic& topic : b.topics()) {
+      auto it = topic_ids_->find(topic.topic());
+      if (it == topic_ids_->end()) {
+        spdlog::info("tapped topic {} ({}) is not declared by the scenario's nodes: recorded too", topic.topic(),
+                     topic.type_name());
+        const recorder::TopicRow tr{0, topic.topic(), topic.type_name(), recorder::TypeDescription(topic.type_name()),
+                                    topic.qos()};
+        it = topic_ids_->emplace(topic.topic(), writer_->AddTopic(tr)).first;
+      }
+      ids_.push_back(it->second);
+      if (topic.topic() == topics::kStepBegin) step_begin = static_cast<int>(ids_.size()) - 1;
+    }
     for (const auto& t : b.samples()) {
-      recorder::MessageRow row;
-      runtime::RawSample raw{t.cdr()};
-      const runtime::SampleHeader h = runtime::RawHeader(raw);
-      row.sim_time_ns = h.sim_time_ns;
-      row.step = h.step;
-      row.source_node = h.source_node;
-      row.recv_wall_ns = t.wall_ns();   // the write's wall time, in the writing process
-      row.payload = std::move(raw.cdr);
-      if (t.topic() >= b.topics().size()) {
+      if (t.topic() >= ids_.size()) {
         ++lost_;
-        spdlog::error("tap of process '{}': a sample names topic {} of {}: dropped", process, t.topic(), b.topics().size());
+        spdlog::error("tap of process '{}': a sample names topic {} of {}: dropped", process, t.topic(), ids_.size());
         continue;
       }
-      const msg::TapTopic& topic = b.topics()[t.topic()];
-      if (topic.topic() == topics::kStepBegin) g_run_started = true;
-      auto it = topic_ids_->find(topic.topic());
-      if (it != topic_ids_->end()) {
-        row.topic_id = it->second;
-        queue_->rows.push_back(std::move(row));
-      } else {
-        recorder::TopicRow tr{0, topic.topic(), topic.type_name(), recorder::TypeDescription(topic.type_name()), topic.qos()};
-        queue_->new_topic_rows.emplace_back(std::move(tr), std::move(row));
-      }
+      if (t.topic() == step_begin) g_run_started = true;
+      const runtime::RawHeaderView h = runtime::ReadRawHeader(t.cdr().data(), t.cdr().size());
+      // recv_wall_ns: the write's wall time, in the writing process.
+      writer_->Add(ids_[t.topic()], h.sim_time_ns, h.step, h.source_node, t.wall_ns(), t.cdr().data(), t.cdr().size());
     }
+    ++batches_;
   }
-  uint64_t lost() {
-    std::lock_guard<std::mutex> lock(queue_->mutex);
-    return lost_;
-  }
-  // The processes whose final batch has not arrived.
-  std::vector<std::string> Unfinished(const std::vector<std::string>& processes) {
-    std::lock_guard<std::mutex> lock(queue_->mutex);
+  // (The caller holds the writer's lock.)
+  uint64_t lost() const { return lost_; }
+  // The processes whose final batch has not arrived (the caller holds the writer's lock).
+  std::vector<std::string> Unfinished(const std::vector<std::string>& processes) const {
     std::vector<std::string> out;
     for (const auto& p : processes) {
       if (!finished_.count(p)) out.push_back(p);
     }
     return out;
   }
+  uint64_t batches() const { return batches_; }   // (the caller holds the writer's lock)
 
  private:
-  const std::map<std::string, int64_t>* topic_ids_;
-  Queue* queue_;
+  recorder::RecordingWriter* writer_;
+  std::mutex* writer_mutex_;
+  std::map<std::string, int64_t>* topic_ids_;
+  std::vector<int64_t> ids_;
   std::map<std::string, uint64_t> samples_seen_;
   std::set<std::string> finished_;
-  uint64_t lost_ = 0;
+  uint64_t lost_ = 0, batches_ = 0;
 };
 
 }  // namespace
@@ -209,7 +213,9 @@ int main(int argc, char** argv) {
       readers.push_back(bus.CreateReader(name, tq.first->raw_ops(), tq.second, sinks.back().get()));
       reader_topics.push_back(name);
     }
-    TapSink tap_sink(&topic_ids, &queue);
+    // The writer is shared by the main loop and the taps' DDS thread: every use of it holds this lock.
+    std::mutex writer_mutex;
+    TapSink tap_sink(&writer, &writer_mutex, &topic_ids);
     if (taps) {
       for (const auto& p : sc.Processes()) {
         const std::string name = std::string(topics::kRecordTap) + "/" + p;
@@ -258,31 +264,20 @@ int main(int argc, char** argv) {
     auto last_ready = Clock::now() - std::chrono::seconds(1);
     spdlog::info("recording {} topics of '{}' on domain {} into {}", topics.size(), sc.name, dds.domain_id, out);
     auto last_commit = Clock::now(), last_log = Clock::now();
-    // Stores what the sinks have queued (adding the topics of tapped samples the scenario does not declare);
-    // whether anything came.
+    // Stores what the readers per topic have queued; whether anything came.
     const auto drain = [&]() {
       std::deque<recorder::MessageRow> rows;
-      std::deque<std::pair<recorder::TopicRow, recorder::MessageRow>> new_topic_rows;
       {
         std::lock_guard<std::mutex> lock(queue.mutex);
         rows.swap(queue.rows);
-        new_topic_rows.swap(queue.new_topic_rows);
       }
+      std::lock_guard<std::mutex> lock(writer_mutex);
       for (const auto& r : rows) writer.Add(r);
-      for (auto& [topic, row] : new_topic_rows) {
-        auto it = topic_ids.find(topic.name);
-        if (it == topic_ids.end()) {
-          spdlog::info("tapped topic {} ({}) is not declared by the scenario's nodes: recorded too", topic.name,
-                       topic.type_name);
-          it = topic_ids.emplace(topic.name, writer.AddTopic(topic)).first;
-        }
-        row.topic_id = it->second;
-        writer.Add(row);
-      }
-      return !rows.empty() || !new_topic_rows.empty();
+      return !rows.empty();
     };
     // After SIGTERM: go on until what DDS still holds is in (below).
     Clock::time_point stop_at{}, last_arrival = Clock::now();
+    uint64_t batches_seen = 0;
     while (true) {
       // READY, repeated until the run has started (a reader that matches late misses what came before).
       if (!g_run_started && Clock::now() - last_ready >= std::chrono::milliseconds(200)) {
@@ -290,29 +285,40 @@ int main(int argc, char** argv) {
         last_ready = Clock::now();
       }
       if (drain()) last_arrival = Clock::now();
-      if (std::chrono::duration<double>(Clock::now() - last_commit).count() >= commit_period) {
-        writer.Commit();
-        last_commit = Clock::now();
-      }
-      if (std::chrono::duration<double>(Clock::now() - last_log).count() >= 10) {
-        spdlog::info("{} messages recorded", writer.messages());
-        last_log = Clock::now();
+      bool taps_done = false;
+      {
+        std::lock_guard<std::mutex> lock(writer_mutex);
+        if (tap_sink.batches() != batches_seen) {
+          batches_seen = tap_sink.batches();
+          last_arrival = Clock::now();
+        }
+        if (std::chrono::duration<double>(Clock::now() - last_commit).count() >= commit_period) {
+          writer.Commit();
+          last_commit = Clock::now();
+        }
+        if (std::chrono::duration<double>(Clock::now() - last_log).count() >= 10) {
+          spdlog::info("{} messages recorded", writer.messages());
+          last_log = Clock::now();
+        }
+        taps_done = taps && tap_sink.Unfinished(sc.Processes()).empty();
       }
       if (g_stop) {
         if (stop_at == Clock::time_point{}) stop_at = Clock::now();
         // Taps: until every process's final batch is in (a process that died sends none: then 3 s of quiet);
         // readers per topic: 0.5 s of quiet. At most 60 s.
         const auto quiet_for = Clock::now() - last_arrival;
-        const bool done = taps ? tap_sink.Unfinished(sc.Processes()).empty() || quiet_for > std::chrono::seconds(3)
-                               : quiet_for > std::chrono::milliseconds(500);
+        const bool done = taps ? taps_done || quiet_for > std::chrono::seconds(3) : quiet_for > std::chrono::milliseconds(500);
         if (done || Clock::now() - stop_at > std::chrono::seconds(60)) break;
       }
-      std::this_thread::sleep_for(std::chrono::milliseconds(5));
+      // Readers per topic: their queue is drained often; taps store on their own thread, so the loop only
+      // commits (fewer wake-ups on the cores the run uses).
+      std::this_thread::sleep_for(std::chrono::milliseconds(taps ? 20 : 5));
     }
-    uint64_t lost = tap_sink.lost();
+    uint64_t lost = 0;
     for (const auto& r : readers) lost += r->lost();
-    readers.clear();
+    readers.clear();   // no DDS thread delivers after this
     drain();
+    lost += tap_sink.lost();
     writer.SetMeta("lost_samples", std::to_string(lost));
     if (taps) {
       // A process that ended without its final batch (killed, say): what it wrote last is not here.
@@ -328,7 +334,9 @@ int main(int argc, char** argv) {
       spdlog::warn("{} samples never reached the recorder (gaps in the writers' sequence numbers or in the taps' "
                    "sample counts): the recording lacks them", lost);
     }
-    writer.Commit();
+    const auto closing = Clock::now();
+    writer.Close();   // commits and builds the index
+    spdlog::info("index built in {:.2f} s", std::chrono::duration<double>(Clock::now() - closing).count());
     rusage ru{};
     getrusage(RUSAGE_SELF, &ru);
     spdlog::info("recording closed: {} messages, {} lost; recorder CPU {:.2f} s user, {:.2f} s system", writer.messages(), lost,

@@ -587,6 +587,9 @@ int PrintInfo(const std::string& file) {
                   span > 0 && s.count > 1 ? (s.count - 1) / span : 0.0);
     }
     std::printf("%llu messages\n", static_cast<unsigned long long>(total));
+    if (!r.indexed()) {
+      std::printf("no index by topic and time: the recorder did not close the file (killed?); reading works, slower\n");
+    }
     return 0;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "satsim info: %s\n", e.what());

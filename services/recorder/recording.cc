@@ -24,7 +24,6 @@ RecordingWriter::RecordingWriter(const std::string& path) : path_(path) {
   Exec("CREATE TABLE messages(id INTEGER PRIMARY KEY, topic_id INTEGER NOT NULL REFERENCES topics(id), "
        "sim_time_ns INTEGER NOT NULL, step INTEGER NOT NULL, source_node TEXT NOT NULL, recv_wall_ns INTEGER NOT NULL, "
        "payload BLOB NOT NULL)");
-  Exec("CREATE INDEX messages_by_topic_time ON messages(topic_id, sim_time_ns)");
   SetMeta("format_version", std::to_string(kFormatVersion));
   if (sqlite3_prepare_v2(db_,
                          "INSERT INTO messages(topic_id, sim_time_ns, step, source_node, recv_wall_ns, payload) "
@@ -37,7 +36,11 @@ RecordingWriter::RecordingWriter(const std::string& path) : path_(path) {
 
 RecordingWriter::~RecordingWriter() {
   if (!db_) return;
-  sqlite3_exec(db_, "COMMIT", nullptr, nullptr, nullptr);
+  try {
+    Close();
+  } catch (const std::exception&) {
+    // (A destructor cannot report it: what was committed stays readable. Call Close to see the error.)
+  }
   sqlite3_finalize(insert_);
   sqlite3_exec(db_, "PRAGMA wal_checkpoint(TRUNCATE)", nullptr, nullptr, nullptr);
   sqlite3_close(db_);
@@ -77,12 +80,19 @@ int64_t RecordingWriter::AddTopic(const TopicRow& t) {
 }
 
 void RecordingWriter::Add(const MessageRow& m) {
-  sqlite3_bind_int64(insert_, 1, m.topic_id);
-  sqlite3_bind_int64(insert_, 2, m.sim_time_ns);
-  sqlite3_bind_int64(insert_, 3, static_cast<int64_t>(m.step));
-  sqlite3_bind_text(insert_, 4, m.source_node.c_str(), -1, SQLITE_TRANSIENT);
-  sqlite3_bind_int64(insert_, 5, m.recv_wall_ns);
-  sqlite3_bind_blob(insert_, 6, m.payload.data(), static_cast<int>(m.payload.size()), SQLITE_TRANSIENT);
+  Add(m.topic_id, m.sim_time_ns, m.step, m.source_node, m.recv_wall_ns, m.payload.data(), m.payload.size());
+}
+
+void RecordingWriter::Add(int64_t topic_id, int64_t sim_time_ns, uint64_t step, std::string_view source_node,
+                          int64_t recv_wall_ns, const uint8_t* payload, size_t payload_size) {
+  if (closed_) throw RecordingError(path_ + ": the recording is closed");
+  // SQLITE_STATIC: the step below copies the bytes; nothing of the caller's is kept after the reset.
+  sqlite3_bind_int64(insert_, 1, topic_id);
+  sqlite3_bind_int64(insert_, 2, sim_time_ns);
+  sqlite3_bind_int64(insert_, 3, static_cast<int64_t>(step));
+  sqlite3_bind_text(insert_, 4, source_node.data(), static_cast<int>(source_node.size()), SQLITE_STATIC);
+  sqlite3_bind_int64(insert_, 5, recv_wall_ns);
+  sqlite3_bind_blob(insert_, 6, payload, static_cast<int>(payload_size), SQLITE_STATIC);
   const int rc = sqlite3_step(insert_);
   sqlite3_reset(insert_);
   if (rc != SQLITE_DONE) Fail(db_, path_, "cannot insert a message");
@@ -90,8 +100,16 @@ void RecordingWriter::Add(const MessageRow& m) {
 }
 
 void RecordingWriter::Commit() {
+  if (closed_) throw RecordingError(path_ + ": the recording is closed");
   Exec("COMMIT");
   Exec("BEGIN");
+}
+
+void RecordingWriter::Close() {
+  if (closed_) return;
+  closed_ = true;
+  Exec("COMMIT");
+  Exec("CREATE INDEX IF NOT EXISTS messages_by_topic_time ON messages(topic_id, sim_time_ns)");
 }
 
 RecordingReader::RecordingReader(const std::string& path) : path_(path) {
@@ -200,6 +218,17 @@ RecordingReader::TopicStats RecordingReader::Stats(int64_t topic_id) const {
   }
   sqlite3_finalize(st);
   return s;
+}
+
+bool RecordingReader::indexed() const {
+  sqlite3_stmt* st = nullptr;
+  if (sqlite3_prepare_v2(db_, "SELECT 1 FROM sqlite_master WHERE type = 'index' AND name = 'messages_by_topic_time'", -1,
+                         &st, nullptr) != SQLITE_OK) {
+    Fail(db_, path_, "cannot read the schema");
+  }
+  const bool found = sqlite3_step(st) == SQLITE_ROW;
+  sqlite3_finalize(st);
+  return found;
 }
 
 std::map<int64_t, std::set<std::string>> RecordingReader::Sources() const {

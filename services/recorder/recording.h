@@ -14,6 +14,7 @@
 #include <set>
 #include <stdexcept>
 #include <string>
+#include <string_view>
 #include <vector>
 
 namespace satsim::recorder {
@@ -46,7 +47,14 @@ class RecordingWriter {
   void SetMeta(const std::string& key, const std::string& value);
   int64_t AddTopic(const TopicRow& t);
   void Add(const MessageRow& m);   // inside the open transaction
+  // The same without a row to fill: the bytes are copied into the database before it returns.
+  void Add(int64_t topic_id, int64_t sim_time_ns, uint64_t step, std::string_view source_node, int64_t recv_wall_ns,
+           const uint8_t* payload, size_t payload_size);
   void Commit();                   // ends the transaction and opens the next
+  // Commits and builds the index by topic and sim time (not kept up during the recording: it would cost
+  // each insert a second B-tree update). A recording that was never closed (SIGKILL) lacks only the index:
+  // the readers work without it, slower.
+  void Close();
   uint64_t messages() const { return messages_; }
 
  private:
@@ -54,6 +62,7 @@ class RecordingWriter {
   sqlite3* db_ = nullptr;
   sqlite3_stmt* insert_ = nullptr;
   uint64_t messages_ = 0;
+  bool closed_ = false;
   std::string path_;
 };
 
@@ -72,6 +81,8 @@ class RecordingReader {
     uint64_t bytes = 0;
   };
   TopicStats Stats(int64_t topic_id) const;
+  // Whether the index by topic and sim time is there (a recording that was never closed lacks it).
+  bool indexed() const;
   // The nodes that wrote each topic (topic id -> source_node values).
   std::map<int64_t, std::set<std::string>> Sources() const;
 

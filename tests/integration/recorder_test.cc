@@ -37,6 +37,7 @@ TEST(Recorder, RecordsEveryTopicWithPayloadsThatDecodeToTheTruth) {
   EXPECT_EQ(s["recording"]["readers"], "taps");
   EXPECT_EQ(db.Meta("lost_samples"), "0");
   EXPECT_EQ(db.Meta("taps_unfinished"), "");
+  EXPECT_TRUE(db.indexed());   // built when the recorder closed the file
   std::map<std::string, rec::TopicRow> topics;
   for (const auto& t : db.Topics()) topics[t.name] = t;
   for (const char* t : {"satsim/plant/truth", "satsim/plant/environment", "satsim/dev/magnetometer/meas",
@@ -90,12 +91,29 @@ TEST(Recorder, SigkillLeavesAReadableFileAndTheRunGoesOn) {
   const auto s = ReadJson(dir + "/run/summary.json");
   EXPECT_EQ(s["recording"]["complete"], false);
   const rec::RecordingReader db(dir + "/run/record.db");
+  EXPECT_FALSE(db.indexed());   // the index is built on close: a killed recorder leaves none
   uint64_t truth = 0;
+  int64_t truth_id = 0;
   for (const auto& t : db.Topics()) {
-    if (t.name == "satsim/plant/truth") truth = db.Stats(t.id).count;
+    if (t.name == "satsim/plant/truth") {
+      truth = db.Stats(t.id).count;
+      truth_id = t.id;
+    }
   }
   EXPECT_GT(truth, 100u);   // what was committed before the kill
   EXPECT_LT(truth, 3001u);
+  // Read without the index: still every row, in sim-time order, one per step.
+  uint64_t rows = 0;
+  int64_t previous_ns = -1;
+  db.ForEach(truth_id, 0, INT64_MAX, [&](const rec::MessageRow& m) {
+    EXPECT_GT(m.sim_time_ns, previous_ns);
+    previous_ns = m.sim_time_ns;
+    ++rows;
+  });
+  EXPECT_EQ(rows, truth);
+  const Result info = RunSatsim({"info", dir + "/run/record.db"}, 39, dir + "/info.txt");
+  EXPECT_EQ(info.exit_code, 0) << info.output;
+  EXPECT_NE(info.output.find("no index"), std::string::npos) << info.output;
 }
 
 TEST(Recorder, DamagedFilesGetAClearError) {

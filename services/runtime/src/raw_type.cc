@@ -54,16 +54,16 @@ bool RawTopicType::getKey(void* data, InstanceHandle_t* handle, bool) {
 
 const TypeOps& RawSelf() { throw std::logic_error("a raw type has no raw form of its own"); }
 
-SampleHeader RawHeader(const RawSample& s) {
-  SampleHeader h;
+RawHeaderView ReadRawHeader(const uint8_t* cdr, size_t size) {
+  RawHeaderView h;
   // CDR offsets after the 4-byte encapsulation: spacecraft_id @0, MsgHeader{sim_time_ns @8, step @16,
   // source_node: uint32 length @24, chars @28 (length counts the terminating NUL)}.
-  if (s.cdr.size() < 4 + 28) return h;
-  const bool le = s.cdr[1] == 0x01;
+  if (size < 4 + 28) return h;
+  const bool le = cdr[1] == 0x01;
   auto u = [&](size_t at, int n) {
     uint64_t v = 0;
     for (int i = 0; i < n; ++i) {
-      const uint64_t b = s.cdr[4 + at + (le ? i : n - 1 - i)];
+      const uint64_t b = cdr[4 + at + (le ? i : n - 1 - i)];
       v |= b << (8 * i);
     }
     return v;
@@ -71,7 +71,18 @@ SampleHeader RawHeader(const RawSample& s) {
   h.sim_time_ns = static_cast<int64_t>(u(8, 8));
   h.step = u(16, 8);
   const uint32_t len = static_cast<uint32_t>(u(24, 4));
-  if (len > 0 && 4 + 28 + len <= s.cdr.size()) h.source_node.assign(reinterpret_cast<const char*>(&s.cdr[4 + 28]), len - 1);
+  if (len > 0 && 4 + 28 + static_cast<size_t>(len) <= size) {
+    h.source_node = std::string_view(reinterpret_cast<const char*>(cdr + 4 + 28), len - 1);
+  }
+  return h;
+}
+
+SampleHeader RawHeader(const RawSample& s) {
+  const RawHeaderView v = ReadRawHeader(s.cdr.data(), s.cdr.size());
+  SampleHeader h;
+  h.sim_time_ns = v.sim_time_ns;
+  h.step = v.step;
+  h.source_node = std::string(v.source_node);
   return h;
 }
 

@@ -8,6 +8,7 @@
 
 #include <cstdint>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "satsim/runtime/bus.h"
@@ -38,6 +39,13 @@ class RawTopicType final : public eprosima::fastdds::dds::TopicDataType {
 
 // The header fields of a satsim sample from its CDR bytes (little- or big-endian encapsulation).
 SampleHeader RawHeader(const RawSample& s);
+// The same read in place: source_node points into cdr (empty when the bytes are too short for a header).
+struct RawHeaderView {
+  int64_t sim_time_ns = 0;
+  uint64_t step = 0;
+  std::string_view source_node;
+};
+RawHeaderView ReadRawHeader(const uint8_t* cdr, size_t size);
 
 // TypeOps for the raw form of a generated type (used by satsim-record and satsim-replay).
 const TypeOps& RawSelf();   // raw_ops of a raw form: itself is not needed, this placeholder is never called
