@@ -226,7 +226,9 @@ class DdsBus::Tap {
 
   void Loop() {
     std::unique_lock<std::mutex> lock(mutex_);
-    while (!finished_) {
+    // (Not `while (!finished_)`: Finish may come while a batch is being shipped, and the final batch must
+    // still go out. The wait returns at once when it already has.)
+    while (true) {
       cv_.wait_for(lock, period_, [this] { return finished_; });
       const bool last = finished_;
       // Samples written before the recorder has matched the tap (start-up) wait for it: a batch written
@@ -242,6 +244,7 @@ class DdsBus::Tap {
       lock.unlock();
       if (!batch.empty() || last) Ship(batch, last);
       lock.lock();
+      if (last) return;
     }
   }
 

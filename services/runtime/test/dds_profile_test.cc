@@ -150,6 +150,9 @@ TEST(DdsProfile, TapCopiesEveryWriteAsTheReadersGetIt) {
   o.domain_id = TestDomain();
   o.participant_name = "tap_writer";
   o.tap_process = "tapped_process";
+  // Batches every millisecond: the tap is shipping most of the time, so the end (FinishTap) comes during a
+  // shipment as often as not, and the final batch must go out all the same.
+  o.tap_period_s = 0.001;
   runtime::DdsBus wbus(o);
   EXPECT_TRUE(wbus.tapped());
   o.participant_name = "tap_reader";
@@ -181,8 +184,8 @@ TEST(DdsProfile, TapCopiesEveryWriteAsTheReadersGetIt) {
     std::this_thread::sleep_for(std::chrono::milliseconds(10));
   }
   for (int i = before_match; i < n; ++i) write(i);
+  EXPECT_TRUE(wbus.FinishTap(10.0));   // right after the last write: the tap is likely shipping a batch
   EXPECT_TRUE(w->Flush(10.0));
-  EXPECT_TRUE(wbus.FinishTap(10.0));
   std::unique_lock<std::mutex> l(rbus.mutex());
   rbus.cv().wait_for(l, std::chrono::seconds(10), [&] { return !batches.got.empty() && batches.got.back().last(); });
   ASSERT_FALSE(batches.got.empty());
