@@ -117,9 +117,9 @@ class TapSink final : public runtime::SampleSink {
     }
     ++batches_;
   }
-  // (The caller holds the writer's lock.)
+  // These three: the caller holds the writer's lock, or the tap readers are gone (no delivery runs).
   uint64_t lost() const { return lost_; }
-  // The processes whose final batch has not arrived (the caller holds the writer's lock).
+  // The processes whose final batch has not arrived.
   std::vector<std::string> Unfinished(const std::vector<std::string>& processes) const {
     std::vector<std::string> out;
     for (const auto& p : processes) {
@@ -127,7 +127,7 @@ class TapSink final : public runtime::SampleSink {
     }
     return out;
   }
-  uint64_t batches() const { return batches_; }   // (the caller holds the writer's lock)
+  uint64_t batches() const { return batches_; }
 
  private:
   recorder::RecordingWriter* writer_;
