@@ -153,35 +153,30 @@ DataReaderQos ReaderQos(QosKind kind, bool paced) {
 // as serialized; a thread of its own writes what has gathered as one TapBatch every period.
 class DdsBus::Tap {
  public:
-  struct Source {   // one tapped writer's topic, and its index in the batches' topic lists
-    std::string topic, type_name, qos;
-    uint16_t index = 0;
-  };
   Tap(std::unique_ptr<BusWriter> writer, std::string process, double period_s)
       : writer_(std::move(writer)), process_(std::move(process)),
         period_(std::chrono::duration_cast<std::chrono::steady_clock::duration>(std::chrono::duration<double>(period_s))),
         thread_([this] { Loop(); }) {}
   ~Tap() { Finish(1.0); }
 
-  // A tapped writer's topic (a topic two writers share is listed once).
-  std::unique_ptr<Source> AddSource(const std::string& topic, const char* type_name, QosKind qos) {
+  // A tapped writer's topic: its index in the batches' topic lists (a topic two writers share is listed once).
+  uint16_t AddTopic(const std::string& topic, const char* type_name, QosKind qos) {
     std::lock_guard<std::mutex> lock(mutex_);
-    auto source = std::make_unique<Source>(Source{topic, type_name, QosKindName(qos), 0});
     auto it = std::find_if(topics_.begin(), topics_.end(), [&](const msg::TapTopic& t) { return t.topic() == topic; });
-    source->index = static_cast<uint16_t>(it - topics_.begin());
+    const auto index = static_cast<uint16_t>(it - topics_.begin());
     if (it == topics_.end()) {
       msg::TapTopic t;
       t.topic(topic);
       t.type_name(type_name);
-      t.qos(source->qos);
+      t.qos(QosKindName(qos));
       topics_.push_back(t);
     }
-    return source;
+    return index;
   }
 
   // On the writer's thread, right after its write: the copy waits in memory for the next batch.
-  void Add(const Source* source, const uint8_t* cdr, uint32_t length) {
-    Captured c{source->index, std::chrono::duration_cast<std::chrono::nanoseconds>(
+  void Add(uint16_t topic_index, const uint8_t* cdr, uint32_t length) {
+    Captured c{topic_index, std::chrono::duration_cast<std::chrono::nanoseconds>(
                            std::chrono::system_clock::now().time_since_epoch()).count(),
                std::vector<uint8_t>(cdr, cdr + length)};
     // As the readers get it: the RTPS layer pads a payload with zeros to a multiple of 4 bytes.
@@ -299,9 +294,9 @@ namespace {
 
 class DdsWriter final : public BusWriter {
  public:
-  // tap: the process's recording tap, or nullptr; source: this writer's topic as the tap reports it.
-  DdsWriter(Publisher* pub, DataWriter* w, DdsBus::Tap* tap = nullptr, std::unique_ptr<DdsBus::Tap::Source> source = {})
-      : pub_(pub), w_(w), tap_(tap), source_(std::move(source)) {
+  // tap: the process's recording tap, or nullptr; tap_topic: this writer's topic's index in the tap's batches.
+  DdsWriter(Publisher* pub, DataWriter* w, DdsBus::Tap* tap = nullptr, uint16_t tap_topic = 0)
+      : pub_(pub), w_(w), tap_(tap), tap_topic_(tap_topic) {
     if (tap_) type_ = w_->get_type();
   }
   ~DdsWriter() override { pub_->delete_datawriter(w_); }
@@ -316,9 +311,9 @@ class DdsWriter final : public BusWriter {
       if (scratch_.max_size < size) scratch_.reserve(size);
       scratch_.length = 0;
       if (!type_->serialize(data, &scratch_)) {
-        throw std::runtime_error("the recording tap cannot serialize a sample of topic " + source_->topic);
+        throw std::runtime_error("the recording tap cannot serialize a sample of topic " + w_->get_topic()->get_name());
       }
-      tap_->Add(source_.get(), scratch_.data, scratch_.length);
+      tap_->Add(tap_topic_, scratch_.data, scratch_.length);
     }
   }
   bool Flush(double timeout_s) override {
@@ -337,7 +332,7 @@ class DdsWriter final : public BusWriter {
   Publisher* pub_;
   DataWriter* w_;
   DdsBus::Tap* tap_;
-  std::unique_ptr<DdsBus::Tap::Source> source_;
+  uint16_t tap_topic_;
   TypeSupport type_;
   eprosima::fastrtps::rtps::SerializedPayload_t scratch_;
 };
@@ -487,7 +482,7 @@ std::unique_ptr<BusWriter> DdsBus::CreateWriter(const std::string& topic, const 
   DataWriter* w = publisher_->create_datawriter(t, WriterQos(qos, options_.paced), nullptr, StatusMask::none());
   if (!w) throw std::runtime_error("cannot create DDS writer on " + topic);
   if (!tap_) return std::make_unique<DdsWriter>(publisher_, w);
-  return std::make_unique<DdsWriter>(publisher_, w, tap_.get(), tap_->AddSource(topic, type.type_name, qos));
+  return std::make_unique<DdsWriter>(publisher_, w, tap_.get(), tap_->AddTopic(topic, type.type_name, qos));
 }
 
 std::unique_ptr<BusReader> DdsBus::CreateReader(const std::string& topic, const TypeOps& type, QosKind qos,
