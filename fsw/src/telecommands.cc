@@ -50,6 +50,11 @@ std::string TelecommandQueue::Check(const TcFrame& f, int64_t now_ns) const {
     return "sequence_number = " + std::to_string(f.sequence_number) + " must exceed the last accepted " +
            std::to_string(last_sequence_);
   }
+  // (64-bit arithmetic: nothing wraps.)
+  if (static_cast<uint64_t>(f.sequence_number) > static_cast<uint64_t>(last_sequence_) + limits_.sequence_window) {
+    return "sequence_number = " + std::to_string(f.sequence_number) + " runs ahead of the last accepted " +
+           std::to_string(last_sequence_) + " by more than the window of " + std::to_string(limits_.sequence_window);
+  }
   if (std::string(TcName(f.command)) == "UNKNOWN") return "command = " + std::to_string(f.command) + " is not a known telecommand (0..6)";
   auto count = [&](size_t n) -> std::string {
     if (f.args.size() != n) {

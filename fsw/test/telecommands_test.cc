@@ -106,3 +106,26 @@ TEST(Telecommands, FullQueueRefusesMore) {
   for (uint32_t s = 1; s <= 3; ++s) ASSERT_TRUE(q.Submit(Frame(s, TcCommand::kNoop, s * 100 * kS, {}), 0).accepted);
   ExpectNack(q, Frame(4, TcCommand::kNoop, 400 * kS, {}), 0, "queue full");
 }
+
+// One telecommand with the highest number and a valid CRC must not lock commanding out: it is refused
+// for running ahead of the window, and the planner's next numbers are still accepted (issue 17).
+TEST(Telecommands, ANumberFarAheadIsRefusedByTheWindowAndCommandingGoesOn) {
+  TelecommandQueue q;   // default window 1,024
+  ASSERT_TRUE(q.Submit(Frame(1, TcCommand::kNoop, 10 * kS, {}), 0).accepted);
+  const TcVerdict lockout = q.Submit(Frame(4294967295u, TcCommand::kNoop, 10 * kS, {}), 0);
+  EXPECT_FALSE(lockout.accepted);
+  EXPECT_NE(lockout.reason.find("window of 1024"), std::string::npos) << lockout.reason;
+  EXPECT_NE(lockout.reason.find("4294967295"), std::string::npos) << lockout.reason;
+  EXPECT_EQ(q.last_sequence(), 1u);
+  EXPECT_TRUE(q.Submit(Frame(2, TcCommand::kNoop, 10 * kS, {}), 0).accepted);
+  // The window's edge: last + window is accepted, one more is not.
+  EXPECT_TRUE(q.Submit(Frame(2 + 1024, TcCommand::kNoop, 10 * kS, {}), 0).accepted);
+  ExpectNack(q, Frame(2 + 1024 + 1025, TcCommand::kNoop, 10 * kS, {}), 0, "window");
+  // Before the first accepted telecommand the count starts at 0.
+  TelecommandQueue fresh;
+  ExpectNack(fresh, Frame(1025, TcCommand::kNoop, 10 * kS, {}), 0, "window");
+  TelecommandQueue::Limits wide;
+  wide.sequence_window = 5000;
+  TelecommandQueue configured(wide);
+  EXPECT_TRUE(configured.Submit(Frame(5000, TcCommand::kNoop, 10 * kS, {}), 0).accepted);
+}

@@ -120,7 +120,9 @@ class GroundStationNode final : public Node {
     tc_out_->Write(tc);
     ++relayed_;
     // The planner's numbering continues above what was relayed (the FSW refuses a number not above the last).
-    next_sequence_ = std::max(next_sequence_, tc.sequence_number() + 1);
+    // (In 64 bits: a relayed 4294967295 must not wrap the planner's numbering to 0.)
+    const uint64_t after = static_cast<uint64_t>(tc.sequence_number()) + 1;
+    next_sequence_ = static_cast<uint32_t>(std::min<uint64_t>(std::max<uint64_t>(next_sequence_, after), UINT32_MAX));
   }
 
   void Plan(const StepContext& ctx, int64_t cycle_ns) {

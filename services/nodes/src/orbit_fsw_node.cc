@@ -29,6 +29,7 @@ class OrbitFswNode final : public Node {
     fsw::ExecutiveConfig c;
     c.aim_step = r.Number("aim_step_s", 1.0, 3600.0, 60.0);
     c.limits.max_queue = static_cast<size_t>(r.Integer("max_queue", 1, 10000, 256));
+    c.limits.sequence_window = static_cast<uint32_t>(r.Integer("sequence_window", 1, 1000000, 1024));
     c.limits.max_burn_s = r.Number("max_burn_s", 1.0, 86400.0, 6 * 3600.0);
     c.limits.max_lead_ns = static_cast<int64_t>(std::llround(r.Number("max_lead_days", 1.0, 3650.0, 400.0) * 86400e9));
     r.Finish();

@@ -5,7 +5,9 @@
 // Validation, in this order (the first failure is the NACK's reason, naming the field and the limit):
 //   crc32            CRC-32 (zlib's, IEEE 802.3) over sequence_number, command, exec_time_ns (little-endian
 //                    u32, i32, i64) and the args (little-endian IEEE doubles) must match;
-//   sequence_number  strictly greater than the last accepted one;
+//   sequence_number  strictly greater than the last accepted one (0 before the first), and ahead of it by at
+//                    most the window (Limits::sequence_window, default 1,024): no single telecommand, a
+//                    4294967295 say, can leave every later number "not above the last accepted";
 //   command          a known TelecommandId;
 //   args             the count and ranges of that command (below);
 //   exec_time_ns     after now + min_lead, and at most max_lead ahead;
@@ -57,6 +59,7 @@ class TelecommandQueue {
     size_t max_queue = 256;
     int max_mode = 8;                                // the largest FswMode value (FSW_ORBIT_BURN)
     double max_burn_s = 6 * 3600;
+    uint32_t sequence_window = 1024;                 // a number may run ahead of the last accepted by this much
   };
   TelecommandQueue() = default;
   explicit TelecommandQueue(const Limits& limits) : limits_(limits) {}
