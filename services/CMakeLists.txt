@@ -6,6 +6,7 @@ configure_file(${SATSIM_PROFILE_SRC} ${SATSIM_PROFILE_INSTALLED} COPYONLY)
 
 add_library(satsim_runtime
   runtime/src/log.cc
+  runtime/src/files.cc
   runtime/src/config.cc
   runtime/src/scenario.cc
   runtime/src/inprocess_bus.cc

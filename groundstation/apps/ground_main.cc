@@ -24,6 +24,7 @@
 
 #include "satsim/ground/allowed_orbits.h"
 #include "satsim/ground/planner.h"
+#include "satsim/ground/plan_file.h"
 #include "satsim/ground/telecommand_plan.h"
 #include <nlohmann/json.hpp>
 #include <fstream>
@@ -40,6 +41,7 @@
 #include <condition_variable>
 #include <map>
 #include <mutex>
+#include <set>
 #include <thread>
 
 int NodeProcessMain(int argc, char** argv);
@@ -230,31 +232,59 @@ class AckSink final : public runtime::SampleSink {
   std::vector<msg::TelecommandAck> acks;
 };
 
-int Uplink(const std::string& plan_path, std::string scenario_path, bool wait_executed, double timeout_s) {
+// The run of scenario `name` on the domain, found from its participants' USER_DATA (docs/reliability.md):
+// exactly one must be there, or the operator names it with --run-id.
+std::string FindRun(const runtime::DdsOptions& base, const std::string& name, double wait_s) {
+  runtime::DdsOptions o = base;
+  o.run_id.clear();   // (the default partition: participant discovery sees every run)
+  o.participant_name = "satsim-ground-uplink (looking for runs)";
+  runtime::DdsBus probe(o);
+  using Clock = std::chrono::steady_clock;
+  const auto deadline = Clock::now() + std::chrono::duration<double>(wait_s);
+  std::set<std::string> runs;
+  // Participant discovery takes a few announcement periods; a run shows all its processes in that time.
+  while (Clock::now() < deadline) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(250));
+    runs.clear();
+    for (const auto& c : probe.Discovered()) {
+      if (c.satsim && c.scenario == name && !c.run_id.empty()) runs.insert(c.run_id);
+    }
+    if (!runs.empty() && Clock::now() + std::chrono::duration<double>(wait_s / 2) > deadline) break;
+  }
+  if (runs.empty()) {
+    throw std::runtime_error("no run of scenario '" + name + "' on domain " + std::to_string(base.domain_id) +
+                             " within " + std::to_string(static_cast<int>(wait_s)) + " s: is it running?");
+  }
+  if (runs.size() > 1) {
+    std::string list;
+    for (const auto& r : runs) list += (list.empty() ? "" : ", ") + r;
+    throw std::runtime_error(std::to_string(runs.size()) + " runs of scenario '" + name + "' on domain " +
+                             std::to_string(base.domain_id) + " (" + list + "): say which with --run-id");
+  }
+  return *runs.begin();
+}
+
+int Uplink(const std::string& plan_path, std::string scenario_path, bool wait_executed, double timeout_s,
+           std::string run_id) {
   std::ifstream in(plan_path);
   if (!in) throw std::runtime_error("cannot read " + plan_path);
-  nlohmann::json plan;
-  try {
-    plan = nlohmann::json::parse(in);
-  } catch (const std::exception& e) {
-    throw std::runtime_error(plan_path + ": not a plan (JSON): " + e.what());
-  }
-  if (scenario_path.empty()) scenario_path = plan.value("scenario_file", "");
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  if (in.bad()) throw std::runtime_error("cannot read " + plan_path);
+  // Every field checked before anything is sent (ground/plan_file.h).
+  const ground::PlanFile plan = ground::ReadPlan(text, plan_path);
+  if (scenario_path.empty()) scenario_path = plan.scenario_file;
   if (scenario_path.empty()) throw std::runtime_error(plan_path + " names no scenario_file: give --scenario");
   const runtime::Scenario sc = runtime::LoadScenario(scenario_path);
-  if (!plan.contains("telecommands") || !plan["telecommands"].is_array()) {
-    throw std::runtime_error(plan_path + ": no telecommands array");
-  }
   std::vector<msg::Telecommand> tcs;
-  for (const auto& t : plan["telecommands"]) {
+  for (const auto& f : plan.telecommands) {
     msg::Telecommand tc;
     tc.spacecraft_id(sc.spacecraft_id);
     tc.header().source_node("satsim-ground-uplink");
-    tc.sequence_number(t.at("sequence_number").get<uint32_t>());
-    tc.command(static_cast<msg::TelecommandId>(t.at("command_id").get<int>()));
-    tc.exec_time_ns(t.at("exec_time_ns").get<int64_t>());
-    for (double a : t.at("args")) tc.args().push_back(a);
-    tc.crc32(t.at("crc32").get<uint32_t>());
+    tc.sequence_number(f.sequence_number);
+    tc.command(static_cast<msg::TelecommandId>(f.command));
+    tc.exec_time_ns(f.exec_time_ns);
+    for (double a : f.args) tc.args().push_back(a);
+    tc.crc32(f.crc32);
     tcs.push_back(tc);
   }
   runtime::DdsOptions dds;
@@ -263,6 +293,14 @@ int Uplink(const std::string& plan_path, std::string scenario_path, bool wait_ex
   dds.discovery = sc.dds.discovery;
   dds.server_host = sc.dds.server_host;
   dds.server_port = sc.dds.server_port;
+  if (run_id.empty()) {
+    if (const char* env = std::getenv("SATSIM_RUN_ID"); env && *env) run_id = env;
+  }
+  if (run_id.empty()) {
+    run_id = FindRun(dds, sc.name, std::min(timeout_s, 10.0));
+    std::printf("uplink: found run %s of %s on domain %d\n", run_id.c_str(), sc.name.c_str(), dds.domain_id);
+  }
+  dds.run_id = run_id;
   runtime::DdsBus bus(dds);
   AckSink sink;
   auto reader = bus.CreateReader(topics::kTelecommandAck, runtime::MessageTraits<msg::TelecommandAck>::Ops(),
@@ -275,8 +313,8 @@ int Uplink(const std::string& plan_path, std::string scenario_path, bool wait_ex
     std::this_thread::sleep_for(std::chrono::milliseconds(50));
   }
   if (writer->matched() < 1 || reader->matched() < 1) {
-    std::fprintf(stderr, "satsim-ground uplink: no ground station and FSW answer on domain %d within %.0f s (%s on %s, "
-                 "acks on %s): is a simulation of %s running?\n", dds.domain_id, timeout_s,
+    std::fprintf(stderr, "satsim-ground uplink: no ground station and FSW answer in run %s on domain %d within %.0f s "
+                 "(%s on %s, acks on %s): is a simulation of %s running?\n", run_id.c_str(), dds.domain_id, timeout_s,
                  writer->matched() < 1 ? "nobody reads" : "somebody reads", topics::kGroundUplink, topics::kTelecommandAck,
                  sc.file.c_str());
     return 2;
@@ -348,9 +386,12 @@ int main(int argc, char** argv) {
     u->add_option("--scenario", scenario, "the running simulation's scenario (default: the one the plan names)");
     u->add_flag("--wait-executed", wait_executed, "also wait until every accepted telecommand has been executed");
     u->add_option("--timeout-s", timeout_s, "wall time to wait for the simulation and its answers")->check(CLI::Range(1.0, 86400.0));
+    std::string run_id;
+    u->add_option("--run-id", run_id,
+                  "the run to send to (default: $SATSIM_RUN_ID, else the one run of the scenario found on the domain)");
     CLI11_PARSE(app, argc, argv);
     try {
-      return Uplink(plan, scenario, wait_executed, timeout_s);
+      return Uplink(plan, scenario, wait_executed, timeout_s, run_id);
     } catch (const std::exception& e) {
       std::fprintf(stderr, "satsim-ground: %s\n", e.what());
       return 2;

@@ -56,6 +56,8 @@ int SATSIM_NODE_MAIN(int argc, char** argv) {
     runtime::DdsOptions dds;
     dds.domain_id = runtime::EffectiveDomainId(scenario);
     dds.participant_name = std::string(SATSIM_EXECUTABLE) + ":" + process;
+    dds.process = process;   // the run id comes from SATSIM_RUN_ID (the launcher's)
+    dds.scenario = scenario.name;
     dds.discovery = scenario.dds.discovery;
     dds.server_host = scenario.dds.server_host;
     dds.server_port = scenario.dds.server_port;
@@ -65,11 +67,16 @@ int SATSIM_NODE_MAIN(int argc, char** argv) {
     runtime::DdsBus bus(dds);
     runtime::HostOptions options{process, out_dir};
     // The launcher says how many recorders read the run (satsim-record): the host waits for them at start.
-    if (const char* rec = std::getenv("SATSIM_RECORDERS")) options.recorders = std::atoi(rec);
+    if (const char* rec = std::getenv("SATSIM_RECORDERS")) options.recorders = runtime::ParseIntEnv("SATSIM_RECORDERS", rec, 0, 16);
     runtime::Host host(scenario, nodes::MakeAllNodes(scenario), local, bus, options);
     const int rc = host.Run();
     bus.FinishTap(60);   // the tap's last batch reaches the recorder before the process ends
-    host.WriteStatus(rc);
+    try {
+      host.WriteStatus(rc);
+    } catch (const std::exception& e) {
+      spdlog::error("cannot write the process status: {}", e.what());
+      return rc == 0 ? 1 : rc;
+    }
     spdlog::info("exit {}", rc);
     return rc;
   } catch (const runtime::ScenarioError& e) {

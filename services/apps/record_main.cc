@@ -79,9 +79,21 @@ class TapSink final : public runtime::SampleSink {
   TapSink(recorder::RecordingWriter* writer, std::mutex* writer_mutex, std::map<std::string, int64_t>* topic_ids)
       : writer_(writer), writer_mutex_(writer_mutex), topic_ids_(topic_ids) {}
   void OnSample(const void* sample) override {
-    const auto& b = *static_cast<const msg::TapBatch*>(sample);
-    const std::string process = b.header().source_node().to_string();
     std::lock_guard<std::mutex> lock(*writer_mutex_);
+    if (!error_.empty()) return;   // storage failed: the main loop closes the file
+    try {
+      Store(*static_cast<const msg::TapBatch*>(sample));
+    } catch (const std::exception& e) {
+      // Never out of the DDS thread (that aborts the recorder): the main loop reports it and stops.
+      error_ = e.what();
+    }
+  }
+  // The first storage error ("" if none). Caller holds the writer's lock.
+  const std::string& error() const { return error_; }
+
+ private:
+  void Store(const msg::TapBatch& b) {
+    const std::string process = b.header().source_node().to_string();
     uint64_t& seen = samples_seen_[process];
     if (b.first_sample() > seen) {
       lost_ += b.first_sample() - seen;
@@ -117,6 +129,8 @@ class TapSink final : public runtime::SampleSink {
     }
     ++batches_;
   }
+
+ public:
   // These three: the caller holds the writer's lock, or the tap readers are gone (no delivery runs).
   uint64_t lost() const { return lost_; }
   // The processes whose final batch has not arrived.
@@ -137,6 +151,7 @@ class TapSink final : public runtime::SampleSink {
   std::map<std::string, uint64_t> samples_seen_;
   std::set<std::string> finished_;
   uint64_t lost_ = 0, batches_ = 0;
+  std::string error_;
 };
 
 }  // namespace
@@ -190,9 +205,12 @@ int main(int argc, char** argv) {
     writer.SetMeta("domain_id", std::to_string(runtime::EffectiveDomainId(sc)));
     writer.SetMeta("idl", kSatsimIdl);
     writer.SetMeta("readers", taps ? "taps" : best_effort ? "best_effort" : "reliable");
+    const char* run_id = std::getenv("SATSIM_RUN_ID");
+    writer.SetMeta("run_id", run_id ? run_id : "");
     runtime::DdsOptions dds;
     dds.domain_id = runtime::EffectiveDomainId(sc);
-    dds.participant_name = "satsim-record";
+    dds.participant_name = "satsim-record";   // of the run in SATSIM_RUN_ID (the launcher's)
+    dds.scenario = sc.name;
     dds.discovery = sc.dds.discovery;
     dds.server_host = sc.dds.server_host;
     dds.server_port = sc.dds.server_port;
@@ -278,7 +296,8 @@ int main(int argc, char** argv) {
     // After SIGTERM: go on until what DDS still holds is in (below).
     Clock::time_point stop_at{}, last_arrival = Clock::now();
     uint64_t batches_seen = 0;
-    while (true) {
+    std::string storage_error;
+    while (storage_error.empty()) try {
       // READY, repeated until the run has started (a reader that matches late misses what came before).
       if (!g_run_started && Clock::now() - last_ready >= std::chrono::milliseconds(200)) {
         ready_writer->Write(&ready);
@@ -310,9 +329,25 @@ int main(int argc, char** argv) {
         const bool done = taps ? taps_done || quiet_for > std::chrono::seconds(3) : quiet_for > std::chrono::milliseconds(500);
         if (done || Clock::now() - stop_at > std::chrono::seconds(60)) break;
       }
+      {
+        std::lock_guard<std::mutex> lock(writer_mutex);
+        if (!tap_sink.error().empty()) storage_error = tap_sink.error();
+      }
       // Readers per topic: their queue is drained often; taps store on their own thread, so the loop only
       // commits (fewer wake-ups on the cores the run uses).
       std::this_thread::sleep_for(std::chrono::milliseconds(taps ? 20 : 5));
+    } catch (const recorder::RecordingError& e) {
+      storage_error = e.what();
+    }
+    if (!storage_error.empty()) {
+      // A full disk, say: stop storing, keep what was committed (readable), and say so.
+      readers.clear();
+      std::lock_guard<std::mutex> lock(writer_mutex);
+      writer.Abandon();
+      spdlog::error("recording stopped: {} (the file keeps what was committed before; the run's recording is "
+                    "incomplete)", storage_error);
+      std::fprintf(stderr, "satsim-record: recording stopped: %s\n", storage_error.c_str());
+      return 3;
     }
     uint64_t lost = 0;
     for (const auto& r : readers) lost += r->lost();

@@ -18,6 +18,7 @@
 #include "satsim/runtime/dds_bus.h"
 #include "satsim/runtime/log.h"
 #include "satsim/runtime/message_traits.h"
+#include "satsim/runtime/scenario.h"
 
 using namespace satsim;
 using Clock = std::chrono::steady_clock;
@@ -37,6 +38,9 @@ int main(int argc, char** argv) {
   app.add_option("--to", to_s, "last sim time [s]");
   app.add_option("--wait-readers", wait_readers, "matched readers every writer waits for");
   app.add_option("--wait-timeout-s", wait_timeout, "how long to wait for them");
+  std::string run_id;
+  app.add_option("--run-id", run_id,
+                 "the run whose partition the replay joins (default: $SATSIM_RUN_ID, else the recording's own run id)");
   CLI11_PARSE(app, argc, argv);
   runtime::InitLogging("satsim-replay");
   try {
@@ -48,11 +52,22 @@ int main(int argc, char** argv) {
     }
     if (domain < 0) {
       const char* env = std::getenv("SATSIM_DOMAIN_ID");
-      domain = env ? std::atoi(env) : std::stoi(rec.Meta("domain_id"));
+      const std::string recorded = rec.Meta("domain_id");
+      domain = static_cast<int>(env ? runtime::ParseIntEnv("SATSIM_DOMAIN_ID", env, 0, 100)
+                                    : runtime::ParseIntEnv(file + ": meta domain_id", recorded.c_str(), 0, 232));
+    } else if (domain > 232) {
+      throw std::runtime_error("--domain " + std::to_string(domain) + ": must be in 0..232");
     }
     runtime::DdsOptions dds;
     dds.domain_id = domain;
     dds.participant_name = "satsim-replay";
+    // The replay is a tool of the run it joins (never one of its processes: the run's step protocol refuses
+    // what it republishes of satsim/clock/*; docs/reliability.md).
+    if (run_id.empty()) {
+      const char* env = std::getenv("SATSIM_RUN_ID");
+      run_id = env && *env ? env : rec.Meta("run_id");
+    }
+    dds.run_id = run_id;
     runtime::DdsBus bus(dds);
     std::map<int64_t, std::unique_ptr<runtime::BusWriter>> writers;
     std::map<int64_t, std::string> names;
@@ -104,7 +119,7 @@ int main(int argc, char** argv) {
       ++sent;
     });
     for (auto& [id, w] : writers) w->Flush(10.0);
-    spdlog::info("replayed {} messages on {} topics (domain {})", sent, writers.size(), domain);
+    spdlog::info("replayed {} messages on {} topics (domain {}, run '{}')", sent, writers.size(), domain, run_id);
     std::printf("%llu messages replayed on %zu topics\n", static_cast<unsigned long long>(sent), writers.size());
     return 0;
   } catch (const std::exception& e) {

@@ -12,6 +12,9 @@
 #include <unistd.h>
 
 #include <atomic>
+#include <cerrno>
+#include <cstring>
+#include <mutex>
 #include <chrono>
 #include <csignal>
 #include <cstdio>
@@ -23,6 +26,8 @@
 
 #include "recording.h"
 #include "satsim/nodes/registry.h"
+#include "satsim/runtime/dds_bus.h"
+#include "satsim/runtime/files.h"
 #include "satsim/runtime/host.h"
 #include "satsim/runtime/inprocess_bus.h"
 #include "satsim/runtime/log.h"
@@ -52,17 +57,73 @@ std::string BinDir() {
   return ec ? std::string(".") : self.parent_path().string();
 }
 
+// A child's output: through a pipe into its log file, by a thread of the launcher that also keeps the
+// first error line (the cause; what follows is mostly its consequences). The log may live on the disk that filled up, and the status file that would have said
+// why may be missing: the verdict then still has the process's own words (docs/reliability.md).
+class ChildOutput {
+ public:
+  ChildOutput(int read_fd, const std::string& log_path) : fd_(read_fd) {
+    log_ = open(log_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  }
+  ~ChildOutput() {
+    close(fd_);
+    if (log_ >= 0) close(log_);
+  }
+  void Pump() {
+    char buf[4096];
+    std::string line;
+    while (true) {
+      const ssize_t n = read(fd_, buf, sizeof buf);
+      if (n < 0 && errno == EINTR) continue;
+      if (n <= 0) break;
+      if (log_ >= 0 && write(log_, buf, static_cast<size_t>(n)) != n) {
+        // (A full disk: the log is cut here; the error lines are still kept below.)
+      }
+      for (ssize_t i = 0; i < n; ++i) {
+        if (buf[i] != '\n') {
+          if (line.size() < 2000) line += buf[i];
+          continue;
+        }
+        const auto at = line.find("[error] ");
+        if (at != std::string::npos) {
+          std::lock_guard<std::mutex> lock(mutex_);
+          if (first_error_.empty()) first_error_ = line.substr(at + 8);
+        }
+        line.clear();
+      }
+    }
+  }
+  std::string first_error() const {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return first_error_;
+  }
+
+ private:
+  int fd_;
+  int log_ = -1;
+  mutable std::mutex mutex_;
+  std::string first_error_;
+};
+
+std::mutex g_outputs_mutex;
+std::map<pid_t, std::shared_ptr<ChildOutput>> g_outputs;
+
+// The first error line a child printed ("" if none).
+std::string FirstError(pid_t pid) {
+  std::lock_guard<std::mutex> lock(g_outputs_mutex);
+  auto it = g_outputs.find(pid);
+  return it == g_outputs.end() ? "" : it->second->first_error();
+}
+
 pid_t Spawn(const std::string& exe, const std::vector<std::string>& args, const std::string& log_path) {
+  int fds[2];
+  if (pipe2(fds, O_CLOEXEC) != 0) throw std::runtime_error(std::string("pipe failed: ") + std::strerror(errno));
   const pid_t pid = fork();
   if (pid < 0) throw std::runtime_error("fork failed");
   if (pid == 0) {
     prctl(PR_SET_PDEATHSIG, SIGKILL);
-    const int fd = open(log_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    if (fd >= 0) {
-      dup2(fd, STDOUT_FILENO);
-      dup2(fd, STDERR_FILENO);
-      close(fd);
-    }
+    dup2(fds[1], STDOUT_FILENO);
+    dup2(fds[1], STDERR_FILENO);
     const int devnull = open("/dev/null", O_RDONLY);
     if (devnull >= 0) dup2(devnull, STDIN_FILENO);
     std::vector<char*> argv;
@@ -73,6 +134,13 @@ pid_t Spawn(const std::string& exe, const std::vector<std::string>& args, const 
     std::fprintf(stderr, "cannot execute %s\n", exe.c_str());
     _exit(127);
   }
+  close(fds[1]);
+  auto out = std::make_shared<ChildOutput>(fds[0], log_path);
+  {
+    std::lock_guard<std::mutex> lock(g_outputs_mutex);
+    g_outputs[pid] = out;
+  }
+  std::thread([out] { out->Pump(); }).detach();
   return pid;
 }
 
@@ -155,6 +223,7 @@ struct Outcome {
   nlohmann::json nodes = nlohmann::json::object();
   nlohmann::json metrics = nlohmann::json::object();
   nlohmann::json recording = nullptr;
+  uint64_t refused_foreign_samples = 0;   // step-protocol samples from writers outside the run
 };
 
 void MergeStatus(const nlohmann::json& st, const std::string& process, const std::string& how, int exit_code,
@@ -169,11 +238,41 @@ void MergeStatus(const nlohmann::json& st, const std::string& process, const std
   }
   out.steps = std::max<uint64_t>(out.steps, st.value("steps", 0));
   out.loop_wall_s = std::max(out.loop_wall_s, st.value("loop_wall_s", 0.0));
+  out.refused_foreign_samples += st.value("refused_foreign_samples", uint64_t{0});
 }
 
-void WriteSummary(const runtime::Scenario& sc, const std::string& dir, const std::string& mode, const Outcome& o) {
+// Whether a process's status says it saw the whole run: "" if so, else why not (the verdict's check,
+// docs/reliability.md: exit 0 is not enough; the clock must have reached the scenario's end, and every
+// process must have followed it there and closed its files).
+std::string IncompleteStatus(const nlohmann::json& st, const std::string& process, const runtime::Scenario& sc,
+                             uint64_t clock_steps) {
+  if (!st.is_object()) return "process '" + process + "' wrote no status file";
+  if (st.value("result", "") != "completed") {
+    return "process '" + process + "' ended with result '" + st.value("result", "") + "'" +
+           (st.value("reason", "").empty() ? "" : ": " + st.value("reason", ""));
+  }
+  if (st.value("sim_time_ns", int64_t{-1}) < sc.duration_ns) {
+    return "process '" + process + "' ended at t = " + std::to_string(st.value("sim_time_ns", int64_t{-1}) * 1e-9) +
+           " s, before the scenario's end (" + std::to_string(sc.duration_ns * 1e-9) + " s)";
+  }
+  if (st.value("steps", uint64_t{0}) != clock_steps) {
+    return "process '" + process + "' saw " + std::to_string(st.value("steps", uint64_t{0})) + " steps, the clock " +
+           std::to_string(clock_steps);
+  }
+  return "";
+}
+
+// The run's id (SATSIM_RUN_ID, set by main for every process of the run).
+std::string RunId() {
+  const char* v = std::getenv("SATSIM_RUN_ID");
+  return v ? v : "";
+}
+
+// Whole or absent (a temporary file renamed over it); false, with the reason printed, if it cannot be written.
+bool WriteSummary(const runtime::Scenario& sc, const std::string& dir, const std::string& mode, const Outcome& o) {
   const double sim_s = sc.duration_ns * 1e-9;
   nlohmann::json j;
+  j["run_id"] = RunId();
   j["scenario"] = sc.name;
   j["scenario_file"] = sc.file;
   j["mode"] = mode;
@@ -188,7 +287,15 @@ void WriteSummary(const runtime::Scenario& sc, const std::string& dir, const std
   j["nodes"] = o.nodes;
   j["metrics"] = o.metrics;
   if (!o.recording.is_null()) j["recording"] = o.recording;
-  std::ofstream(dir + "/summary.json") << j.dump(2) << "\n";
+  if (o.refused_foreign_samples > 0) j["refused_foreign_samples"] = o.refused_foreign_samples;
+  try {
+    runtime::WriteFileAtomically(dir + "/summary.json", j.dump(2) + "\n");
+    return true;
+  } catch (const std::exception& e) {
+    spdlog::error("cannot write the summary: {}", e.what());
+    std::fprintf(stderr, "satsim: cannot write the summary: %s\n", e.what());
+    return false;
+  }
 }
 
 void PrintSummary(const runtime::Scenario& sc, const std::string& dir, const std::string& mode, const Outcome& o) {
@@ -212,14 +319,27 @@ int RunInProcess(const runtime::Scenario& sc, const std::string& dir) {
   for (const auto& n : sc.nodes) all.insert(n.name);
   const auto start = Clock::now();
   runtime::Host host(sc, nodes::MakeAllNodes(sc), all, bus, {"inprocess", dir});
-  const int rc = host.Run();
-  host.WriteStatus(rc);
+  int rc = host.Run();
   Outcome o;
-  o.wall_s = std::chrono::duration<double>(Clock::now() - start).count();
-  MergeStatus(ReadStatus(dir, "inprocess"), "inprocess", "exit " + std::to_string(rc), rc, o);
-  o.ok = rc == 0;
   o.error = host.abort_reason();
-  WriteSummary(sc, dir, "inprocess", o);
+  try {
+    host.WriteStatus(rc);
+  } catch (const std::exception& e) {
+    if (rc == 0) rc = 1;
+    if (o.error.empty()) o.error = std::string("cannot write the status: ") + e.what();
+  }
+  o.wall_s = std::chrono::duration<double>(Clock::now() - start).count();
+  const auto st = ReadStatus(dir, "inprocess");
+  MergeStatus(st, "inprocess", "exit " + std::to_string(rc), rc, o);
+  if (rc == 0) {
+    const std::string incomplete = IncompleteStatus(st, "inprocess", sc, st.is_object() ? st.value("steps", uint64_t{0}) : 0);
+    if (!incomplete.empty()) {
+      rc = 1;
+      o.error = incomplete;
+    }
+  }
+  o.ok = rc == 0;
+  if (!WriteSummary(sc, dir, "inprocess", o)) rc = rc == 0 ? 1 : rc, o.ok = false;
   PrintSummary(sc, dir, "inprocess", o);
   return rc;
 }
@@ -284,6 +404,12 @@ void StopRecorder(Child& rec) {
   rec.how = Describe(status, &rec.exit_code) + " (killed by the launcher)";
 }
 
+// A process's own first error line, as ": <text>", or "".
+std::string ErrorOf(pid_t pid) {
+  const std::string e = FirstError(pid);
+  return e.empty() ? "" : ": " + e;
+}
+
 // Runs a command to its end, output to `log`; its exit code.
 int RunToEnd(const std::string& exe, const std::vector<std::string>& args, const std::string& log) {
   const pid_t pid = Spawn(exe, args, log);
@@ -299,7 +425,7 @@ int RunToEnd(const std::string& exe, const std::vector<std::string>& args, const
 // absolute paths, so the scenario, its files and DIR read the same inside. docs/docker.md.
 struct Docker {
   bool on = false;
-  std::string run_id;    // satsim-<pid>: container-name prefix, network name and label value
+  std::string run_id;    // satsim-<run id>: container-name prefix, network name and label value
   std::string network;
   std::vector<std::string> mounts;   // absolute host folders mounted at the same path
   std::string dir;                   // the run's folder (logs)
@@ -351,7 +477,7 @@ int RunDistributed(const runtime::Scenario& sc, const std::string& dir_arg, cons
   Docker docker;
   if (docker_mode) {
     docker.on = true;
-    docker.run_id = "satsim-" + std::to_string(getpid());
+    docker.run_id = "satsim-" + RunId();
     docker.network = docker.run_id;
     docker.dir = dir;
     docker.mounts = {fs::path(scenario_path).parent_path().string(), dir};
@@ -472,7 +598,12 @@ int RunDistributed(const runtime::Scenario& sc, const std::string& dir_arg, cons
           bool all_continue = true;
           for (const auto& n : c.nodes) all_continue &= sc.FindNode(n)->on_loss == runtime::LossPolicy::kContinue;
           const auto st = ReadStatus(dir, c.process);
-          const std::string reason = st.is_object() ? st.value("reason", "") : "";
+          // The status file's reason; without one (it could not be written), the process's first error line.
+          std::string reason = st.is_object() ? st.value("reason", "") : "";
+          if (reason.empty()) {
+            std::this_thread::sleep_for(std::chrono::milliseconds(50));   // its output's last bytes
+            reason = FirstError(c.pid);
+          }
           const std::string msg = "process '" + c.process + "' (nodes: " + fmt::format("{}", fmt::join(c.nodes, ", ")) +
                                   ") ended with " + c.how + (reason.empty() ? "" : ": " + reason);
           if (all_continue && c.process != clock_process) {
@@ -527,9 +658,19 @@ int RunDistributed(const runtime::Scenario& sc, const std::string& dir_arg, cons
   Outcome o;
   o.wall_s = std::chrono::duration<double>(Clock::now() - start_time).count();
   bool all_clean = true;
+  const auto clock_status = ReadStatus(dir, clock_process);
+  const uint64_t clock_steps = clock_status.is_object() ? clock_status.value("steps", uint64_t{0}) : 0;
   for (const auto& c : children) {
     const auto st = ReadStatus(dir, c.process);
     MergeStatus(st, c.process, c.how, c.exit_code, o);
+    if (error.empty() && c.exit_code == 0) {
+      // Exit 0 is not enough: the process must have followed the clock to the scenario's end.
+      const std::string incomplete = IncompleteStatus(st, c.process, sc, clock_steps);
+      if (!incomplete.empty()) {
+        error = incomplete;
+        spdlog::error("{}", error);
+      }
+    }
     for (const auto& n : c.nodes) {
       if (!o.nodes.contains(n)) {
         o.nodes[n] = {{"process", c.process}, {"steps", 0}, {"status", "no-status"}, {"exit_status", c.how},
@@ -540,10 +681,13 @@ int RunDistributed(const runtime::Scenario& sc, const std::string& dir_arg, cons
     if (error.empty() && c.exit_code != 0 && st.is_object()) error = st.value("reason", "");
   }
   if (error.empty() && !all_clean) error = "a process ended with a non-zero status";
-  o.ok = error.empty() && all_clean;
-  o.error = error;
   if (record) {
     o.recording = {{"file", dir + "/record.db"}, {"exit_status", recorder.how}, {"complete", recorder.exit_code == 0}};
+    if (recorder.exit_code != 0 && error.empty()) {
+      // The recording is part of the run's output: a run whose recording stopped did not complete.
+      error = "the recording is incomplete: satsim-record ended with " + recorder.how + ErrorOf(recorder.pid);
+      spdlog::error("{}", error);
+    }
     // How the recorder read the run (taps | reliable), and what it missed, as it counted it.
     try {
       const recorder::RecordingReader rec(dir + "/record.db");
@@ -556,12 +700,25 @@ int RunDistributed(const runtime::Scenario& sc, const std::string& dir_arg, cons
         o.recording["taps_unfinished"] = unfinished;
         spdlog::warn("the recording may lack the last samples of process(es) {} (no final tap batch)", unfinished);
       }
-    } catch (const std::exception&) {
+      // Lockstep runs lose nothing by design; paced runs' data topics are best effort (docs/recording.md).
+      const bool lost_any = !lost.empty() && lost != "0" && sc.mode == runtime::TimeMode::kLockstep;
+      if ((lost_any || !unfinished.empty()) && error.empty()) {
+        error = "the recording is incomplete: " +
+                (lost_any ? lost + " samples never reached the recorder" : "no final tap batch from " + unfinished);
+      }
+      if (rec.Meta("run_id") != RunId() && error.empty()) {
+        error = "the recording is of run '" + rec.Meta("run_id") + "', not of this run '" + RunId() + "'";
+      }
+    } catch (const std::exception& e) {
       // A recorder that died leaves no count; its exit status says so.
+      if (error.empty()) error = std::string("the recording cannot be read: ") + e.what();
     }
+    o.recording["complete"] = o.recording["complete"].get<bool>() && error.empty();
   }
+  o.ok = error.empty() && all_clean;
+  o.error = error;
   const std::string mode = docker.on ? "docker" : "distributed";
-  WriteSummary(sc, dir, mode, o);
+  if (!WriteSummary(sc, dir, mode, o)) o.ok = false;
   PrintSummary(sc, dir, mode, o);
   if (o.ok) return 0;
   return interrupted ? 130 : 1;
@@ -698,6 +855,8 @@ int main(int argc, char** argv) {
   run->add_flag("--inprocess", inprocess, "run every node wired in this one process");
   run->add_flag("--no-plots", no_plots, "skip the scenario's plots");
   run->add_flag("--no-record", no_record, "do not record the run's DDS traffic into DIR/record.db");
+  std::string run_id;
+  run->add_option("--run-id", run_id, "the run's id (default: a random one; docs/reliability.md)");
   bool docker_mode = false;
   auto* inprocess_flag = run->get_option("--inprocess");
   run->add_flag("--docker", docker_mode, "every process in its own container (docker/build-images.sh builds the images)")
@@ -729,6 +888,17 @@ int main(int argc, char** argv) {
                 sc.Processes().size(), sc.duration_ns * 1e-9);
     return 0;
   }
+  // The run's id: every participant of the run is in its partition (docs/reliability.md).
+  try {
+    if (run_id.empty()) run_id = runtime::NewRunId();
+    runtime::CheckRunId(run_id, "--run-id");
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "satsim: %s\n", e.what());
+    return 2;
+  }
+  setenv("SATSIM_RUN_ID", run_id.c_str(), 1);
+  std::printf("[satsim] run %s of %s (domain %d)\n", run_id.c_str(), sc.name.c_str(), runtime::EffectiveDomainId(sc));
+  std::fflush(stdout);
   std::signal(SIGINT, OnSignal);
   std::signal(SIGTERM, OnSignal);
   std::error_code ec;

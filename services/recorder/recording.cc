@@ -105,6 +105,12 @@ void RecordingWriter::Commit() {
   Exec("BEGIN");
 }
 
+void RecordingWriter::Abandon() {
+  if (closed_) return;
+  closed_ = true;
+  sqlite3_exec(db_, "ROLLBACK", nullptr, nullptr, nullptr);   // (may fail too: the last commit stands)
+}
+
 void RecordingWriter::Close() {
   if (closed_) return;
   closed_ = true;

@@ -55,6 +55,8 @@ class RecordingWriter {
   // each insert a second B-tree update). A recording that was never closed (SIGKILL) lacks only the index:
   // the readers work without it, slower.
   void Close();
+  // After a storage error (a full disk): drops the open transaction; what was committed stays readable.
+  void Abandon();
   uint64_t messages() const { return messages_; }
 
  private:

@@ -1,6 +1,7 @@
 #include "harness.h"
 
 #include <dirent.h>
+#include <gtest/gtest.h>
 #include <fcntl.h>
 #include <signal.h>
 #include <sys/wait.h>
@@ -167,6 +168,14 @@ std::string ReadFile(const std::string& path) {
   std::stringstream s;
   s << f.rdbuf();
   return s.str();
+}
+
+void ExpectCompleted(const Result& r, const std::string& dir) {
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const auto s = ReadJson(dir + "/summary.json");
+  ASSERT_TRUE(s.is_object()) << r.output;
+  EXPECT_EQ(s["result"], "completed");
+  for (auto& [name, n] : s["nodes"].items()) EXPECT_EQ(n["status"], "completed") << name;
 }
 
 }  // namespace satsim::test

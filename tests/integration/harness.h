@@ -46,6 +46,9 @@ class Launcher {
   Result result_;
 };
 
+// The run in `dir` completed: exit 0, summary.json says so, every node completed (gtest assertions).
+void ExpectCompleted(const Result& r, const std::string& dir);
+
 Result RunSatsim(const std::vector<std::string>& args, int domain, const std::string& log_path);
 
 // Processes whose command line contains `needle` (e.g. a run's output folder).

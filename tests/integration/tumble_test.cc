@@ -9,18 +9,6 @@
 
 using namespace satsim::test;
 
-namespace {
-
-void ExpectCompleted(const Result& r, const std::string& dir) {
-  ASSERT_EQ(r.exit_code, 0) << r.output;
-  const auto s = ReadJson(dir + "/summary.json");
-  ASSERT_TRUE(s.is_object()) << r.output;
-  EXPECT_EQ(s["result"], "completed");
-  for (auto& [name, n] : s["nodes"].items()) EXPECT_EQ(n["status"], "completed") << name;
-}
-
-}  // namespace
-
 TEST(Tumble, DistributedAndInProcessGiveBitIdenticalTruth) {
   const std::string dir = TestDir("identical");
   const std::string scenario = SourceDir() + "/scenarios/tumble.yaml";

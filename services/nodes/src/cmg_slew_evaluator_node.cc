@@ -9,6 +9,7 @@
 #include "satsim/fsw/cmg_steering.h"
 #include "satsim/fsw/slew_guidance.h"
 #include "satsim/nodes/registry.h"
+#include "satsim/runtime/files.h"
 #include "satsim/plant/constants.h"
 #include "satsim/runtime/topics.h"
 
@@ -35,16 +36,12 @@ class CmgSlewEvaluatorNode final : public Node {
     r.Finish();
     truth_ = &DeclareInput<msg::PlantTruth>("truth", topics::kPlantTruth);
   }
-  ~CmgSlewEvaluatorNode() override {
-    if (csv_) std::fclose(csv_);
-  }
 
   void Initialize(const InitContext& init) override {
     if (init.out_dir.empty()) return;
     const std::string path = init.out_dir + "/cmg_slew.csv";
-    csv_ = std::fopen(path.c_str(), "w");
-    if (!csv_) throw std::runtime_error("cannot write " + path);
-    std::fprintf(csv_, "t_s,q0,q1,q2,q3,error_arcmin,rate_LB_degps,delta,psi,a1_deg,a2_deg,a3_deg,a4_deg,u1_degps,u2_degps,"
+    csv_ = runtime::OutputFile(path);
+    csv_.Printf("t_s,q0,q1,q2,q3,error_arcmin,rate_LB_degps,delta,psi,a1_deg,a2_deg,a3_deg,a4_deg,u1_degps,u2_degps,"
                        "u3_degps,u4_degps\n");
   }
 
@@ -76,8 +73,8 @@ class CmgSlewEvaluatorNode final : public Node {
     final_rate_ = w_LB_B.norm();
     final_delta_ = g.Delta();
     final_psi_ = g.Psi();
-    if (csv_) {
-      std::fprintf(csv_, "%.3f,%.8f,%.8f,%.8f,%.8f,%.5f,%.6f,%.6f,%.6f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f\n", ctx.t(),
+    if (csv_.is_open()) {
+      csv_.Printf("%.3f,%.8f,%.8f,%.8f,%.8f,%.5f,%.6f,%.6f,%.6f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f\n", ctx.t(),
                    q_LB.w(), q_LB.x(), q_LB.y(), q_LB.z(), err, w_LB_B.norm() / kDeg, g.Delta(), g.Psi(), a[0] / kDeg,
                    a[1] / kDeg, a[2] / kDeg, a[3] / kDeg, u[0] / kDeg, u[1] / kDeg, u[2] / kDeg, u[3] / kDeg);
     }
@@ -85,10 +82,7 @@ class CmgSlewEvaluatorNode final : public Node {
   }
 
   void Finalize(nlohmann::json& m) override {
-    if (csv_) {
-      std::fclose(csv_);
-      csv_ = nullptr;
-    }
+    csv_.Close();
     m["final_q"] = {final_q_.w(), final_q_.x(), final_q_.y(), final_q_.z()};
     m["final_error_arcmin"] = final_err_;
     m["final_rate_degps"] = final_rate_ / kDeg;
@@ -107,7 +101,7 @@ class CmgSlewEvaluatorNode final : public Node {
   double slew_start_ = 1, settle_arcmin_ = 1, settle_rate_ = 0;
   double min_psi_ = 1e9, min_psi_slew_ = 1e9, max_rate_ = 0, max_body_rate_ = 0, final_err_ = 0, final_rate_ = 0, final_delta_ = 0, final_psi_ = 0;
   double settled_since_ = -1;
-  std::FILE* csv_ = nullptr;
+  runtime::OutputFile csv_;
   Input<msg::PlantTruth>* truth_;
 };
 

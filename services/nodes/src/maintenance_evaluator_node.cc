@@ -18,6 +18,7 @@
 #include "satsim/ground/planner.h"
 #include "satsim/ground/sun_arcs.h"
 #include "satsim/nodes/registry.h"
+#include "satsim/runtime/files.h"
 #include "satsim/plant/constants.h"
 #include "satsim/plant/ephemeris.h"
 #include "satsim/plant/kepler.h"
@@ -56,9 +57,6 @@ class MaintenanceEvaluatorNode final : public Node {
     events_ = &DeclareInput<msg::OrbitEvent>("events", topics::kOrbitEvent);
     thruster_ = &DeclareInput<msg::ThrusterStatus>("thruster", topics::kThrusterStatus);
   }
-  ~MaintenanceEvaluatorNode() override {
-    if (csv_) std::fclose(csv_);
-  }
 
   void Initialize(const InitContext& init) override {
     out_dir_ = init.out_dir;
@@ -67,9 +65,8 @@ class MaintenanceEvaluatorNode final : public Node {
     ref_ = ground::ReferenceOf(epoch_, start_, setup_.config);
     if (out_dir_.empty()) return;
     const std::string path = out_dir_ + "/maintenance_orbits.csv";
-    csv_ = std::fopen(path.c_str(), "w");
-    if (!csv_) throw std::runtime_error("cannot write " + path);
-    std::fprintf(csv_, "t_days,perigee_height_km,raan_drift_deviation_deg,apogee_attitudes,perigee_attitudes,"
+    csv_ = runtime::OutputFile(path);
+    csv_.Printf("t_days,perigee_height_km,raan_drift_deviation_deg,apogee_attitudes,perigee_attitudes,"
                        "hp_min_km,hp_max_km,raan_dev_max_deg\n");
   }
 
@@ -167,16 +164,12 @@ class MaintenanceEvaluatorNode final : public Node {
       if (!out_dir_.empty()) WriteSeries(out_dir_ + "/maintenance_library.csv", lib.orbits);
     }
     if (out_dir_.empty()) return;
-    if (csv_) {
-      std::fclose(csv_);
-      csv_ = nullptr;
-    }
+    csv_.Close();
     WriteSeries(out_dir_ + "/maintenance_uncontrolled.csv", none);
-    FILE* f = std::fopen((out_dir_ + "/maintenance_burns.csv").c_str(), "w");
-    if (!f) return;
-    std::fprintf(f, "t_start_days,duration_s,dv_mps,sun_violations\n");
-    for (const auto& x : burns_) std::fprintf(f, "%.6f,%.1f,%.5f,%d\n", x.t_start / 86400, x.duration, x.dv, x.sun_violations);
-    std::fclose(f);
+    runtime::OutputFile f(out_dir_ + "/maintenance_burns.csv");
+    f.Write("t_start_days,duration_s,dv_mps,sun_violations\n");
+    for (const auto& x : burns_) f.Printf("%.6f,%.1f,%.5f,%d\n", x.t_start / 86400, x.duration, x.dv, x.sun_violations);
+    f.Close();
   }
 
  private:
@@ -190,8 +183,8 @@ class MaintenanceEvaluatorNode final : public Node {
     const auto& w = setup_.config.windows;
     r.apogee_attitudes = ground::AttitudesCovering(sun, setup_.config.limits, M_PI, w.apogee_half_width);
     r.perigee_attitudes = ground::AttitudesCovering(sun, setup_.config.limits, 0.0, w.perigee_half_width);
-    if (csv_) {
-      std::fprintf(csv_, "%.5f,%.3f,%.5f,%s,%s,%.1f,%.1f,%.3f\n", r.sample.t / 86400, r.sample.hp_km,
+    if (csv_.is_open()) {
+      csv_.Printf("%.5f,%.3f,%.5f,%s,%s,%.1f,%.1f,%.3f\n", r.sample.t / 86400, r.sample.hp_km,
                    r.sample.raan_dev_deg, r.apogee_attitudes.c_str(), r.perigee_attitudes.c_str(),
                    setup_.config.hp_min_km, setup_.config.hp_max_km, setup_.config.raan_dev_max_deg);
     }
@@ -199,11 +192,10 @@ class MaintenanceEvaluatorNode final : public Node {
   }
 
   void WriteSeries(const std::string& path, const std::vector<ground::OrbitSample>& s) const {
-    FILE* f = std::fopen(path.c_str(), "w");
-    if (!f) return;
-    std::fprintf(f, "t_days,perigee_height_km,raan_drift_deviation_deg\n");
-    for (const auto& o : s) std::fprintf(f, "%.5f,%.3f,%.5f\n", o.t / 86400, o.hp_km, o.raan_dev_deg);
-    std::fclose(f);
+    runtime::OutputFile f(path);
+    f.Write("t_days,perigee_height_km,raan_drift_deviation_deg\n");
+    for (const auto& o : s) f.Printf("%.5f,%.3f,%.5f\n", o.t / 86400, o.hp_km, o.raan_dev_deg);
+    f.Close();
   }
 
   plant::Epoch epoch_;
@@ -213,7 +205,7 @@ class MaintenanceEvaluatorNode final : public Node {
   std::string out_dir_;
   plant::OrbitState start_;
   ground::MaintenanceReference ref_;
-  std::FILE* csv_ = nullptr;
+  runtime::OutputFile csv_;
   std::vector<Revolution> revolutions_;
   std::vector<ExecutedBurn> burns_;
   bool thrusting_ = false;

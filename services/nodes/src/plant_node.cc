@@ -7,6 +7,7 @@
 #include <stdexcept>
 
 #include "satsim/nodes/registry.h"
+#include "satsim/runtime/files.h"
 #include "satsim/plant/constants.h"
 #include "satsim/plant/ephemeris.h"
 #include "satsim/plant/kepler.h"
@@ -130,10 +131,6 @@ class PlantNode final : public Node {
                                                OutputRate::kEveryStep);
   }
 
-  ~PlantNode() override {
-    if (truth_csv_) std::fclose(truth_csv_);
-  }
-
   void Initialize(const InitContext& init) override {
     const plant::CartesianState s = plant::ElementsToCartesian(elements_, constants::kEgm96_Mu);
     plant::SpacecraftState s0;
@@ -151,9 +148,8 @@ class PlantNode final : public Node {
     e0_ = plant_->RotationalEnergy();
     if (write_truth_ && !init.out_dir.empty()) {
       const std::string path = init.out_dir + "/truth.csv";
-      truth_csv_ = std::fopen(path.c_str(), "w");
-      if (!truth_csv_) throw std::runtime_error("cannot write " + path);
-      std::fprintf(truth_csv_, "step,t_ns,p_x,p_y,p_z,v_x,v_y,v_z,q_w,q_x,q_y,q_z,w_x,w_y,w_z\n");
+      truth_csv_ = runtime::OutputFile(path);
+      truth_csv_.Write("step,t_ns,p_x,p_y,p_z,v_x,v_y,v_z,q_w,q_x,q_y,q_z,w_x,w_y,w_z\n");
     }
   }
 
@@ -242,22 +238,18 @@ class PlantNode final : public Node {
     e.sunlit_fraction(plant_->SunlitFraction());
     env_out_->Write(e);
 
-    if (truth_csv_) {
-      std::fprintf(truth_csv_, "%llu,%lld", static_cast<unsigned long long>(ctx.step), static_cast<long long>(ctx.t_ns));
-      for (int i = 0; i < 3; ++i) std::fprintf(truth_csv_, ",%.17g", s.p_NB_N[i]);
-      for (int i = 0; i < 3; ++i) std::fprintf(truth_csv_, ",%.17g", s.v_NB_N[i]);
-      std::fprintf(truth_csv_, ",%.17g,%.17g,%.17g,%.17g", s.q_NB.w(), s.q_NB.x(), s.q_NB.y(), s.q_NB.z());
-      for (int i = 0; i < 3; ++i) std::fprintf(truth_csv_, ",%.17g", s.w_NB_B[i]);
-      std::fputc('\n', truth_csv_);
+    if (truth_csv_.is_open()) {
+      // One row per step (a failed write fails the step, naming the file).
+      truth_csv_.Printf("%llu,%lld,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g\n",
+                        static_cast<unsigned long long>(ctx.step), static_cast<long long>(ctx.t_ns), s.p_NB_N[0],
+                        s.p_NB_N[1], s.p_NB_N[2], s.v_NB_N[0], s.v_NB_N[1], s.v_NB_N[2], s.q_NB.w(), s.q_NB.x(),
+                        s.q_NB.y(), s.q_NB.z(), s.w_NB_B[0], s.w_NB_B[1], s.w_NB_B[2]);
     }
     return ctx.t_ns + max_step_ns_;
   }
 
   void Finalize(nlohmann::json& m) override {
-    if (truth_csv_) {
-      std::fclose(truth_csv_);
-      truth_csv_ = nullptr;
-    }
+    truth_csv_.Close();   // throws (the node fails, naming the file) if the disk took less than all
     if (!plant_) return;
     m["angular_momentum_rel_drift"] = (plant_->AngularMomentumN() - h0_).norm() / std::max(h0_.norm(), 1e-300);
     if (e0_ > 0) {
@@ -311,7 +303,7 @@ class PlantNode final : public Node {
   std::unique_ptr<plant::SpacecraftPlant> plant_;
   Vec3 h0_;
   double e0_ = 0;
-  std::FILE* truth_csv_ = nullptr;
+  runtime::OutputFile truth_csv_;
   template <class M>
   static Vec3 Finite(const Vec3& v, const char* what, const M& sample) {
     if (!v.allFinite()) {

@@ -11,6 +11,7 @@
 
 #include "safe_mode_nodes.h"
 #include "satsim/nodes/registry.h"
+#include "satsim/runtime/files.h"
 #include "satsim/plant/constants.h"
 #include "satsim/runtime/topics.h"
 
@@ -36,16 +37,12 @@ class SafeModeEvaluatorNode final : public Node {
     mtb_ = &DeclareInput<msg::MagnetorquerActuation>("mtb", topics::kMtbActuation);
     fsw_ = &DeclareInput<msg::FswStatus>("fsw", topics::kFswStatus);
   }
-  ~SafeModeEvaluatorNode() override {
-    if (csv_) std::fclose(csv_);
-  }
 
   void Initialize(const InitContext& init) override {
     if (init.out_dir.empty()) return;
     const std::string path = init.out_dir + "/safe_mode.csv";
-    csv_ = std::fopen(path.c_str(), "w");
-    if (!csv_) throw std::runtime_error("cannot write " + path);
-    std::fprintf(csv_,
+    csv_ = runtime::OutputFile(path);
+    csv_.Printf(
                  "t_s,orbit,stage,phi_sp_deg,alpha1_deg,alpha2_deg,gamma_deg,Mm_x,Mm_y,Mm_z,Mg_x,Mg_y,Mg_z,L_x,L_y,L_z,"
                  "sunlit_fraction,e0,w_deg_s\n");
   }
@@ -75,8 +72,8 @@ class SafeModeEvaluatorNode final : public Node {
     ++n_phi_;
     gamma_deg_ = g / kDeg;
     const Vector3d w(t->w_NB_B().data());
-    if (csv_) {
-      std::fprintf(csv_, "%.3f,%d,%d,%.6f,%.6f,%.6f,%.6f,%.6e,%.6e,%.6e,%.6e,%.6e,%.6e,%.5f,%.5f,%.5f,%.4f,%.6f,%.6e\n",
+    if (csv_.is_open()) {
+      csv_.Printf("%.3f,%d,%d,%.6f,%.6f,%.6f,%.6f,%.6e,%.6e,%.6e,%.6e,%.6e,%.6e,%.5f,%.5f,%.5f,%.4f,%.6f,%.6e\n",
                    ctx.t(), orbit_, stage_, phi, alpha1, alpha2, gamma_deg_, Mm.x(), Mm.y(), Mm.z(), Mg.x(), Mg.y(),
                    Mg.z(), L.x(), L.y(), L.z(), env->sunlit_fraction(), e0_, w.norm() / kDeg);
     }
@@ -85,10 +82,7 @@ class SafeModeEvaluatorNode final : public Node {
 
   void Finalize(nlohmann::json& m) override {
     CloseOrbit();
-    if (csv_) {
-      std::fclose(csv_);
-      csv_ = nullptr;
-    }
+    csv_.Close();
     m["phi_sp_deg_orbit_mean"] = means_;
     m["phi_sp_deg_orbit_max"] = maxes_;
     m["gamma_deg"] = gamma_deg_;
@@ -122,7 +116,7 @@ class SafeModeEvaluatorNode final : public Node {
   uint64_t n_phi_ = 0, violations_ = 0;
   Vector3d L_ = Vector3d::Zero();
   std::vector<double> means_, maxes_;
-  std::FILE* csv_ = nullptr;
+  runtime::OutputFile csv_;
   Input<msg::PlantTruth>* truth_;
   Input<msg::Environment>* env_;
   Input<msg::OrbitEvent>* events_;

@@ -2,6 +2,7 @@
 
 #include <fastdds/dds/domain/DomainParticipant.hpp>
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+#include <fastdds/dds/domain/DomainParticipantListener.hpp>
 #include <fastdds/dds/publisher/DataWriter.hpp>
 #include <fastdds/dds/publisher/Publisher.hpp>
 #include <fastdds/dds/subscriber/DataReader.hpp>
@@ -17,8 +18,13 @@
 #include <arpa/inet.h>
 #include <unistd.h>
 
+#include <fcntl.h>
+
 #include <algorithm>
+#include <array>
+#include <cerrno>
 #include <atomic>
+#include <cstdio>
 #include <chrono>
 #include <condition_variable>
 #include <cstdlib>
@@ -86,16 +92,66 @@ std::string ResolveIPv4(const std::string& host) {
   return buf;
 }
 
-// SATSIM_DISCOVERY_SERVER=host:port puts every participant on that discovery server (containers).
+// SATSIM_DISCOVERY_SERVER=host:port puts every participant on that discovery server (containers);
+// SATSIM_RUN_ID names the run when the options do not.
 DdsOptions WithEnvironment(DdsOptions o) {
   if (const char* v = std::getenv("SATSIM_DISCOVERY_SERVER")) {
     const std::string s = v;
     const auto colon = s.rfind(':');
     o.discovery = "server";
     o.server_host = colon == std::string::npos ? s : s.substr(0, colon);
-    if (colon != std::string::npos) o.server_port = std::stoi(s.substr(colon + 1));
+    if (colon != std::string::npos) {
+      const std::string port = s.substr(colon + 1);
+      char* end = nullptr;
+      errno = 0;
+      const long p = std::strtol(port.c_str(), &end, 10);
+      if (port.empty() || *end != '\0' || errno != 0 || p < 1 || p > 65535) {
+        throw std::invalid_argument("SATSIM_DISCOVERY_SERVER = '" + s + "': the port must be an integer in 1..65535");
+      }
+      o.server_port = static_cast<int>(p);
+    }
+  }
+  if (!o.run_id.empty()) {
+    CheckRunId(o.run_id, "the run id");
+  } else if (const char* v = std::getenv("SATSIM_RUN_ID"); v && *v) {
+    o.run_id = v;
+    CheckRunId(o.run_id, "SATSIM_RUN_ID");
   }
   return o;
+}
+
+// USER_DATA of a satsim participant: "satsim.run=<id>;process=<p>;scenario=<s>" (fields without ';').
+std::string ClaimText(const DdsOptions& o) {
+  auto clean = [](std::string v) {
+    std::replace(v.begin(), v.end(), ';', '_');
+    return v;
+  };
+  return "satsim.run=" + o.run_id + ";process=" + clean(o.process) + ";scenario=" + clean(o.scenario);
+}
+
+bool ParseClaim(const std::string& text, ParticipantClaim* c) {
+  if (text.rfind("satsim.run=", 0) != 0) return false;
+  size_t pos = 0;
+  while (pos <= text.size()) {
+    const size_t end = std::min(text.find(';', pos), text.size());
+    const std::string field = text.substr(pos, end - pos);
+    const size_t eq = field.find('=');
+    if (eq != std::string::npos) {
+      const std::string k = field.substr(0, eq), v = field.substr(eq + 1);
+      if (k == "satsim.run") c->run_id = v;
+      else if (k == "process") c->process = v;
+      else if (k == "scenario") c->scenario = v;
+    }
+    pos = end + 1;
+  }
+  return true;
+}
+
+std::string PrefixHex(const uint8_t* p) {
+  char buf[40];
+  std::snprintf(buf, sizeof buf, "%02x%02x%02x%02x.%02x%02x%02x%02x.%02x%02x%02x%02x", p[0], p[1], p[2], p[3], p[4],
+                p[5], p[6], p[7], p[8], p[9], p[10], p[11]);
+  return buf;
 }
 
 DataWriterQos WriterQos(QosKind kind, bool paced) {
@@ -290,6 +346,57 @@ class DdsBus::Tap {
   std::thread thread_;   // last: starts once the rest is built
 };
 
+// Participant discovery: what every other participant on the domain says of itself (USER_DATA).
+class DdsBus::Watcher final : public DomainParticipantListener {
+ public:
+  void on_participant_discovery(DomainParticipant*, eprosima::fastrtps::rtps::ParticipantDiscoveryInfo&& info) override {
+    using Status = eprosima::fastrtps::rtps::ParticipantDiscoveryInfo::DISCOVERY_STATUS;
+    std::array<uint8_t, 12> prefix;
+    std::copy(info.info.m_guid.guidPrefix.value, info.info.m_guid.guidPrefix.value + 12, prefix.begin());
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (info.status == Status::REMOVED_PARTICIPANT || info.status == Status::DROPPED_PARTICIPANT) {
+      // Kept: a writer of a participant that has gone may still be named in a later error.
+      return;
+    }
+    const auto& ud = info.info.m_userData.data_vec();
+    const std::string text(ud.begin(), ud.end());
+    ParticipantClaim c;
+    c.name = info.info.m_participantName.to_string();
+    c.satsim = ParseClaim(text, &c);
+    known_[prefix] = c;
+  }
+  void SetOwn(const std::array<uint8_t, 12>& prefix, const ParticipantClaim& c) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    own_prefix_ = prefix;
+    own_ = c;
+  }
+  bool Find(const uint8_t* prefix12, ParticipantClaim* c) const {
+    std::array<uint8_t, 12> key;
+    std::copy(prefix12, prefix12 + 12, key.begin());
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (key == own_prefix_) {
+      *c = own_;
+      return true;
+    }
+    auto it = known_.find(key);
+    if (it == known_.end()) return false;
+    *c = it->second;
+    return true;
+  }
+  std::vector<ParticipantClaim> All() const {
+    std::lock_guard<std::mutex> lock(mutex_);
+    std::vector<ParticipantClaim> v;
+    for (const auto& [p, c] : known_) v.push_back(c);
+    return v;
+  }
+
+ private:
+  mutable std::mutex mutex_;
+  std::map<std::array<uint8_t, 12>, ParticipantClaim> known_;
+  std::array<uint8_t, 12> own_prefix_{};
+  ParticipantClaim own_;
+};
+
 namespace {
 
 class DdsWriter final : public BusWriter {
@@ -373,7 +480,11 @@ class DdsReader final : public BusReader, public DataReaderListener {
         }
       }
       if (info.valid_data) {
-        sink_->OnSample(scratch_);
+        WriterId writer;
+        const auto& guid = info.sample_identity.writer_guid();
+        std::copy(guid.guidPrefix.value, guid.guidPrefix.value + 12, writer.guid.begin());
+        std::copy(guid.entityId.value, guid.entityId.value + 4, writer.guid.begin() + 12);
+        sink_->OnSampleFrom(scratch_, writer);
         any = true;
       }
     }
@@ -397,6 +508,32 @@ class DdsReader final : public BusReader, public DataReaderListener {
 };
 
 }  // namespace
+
+void CheckRunId(const std::string& run_id, const std::string& what) {
+  const bool ok = !run_id.empty() && run_id.size() <= 64 &&
+                  std::all_of(run_id.begin(), run_id.end(), [](char ch) {
+                    return (ch >= '0' && ch <= '9') || (ch >= 'a' && ch <= 'z') || (ch >= 'A' && ch <= 'Z') ||
+                           ch == '-' || ch == '_';
+                  });
+  if (!ok) {
+    throw std::invalid_argument(what + " = '" + run_id + "': a run id is 1 to 64 characters of 0-9, a-z, A-Z, '-' and '_'");
+  }
+}
+
+std::string NewRunId() {
+  uint8_t b[8] = {};
+  const int fd = open("/dev/urandom", O_RDONLY | O_CLOEXEC);
+  if (fd < 0 || read(fd, b, sizeof b) != static_cast<ssize_t>(sizeof b)) {
+    if (fd >= 0) close(fd);
+    throw std::runtime_error("cannot read /dev/urandom for a run id");
+  }
+  close(fd);
+  char buf[17];
+  std::snprintf(buf, sizeof buf, "%02x%02x%02x%02x%02x%02x%02x%02x", b[0], b[1], b[2], b[3], b[4], b[5], b[6], b[7]);
+  return buf;
+}
+
+std::string RunPartition(const std::string& run_id) { return "satsim.run." + run_id; }
 
 std::string DdsProfilePath() {
   if (const char* env = std::getenv("SATSIM_DDS_PROFILE"); env && *env) return env;
@@ -426,11 +563,36 @@ DdsBus::DdsBus(const DdsOptions& given) : options_(WithEnvironment(given)) {
     server.metatrafficUnicastLocatorList.push_back(loc);
     servers.push_back(server);
   }
-  participant_ = factory->create_participant(options.domain_id, qos, nullptr, StatusMask::none());
+  // Who we are, for the others: the run, the process, the scenario.
+  const std::string claim = ClaimText(options);
+  qos.user_data().data_vec(std::vector<eprosima::fastrtps::rtps::octet>(claim.begin(), claim.end()));
+  watcher_ = std::make_unique<Watcher>();
+  // (StatusMask::none(): the listener hears participant discovery only; data goes to the readers' own.)
+  participant_ = factory->create_participant(options.domain_id, qos, watcher_.get(), StatusMask::none());
   if (!participant_) throw std::runtime_error("cannot create the DDS participant (domain " +
                                               std::to_string(options.domain_id) + ")");
-  publisher_ = participant_->create_publisher(PUBLISHER_QOS_DEFAULT);
-  subscriber_ = participant_->create_subscriber(SUBSCRIBER_QOS_DEFAULT);
+  {
+    std::array<uint8_t, 12> own;
+    const auto& g = participant_->guid().guidPrefix.value;
+    std::copy(g, g + 12, own.begin());
+    ParticipantClaim c;
+    c.name = options.participant_name;
+    c.satsim = true;
+    c.run_id = options.run_id;
+    c.process = options.process;
+    c.scenario = options.scenario;
+    watcher_->SetOwn(own, c);
+  }
+  // The run's partition: endpoints of other runs (or of no run) never match ours.
+  PublisherQos pq = PUBLISHER_QOS_DEFAULT;
+  SubscriberQos sq = SUBSCRIBER_QOS_DEFAULT;
+  if (!options.run_id.empty()) {
+    pq.partition().push_back(RunPartition(options.run_id).c_str());
+    sq.partition().push_back(RunPartition(options.run_id).c_str());
+  }
+  publisher_ = participant_->create_publisher(pq);
+  subscriber_ = participant_->create_subscriber(sq);
+  if (!publisher_ || !subscriber_) throw std::runtime_error("cannot create the DDS publisher/subscriber of run " + options.run_id);
   spdlog::debug("DDS participant '{}' on domain {} ({} discovery)", options.participant_name, options.domain_id,
                 options.discovery);
   if (!options.tap_process.empty()) {
@@ -443,9 +605,26 @@ DdsBus::DdsBus(const DdsOptions& given) : options_(WithEnvironment(given)) {
 
 bool DdsBus::FinishTap(double timeout_s) { return tap_ ? tap_->Finish(timeout_s) : true; }
 
+bool DdsBus::WriterClaim(const WriterId& writer, ParticipantClaim* claim) const {
+  return watcher_->Find(writer.guid.data(), claim);
+}
+
+std::string DdsBus::DescribeWriter(const WriterId& writer) const {
+  ParticipantClaim c;
+  const std::string guid = PrefixHex(writer.guid.data());
+  if (!watcher_->Find(writer.guid.data(), &c)) return "an undiscovered participant (GUID prefix " + guid + ")";
+  std::string d = "participant '" + c.name + "' (GUID prefix " + guid;
+  if (c.satsim) d += ", run '" + c.run_id + "'" + (c.process.empty() ? "" : ", process '" + c.process + "'");
+  else d += ", not a satsim participant";
+  return d + ")";
+}
+
+std::vector<ParticipantClaim> DdsBus::Discovered() const { return watcher_->All(); }
+
 DdsBus::~DdsBus() {
   tap_.reset();
   if (participant_) {
+    participant_->set_listener(nullptr);
     participant_->delete_contained_entities();
     DomainParticipantFactory::get_instance()->delete_participant(participant_);
   }

@@ -8,6 +8,7 @@
 #include <fstream>
 #include <thread>
 
+#include "satsim/runtime/files.h"
 #include "satsim/runtime/log.h"
 #include "satsim/runtime/topics.h"
 
@@ -55,10 +56,13 @@ struct Host::DoneState {
 class Host::BeginSink final : public SampleSink {
  public:
   BeginSink(Bus& bus, Host& host) : bus_(bus), host_(host) {}
-  void OnSample(const void* s) override;
+  void OnSample(const void* s) override { OnSampleFrom(s, WriterId{}); }
+  void OnSampleFrom(const void* s, const WriterId& writer) override;
   std::deque<msg::StepBegin> queue;
 
  private:
+  uint64_t next_step_ = 0;
+  bool ended_ = false;
   Bus& bus_;
   Host& host_;
 };
@@ -66,16 +70,32 @@ class Host::BeginSink final : public SampleSink {
 class Host::DoneSink final : public SampleSink {
  public:
   DoneSink(Bus& bus, Host& host) : bus_(bus), host_(host) {}
-  void OnSample(const void* s) override {
+  void OnSample(const void* s) override { OnSampleFrom(s, WriterId{}); }
+  void OnSampleFrom(const void* s, const WriterId& writer) override {
     const auto& d = *static_cast<const msg::StepDone*>(s);
     std::lock_guard<std::mutex> lock(bus_.mutex());
     const std::string source = d.header().source_node().to_string();
     auto it = states.find(source);
     if (it == states.end()) {
       ReportUnknownSource(source, topics::kStepDone, host_.scenario_.file);
+      host_.RefuseForeign(topics::kStepDone, writer, "a StepDone of '" + source + "', a node the scenario does not have");
       return;
     }
     DoneState& st = it->second;
+    // Only the node's own process speaks for it; the clock too when it declares the node lost.
+    const std::string& process = host_.entries_[host_.IndexOf(source)].process;
+    std::string why;
+    if (!host_.WriterIsProcess(writer, process, &why) &&
+        !(d.state() == msg::NODE_LOST && host_.WriterIsProcess(writer, host_.clock_process_, nullptr))) {
+      host_.RefuseForeign(topics::kStepDone, writer, "a StepDone of node '" + source + "' from " + why);
+      return;
+    }
+    if ((d.state() == msg::NODE_OK || d.state() == msg::NODE_FAILED) && st.last_step >= 0 &&
+        static_cast<int64_t>(d.header().step()) <= st.last_step) {
+      host_.RefuseForeign(topics::kStepDone, writer, "a StepDone of node '" + source + "' for step " +
+                                                         std::to_string(d.header().step()) + ", already done");
+      return;
+    }
     st.last_heard = Clock::now();
     switch (d.state()) {
       case msg::NODE_READY:
@@ -103,10 +123,28 @@ class Host::DoneSink final : public SampleSink {
   Host& host_;
 };
 
-// A step announcement also carries the clock node's StepDone for that step.
-void Host::BeginSink::OnSample(const void* s) {
+// A step announcement also carries the clock node's StepDone for that step. Accepted only from the clock's
+// process and only for the step due next (each step once; nothing after the run's end).
+void Host::BeginSink::OnSampleFrom(const void* s, const WriterId& writer) {
   const auto& sb = *static_cast<const msg::StepBegin*>(s);
   std::lock_guard<std::mutex> lock(bus_.mutex());
+  std::string why;
+  if (sb.header().source_node().to_string() != host_.clock_name_) {
+    why = "a StepBegin signed '" + sb.header().source_node().to_string() + "', not the clock '" + host_.clock_name_ + "'";
+  } else if (!host_.WriterIsProcess(writer, host_.clock_process_, &why)) {
+    why = "a StepBegin from " + why;
+  } else if (ended_) {
+    why = "a StepBegin after the run's end";
+  } else if (sb.header().step() != next_step_) {
+    why = "a StepBegin of step " + std::to_string(sb.header().step()) + " where step " + std::to_string(next_step_) +
+          " was due";
+  }
+  if (!why.empty()) {
+    host_.RefuseForeign(topics::kStepBegin, writer, why);
+    return;
+  }
+  next_step_ = sb.header().step() + 1;
+  ended_ = sb.state() != msg::RUN_RUNNING;
   queue.push_back(sb);
   if (sb.state() != msg::RUN_RUNNING) return;
   DoneState& st = host_.done_sink_->states[host_.clock_name_];
@@ -132,13 +170,49 @@ class Host::RecorderReadySink final : public SampleSink {
   Bus& bus_;
 };
 
-// One reader per topic and process; fans samples out to every local input of that topic.
+// One reader per topic and process; fans samples out to every local input of that topic. A sample signed
+// with a node of the scenario must come from that node's process (a replay or another run's process in this
+// run's partition writes with the same node names): otherwise it is refused and counted.
 class Host::FanOut final : public SampleSink {
  public:
+  FanOut(Host& host, std::string topic) : host_(host), topic_(std::move(topic)) {}
   void OnSample(const void* s) override {
     for (InputBase* in : inputs) in->OnSample(s);
   }
+  void OnSampleFrom(const void* s, const WriterId& writer) override {
+    if (writer.known() && !Admitted(s, writer)) return;
+    OnSample(s);
+  }
   std::vector<InputBase*> inputs;
+
+ private:
+  // Whether the writer may write for the sample's source node. The answer per writer and source is kept
+  // (a writer's participant does not change): one look-up per writer, not per sample.
+  bool Admitted(const void* s, const WriterId& writer) {
+    const SampleHeader h = inputs.front()->ops().header(s);
+    auto it = cache_.find(writer.guid);
+    if (it != cache_.end() && it->second.first == h.source_node) {
+      if (!it->second.second) {
+        std::lock_guard<std::mutex> lock(host_.bus_.mutex());
+        host_.RefuseForeign(topic_, writer, "");   // counted; logged the first time
+      }
+      return it->second.second;
+    }
+    const int p = host_.IndexOf(h.source_node);
+    bool ok = true;
+    std::string why;
+    // (A source the scenario does not know is the inputs' to judge: dropped and logged, or an external input.)
+    if (p >= 0) ok = host_.WriterIsProcess(writer, host_.entries_[p].process, &why);
+    if (!ok) {
+      std::lock_guard<std::mutex> lock(host_.bus_.mutex());
+      host_.RefuseForeign(topic_, writer, "a sample of node '" + h.source_node + "' from " + why);
+    }
+    cache_[writer.guid] = {h.source_node, ok};
+    return ok;
+  }
+  Host& host_;
+  std::string topic_;
+  std::map<std::array<uint8_t, 16>, std::pair<std::string, bool>> cache_;   // (DDS delivers one sample at a time per reader)
 };
 
 Host::Host(const Scenario& scenario, std::vector<std::unique_ptr<Node>> nodes, const std::set<std::string>& local,
@@ -182,6 +256,57 @@ Host::Host(const Scenario& scenario, std::vector<std::unique_ptr<Node>> nodes, c
 }
 
 Host::~Host() = default;
+
+bool Host::WriterIsProcess(const WriterId& w, const std::string& process, std::string* why) const {
+  if (!w.known()) return true;   // the in-process bus: every writer is the run's
+  ParticipantClaim c;
+  std::string what;
+  if (!bus_.WriterClaim(w, &c)) what = "an undiscovered participant";
+  else if (!c.satsim) what = "a participant that is not satsim's";
+  else if (c.process != process) what = c.process.empty() ? "a tool's participant" : "process '" + c.process + "'";
+  else return true;
+  if (why) *why = what + " (" + bus_.DescribeWriter(w) + ")";
+  return false;
+}
+
+void Host::RefuseForeign(const std::string& topic, const WriterId& w, const std::string& why) {
+  std::string key(w.guid.begin(), w.guid.end());
+  key += topic;
+  Refused& r = refused_[key];
+  ++refused_total_;
+  if (r.count++ == 0) {
+    r.writer = bus_.DescribeWriter(w) + " on " + topic;
+    r.why = why;
+    spdlog::warn("refused a sample on {}: {}; further ones from this writer are counted, not logged",
+                 topic, why);
+  }
+}
+
+uint64_t Host::refused_foreign_samples() const {
+  std::lock_guard<std::mutex> lock(bus_.mutex());
+  return refused_total_;
+}
+
+std::string Host::DisturbanceNote() const {
+  if (refused_.empty()) return "";
+  std::string note;
+  for (const auto& [k, r] : refused_) {
+    note += (note.empty() ? "" : "; ") + r.writer + ": " + std::to_string(r.count) + " sample(s) refused (first: " +
+            r.why + ")";
+  }
+  return note;
+}
+
+std::string Host::Blame(const std::string& reason) const {
+  std::lock_guard<std::mutex> lock(bus_.mutex());
+  return BlameLocked(reason);
+}
+
+std::string Host::BlameLocked(const std::string& reason) const {
+  const std::string note = DisturbanceNote();
+  if (note.empty()) return reason;
+  return "the run was disturbed by writers outside it: " + note + "; then: " + reason;
+}
 
 bool Host::EveryStep(int producer, const std::string& topic) const {
   return every_step_.count({producer, topic}) > 0;
@@ -263,7 +388,7 @@ void Host::CreateEndpoints() {
     for (const auto& in : e.node->inputs()) {
       FanOut*& fan = fan_by_topic[in->topic()];
       if (!fan) {
-        fanouts_.push_back(std::make_unique<FanOut>());
+        fanouts_.push_back(std::make_unique<FanOut>(*this, in->topic()));
         fan = fanouts_.back().get();
         auto r = bus_.CreateReader(in->topic(), in->ops(), in->qos(), fan);
         readers_.push_back({std::move(r), static_cast<int>(producers_[in->topic()].size()), in->topic()});
@@ -302,8 +427,8 @@ bool Host::WaitMatched() {
       next_report = Clock::now() + std::chrono::seconds(5);
     }
     if (Clock::now() > deadline) {
-      abort_reason_ = "DDS discovery did not complete: unmatched endpoints" + missing +
-                      " (is every process of the scenario running, on the same domain?)";
+      abort_reason_ = Blame("DDS discovery did not complete: unmatched endpoints" + missing +
+                            " (is every process of the scenario running, on the same domain and run?)");
       return false;
     }
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
@@ -323,7 +448,7 @@ bool Host::WaitReady() {
     }
     if (missing.empty()) return true;
     if (Clock::now() > deadline) {
-      abort_reason_ = "start-up: no ready signal from " + missing;
+      abort_reason_ = BlameLocked("start-up: no ready signal from " + missing);
       return false;
     }
     bus_.cv().wait_for(lock, std::chrono::milliseconds(50));
@@ -394,8 +519,8 @@ bool Host::RunNode(Entry& e, uint64_t k, int64_t t_ns, int64_t prev_t_ns, bool p
     while (!InputsComplete(e, k, nullptr)) {
       if (Clock::now() > deadline) {
         InputsComplete(e, k, &missing);
-        abort_reason_ = "node '" + e.name + "' waited " + std::to_string(scenario_.node_timeout_s * 2) +
-                        " s for inputs of step " + std::to_string(k) + " from: " + missing;
+        abort_reason_ = BlameLocked("node '" + e.name + "' waited " + std::to_string(scenario_.node_timeout_s * 2) +
+                                    " s for inputs of step " + std::to_string(k) + " from: " + missing);
         return false;
       }
       bus_.cv().wait_until(lock, deadline);
@@ -518,12 +643,15 @@ void Host::WriteProgress(int64_t t_ns, uint64_t k, bool force) {
   const auto now = Clock::now();
   if (!force && now - last_progress_ < std::chrono::milliseconds(250)) return;
   last_progress_ = now;
-  const std::string tmp = options_.out_dir + "/progress.tmp";
-  {
-    std::ofstream f(tmp);
-    f << t_ns << " " << scenario_.duration_ns << " " << k << "\n";
+  // (Progress is for the person watching: a failure to write it is not the run's.)
+  try {
+    WriteFileAtomically(options_.out_dir + "/progress",
+                        std::to_string(t_ns) + " " + std::to_string(scenario_.duration_ns) + " " + std::to_string(k) + "\n",
+                        false);
+  } catch (const IoError& e) {
+    if (!progress_failed_) spdlog::warn("progress not written: {}", e.what());
+    progress_failed_ = true;
   }
-  fs::rename(tmp, options_.out_dir + "/progress");
 }
 
 // The clock's end of step k: wait for every active node, then announce k+1 (or the end).
@@ -591,8 +719,8 @@ int Host::ClockFinishStep(const msg::StepBegin& sb) {
         }
       }
       if (halt) {
-        abort_reason_ = "node " + names + " stopped answering at step " + std::to_string(k) + " (t=" +
-                        std::to_string(t_k * 1e-9) + " s)";
+        abort_reason_ = BlameLocked("node " + names + " stopped answering at step " + std::to_string(k) + " (t=" +
+                                    std::to_string(t_k * 1e-9) + " s)");
         lock.unlock();
         PublishBegin(k + 1, t_k, t_k, msg::RUN_ABORTED, {}, abort_reason_);
         return 2;
@@ -612,7 +740,7 @@ int Host::ClockFinishStep(const msg::StepBegin& sb) {
           spdlog::warn("{}; continuing without it", msg);
           st.lost = true;
         } else {
-          abort_reason_ = msg;
+          abort_reason_ = BlameLocked(msg);
           lock.unlock();
           PublishBegin(k + 1, t_k, t_k, msg::RUN_ABORTED, {}, abort_reason_);
           return 2;
@@ -682,11 +810,15 @@ void Host::Finish(const std::string& status, const std::string& detail) {
     try {
       e.node->Finalize(r.metrics);
     } catch (const std::exception& ex) {
-      spdlog::error("node '{}' failed to finalize: {}", e.name, ex.what());
+      const std::string why = "node '" + e.name + "' failed to finalize: " + ex.what();
+      spdlog::error("{}", why);
       r.status = "failed";
       r.detail = ex.what();
+      if (abort_reason_.empty()) abort_reason_ = why;
+      finalize_failed_ = true;
     }
   }
+  result_ = finalize_failed_ ? "failed" : status;
 }
 
 int Host::Run() {
@@ -746,8 +878,8 @@ int Host::Run() {
   while (true) {
     msg::StepBegin sb;
     if (!WaitBegin(k, sb)) {
-      abort_reason_ = "the clock (" + Describe(scenario_.ClockNode().name) + ") stopped answering: no step " +
-                      std::to_string(k) + " within the timeout";
+      abort_reason_ = Blame("the clock (" + Describe(scenario_.ClockNode().name) + ") stopped answering: no step " +
+                            std::to_string(k) + " within the timeout");
       spdlog::error("{}", abort_reason_);
       Finish("aborted", abort_reason_);
       return 2;
@@ -757,7 +889,7 @@ int Host::Run() {
     if (sb.state() == msg::RUN_COMPLETE) {
       spdlog::info("run complete after {} steps", k);
       Finish("completed", "");
-      return 0;
+      return finalize_failed_ ? 1 : 0;   // an output not written whole is a failed run
     }
     if (sb.state() == msg::RUN_ABORTED) {
       if (abort_reason_.empty()) abort_reason_ = sb.reason().to_string();
@@ -767,6 +899,7 @@ int Host::Run() {
     }
     k = sb.header().step();
     steps_ = k + 1;
+    last_time_ns_ = sb.header().sim_time_ns();
     SetLogSimTime(sb.header().sim_time_ns(), k);
     {
       std::lock_guard<std::mutex> lock(bus_.mutex());
@@ -811,13 +944,18 @@ void Host::WriteStatus(int exit_code) const {
   j["steps"] = steps_;
   j["reason"] = abort_reason_;
   j["loop_wall_s"] = loop_wall_s();
+  j["refused_foreign_samples"] = refused_foreign_samples();
+  j["sim_time_ns"] = last_time_ns_;   // the last step this host saw announced
+  j["result"] = result_;
   for (const auto& e : entries_) {
     if (!e.local) continue;
     const NodeReport& r = reports_.at(e.name);
     j["nodes"][e.name] = {{"steps", r.steps}, {"status", r.status}, {"detail", r.detail}, {"metrics", r.metrics}};
   }
-  fs::create_directories(options_.out_dir + "/status");
-  std::ofstream(options_.out_dir + "/status/" + options_.process_name + ".json") << j.dump(2) << "\n";
+  std::error_code ec;
+  fs::create_directories(options_.out_dir + "/status", ec);
+  if (ec) throw IoError(ec.value(), options_.out_dir + "/status");
+  WriteFileAtomically(options_.out_dir + "/status/" + options_.process_name + ".json", j.dump(2) + "\n");
 }
 
 }  // namespace satsim::runtime

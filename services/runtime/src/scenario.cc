@@ -3,6 +3,7 @@
 #include <filesystem>
 
 #include <algorithm>
+#include <cerrno>
 #include <cmath>
 #include <cstdlib>
 #include <set>
@@ -137,15 +138,22 @@ Scenario LoadScenario(const std::string& path) {
   return s;
 }
 
+long ParseIntEnv(const std::string& name, const char* value, long min, long max) {
+  char* end = nullptr;
+  errno = 0;
+  const long v = std::strtol(value, &end, 10);
+  if (!*value || *end != '\0' || errno != 0 || v < min || v > max) {
+    throw ScenarioError(name + " = '" + value + "': must be an integer in [" + std::to_string(min) + ", " +
+                        std::to_string(max) + "]");
+  }
+  return v;
+}
+
 int EffectiveDomainId(const Scenario& s) {
   const char* env = std::getenv("SATSIM_DOMAIN_ID");
   if (!env || !*env) return s.dds.domain_id;
-  char* end = nullptr;
-  const long v = std::strtol(env, &end, 10);
-  if (*end != '\0' || v < 0 || v > 100) {
-    throw ScenarioError(std::string("SATSIM_DOMAIN_ID = '") + env + "' is out of range [0, 100] (higher domains use ports in the ephemeral range)");
-  }
-  return static_cast<int>(v);
+  // (Higher domains use ports in the ephemeral range.)
+  return static_cast<int>(ParseIntEnv("SATSIM_DOMAIN_ID", env, 0, 100));
 }
 
 }  // namespace satsim::runtime

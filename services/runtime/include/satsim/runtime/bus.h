@@ -2,6 +2,7 @@
 // Nodes never see which one they are on. Samples are plain value types generated from idl/satsim.idl.
 #pragma once
 
+#include <array>
 #include <condition_variable>
 #include <cstdint>
 #include <memory>
@@ -53,11 +54,34 @@ inline QosKind QosKindFromName(const std::string& s) {
   return QosKind::kData;
 }
 
+// Who wrote a sample: the DDS writer's GUID (12 bytes of its participant's prefix, 4 of the entity);
+// all zero on the in-process bus, where every writer belongs to the run.
+struct WriterId {
+  std::array<uint8_t, 16> guid{};
+  bool known() const {
+    for (uint8_t b : guid) {
+      if (b) return true;
+    }
+    return false;
+  }
+};
+
+// What a participant of the run says of itself (DDS: its USER_DATA, docs/reliability.md).
+struct ParticipantClaim {
+  std::string name;      // the participant's name (executable:process)
+  bool satsim = false;   // its USER_DATA is satsim's
+  std::string run_id;    // the run it belongs to
+  std::string process;   // the scenario process it hosts ("" for tools: recorder, replay, uplink)
+  std::string scenario;  // the scenario's name
+};
+
 class SampleSink {
  public:
   virtual ~SampleSink() = default;
   // Called with the bus mutex NOT held; the sink copies what it needs.
   virtual void OnSample(const void* sample) = 0;
+  // The same, with the writer's identity (the DDS bus calls this): the step protocol's sinks check it.
+  virtual void OnSampleFrom(const void* sample, const WriterId& /*writer*/) { OnSample(sample); }
 };
 
 class BusWriter {
@@ -88,6 +112,11 @@ class Bus {
   // Whether a recording tap copies what this bus's writers write (DdsOptions::tap_process): the recorder
   // then reads the tap, not the writers' topics.
   virtual bool tapped() const { return false; }
+  // What the writer's participant says of itself; false if the bus does not know it (in-process: every
+  // writer is of the run, and the claim is left empty).
+  virtual bool WriterClaim(const WriterId& /*writer*/, ParticipantClaim* /*claim*/) const { return false; }
+  // A writer named for a log line or an error: its participant's name and GUID prefix.
+  virtual std::string DescribeWriter(const WriterId& /*writer*/) const { return "an in-process writer"; }
 
   // Every sample delivery notifies this; hosts wait on it.
   std::mutex& mutex() { return mutex_; }

@@ -9,6 +9,7 @@
 #include <map>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "satsim/runtime/bus.h"
 
@@ -24,6 +25,13 @@ namespace satsim::runtime {
 struct DdsOptions {
   int domain_id = 0;
   std::string participant_name;          // shows in discovery; the process name
+  // The run this participant belongs to (docs/reliability.md): its publisher and subscriber are in the
+  // partition "satsim.run.<run_id>", so endpoints of other runs on the same domain never match, and its
+  // USER_DATA says "satsim.run=<id>;process=<process>;scenario=<scenario>". Empty: $SATSIM_RUN_ID (the
+  // launcher sets it for every process it starts), else no partition (the default one; benchmarks).
+  std::string run_id;
+  std::string process;                   // the scenario process this participant hosts ("" for tools)
+  std::string scenario;                  // the scenario's name, announced for `satsim-ground uplink`
   std::string discovery = "peers";       // peers | server
   std::string server_host = "127.0.0.1"; // discovery server (server mode)
   int server_port = 11811;
@@ -38,6 +46,13 @@ struct DdsOptions {
   std::string tap_process;
   double tap_period_s = 0.05;
 };
+
+// A run id is 1..64 characters of [0-9a-zA-Z_-]; throws std::invalid_argument naming `what` otherwise.
+void CheckRunId(const std::string& run_id, const std::string& what);
+// A fresh random run id (16 hex digits from the kernel's random source).
+std::string NewRunId();
+// The partition of a run's endpoints.
+std::string RunPartition(const std::string& run_id);
 
 // The profile file in force: $SATSIM_DDS_PROFILE, else the one installed beside the binaries,
 // else the source tree's.
@@ -56,7 +71,14 @@ class DdsBus final : public Bus {
   // has acknowledged every batch; false if it has not. Without a tap: true at once. The destructor calls it.
   bool FinishTap(double timeout_s);
   eprosima::fastdds::dds::DomainParticipant* participant() { return participant_; }
+  bool WriterClaim(const WriterId& writer, ParticipantClaim* claim) const override;
+  std::string DescribeWriter(const WriterId& writer) const override;
+  // Every other satsim participant discovered on the domain so far, whatever run it belongs to
+  // (participant discovery is not partitioned): what `satsim-ground uplink` looks for a run in.
+  std::vector<ParticipantClaim> Discovered() const;
+  const std::string& run_id() const { return options_.run_id; }
   class Tap;   // the recording tap (dds_bus.cc)
+  class Watcher;   // participant discovery (dds_bus.cc)
 
  private:
   eprosima::fastdds::dds::Topic* GetTopic(const std::string& name, const TypeOps& type);
@@ -66,6 +88,7 @@ class DdsBus final : public Bus {
   eprosima::fastdds::dds::Subscriber* subscriber_ = nullptr;
   std::map<std::string, eprosima::fastdds::dds::Topic*> topics_;
   std::unique_ptr<Tap> tap_;
+  std::unique_ptr<Watcher> watcher_;
 };
 
 }  // namespace satsim::runtime

@@ -54,8 +54,12 @@ class Host {
   // Wall time of the step loop, from the announcement of step 0 to the end (start-up excluded).
   double loop_wall_s() const;
   const std::string& abort_reason() const { return abort_reason_; }
-  // Writes the process status file DIR/status/<process>.json.
+  // Samples refused because their writer is not the run's process it claims to be (docs/reliability.md).
+  uint64_t refused_foreign_samples() const;
+  // Writes the process status file DIR/status/<process>.json (atomically; throws IoError naming it).
   void WriteStatus(int exit_code) const;
+  // The sim time of the last step announced to this host (the clock's: the last it ran).
+  int64_t last_time_ns() const { return last_time_ns_; }
 
  private:
   struct Entry;
@@ -89,6 +93,16 @@ class Host {
   // Whether the producer's output on `topic` is declared one sample per step.
   bool EveryStep(int producer, const std::string& topic) const;
   std::string Describe(const std::string& node) const;
+  // Whether a step-protocol sample's writer belongs to the scenario process `process` (its participant
+  // says so); otherwise *why says what it is. In-process writers always do. Caller holds the bus mutex.
+  bool WriterIsProcess(const WriterId& w, const std::string& process, std::string* why) const;
+  // Counts and logs (once per writer and topic) a refused sample. Caller holds the bus mutex.
+  void RefuseForeign(const std::string& topic, const WriterId& w, const std::string& why);
+  // "" when nothing was refused; else the foreign writers, for a failed run's reason. Caller holds the bus mutex.
+  std::string DisturbanceNote() const;
+  // A failure's reason, led by the foreign writers that disturbed the run (if any).
+  std::string Blame(const std::string& reason) const;
+  std::string BlameLocked(const std::string& reason) const;   // caller holds the bus mutex
 
   const Scenario& scenario_;
   Bus& bus_;
@@ -116,8 +130,15 @@ class Host {
   std::string clock_name_, clock_process_;
   std::map<std::string, NodeReport> reports_;
   uint64_t steps_ = 0;
+  int64_t last_time_ns_ = -1;
+  bool finalize_failed_ = false;
+  std::string result_ = "not-run";   // completed | aborted | failed (Finish)
   std::string abort_reason_;
+  struct Refused { uint64_t count = 0; std::string writer, why; };
+  std::map<std::string, Refused> refused_;   // by writer GUID + topic
+  uint64_t refused_total_ = 0;
   Clock::time_point last_progress_{};
+  bool progress_failed_ = false;
   Clock::time_point paced_start_{};
   Clock::time_point loop_start_{}, loop_end_{};
 };

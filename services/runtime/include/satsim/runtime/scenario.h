@@ -55,5 +55,8 @@ struct Scenario {
 Scenario LoadScenario(const std::string& path);
 // The domain id in force: SATSIM_DOMAIN_ID when set (validated), else the scenario's.
 int EffectiveDomainId(const Scenario& s);
+// An environment variable's (or option's) integer value, strictly: the whole text a decimal integer in
+// [min, max]; ScenarioError naming it and the range otherwise.
+long ParseIntEnv(const std::string& name, const char* value, long min, long max);
 
 }  // namespace satsim::runtime

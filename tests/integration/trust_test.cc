@@ -1,0 +1,122 @@
+// Runs that cannot be fooled or mixed (issue 17, docs/reliability.md): two runs of one scenario on one
+// domain at once each give their solo result; a replay of another run's traffic (its clock topic, its
+// RUN_COMPLETE, its measurements) into a running run is refused and counted, and the run completes as if
+// alone; a full disk fails the run naming the file.
+#include <gtest/gtest.h>
+#include <sys/mount.h>
+
+#include <cerrno>
+#include <cstring>
+#include <filesystem>
+#include <thread>
+
+#include "harness.h"
+
+using namespace satsim::test;
+namespace fs = std::filesystem;
+
+namespace {
+
+// Paper 000's safe mode (closed loop: magnetometer -> FSW -> magnetorquers -> plant), half an orbit.
+std::string SafeModeCut(const std::string& dir, double duration_s) {
+  return ScenarioVariant("scenarios/safe_mode_sso.yaml", dir + "/safe_mode_cut.yaml", [&](YAML::Node& r) {
+    r["scenario"]["duration_s"] = duration_s;
+    r["scenario"].remove("plots");   // (its paths are relative to the repository's scenarios/)
+  });
+}
+
+
+}  // namespace
+
+TEST(Trust, TwoRunsOfOneScenarioOnOneDomainEachGiveTheirSoloResult) {
+  const std::string dir = TestDir("trust_two_runs");
+  const std::string scenario = SafeModeCut(dir, 2000);
+  const Result solo = RunSatsim({"run", scenario, "--out", dir + "/solo", "--no-plots"}, 44, dir + "/solo.txt");
+  ExpectCompleted(solo, dir + "/solo");
+  // Both on domain 45 at the same time: before run isolation one failed at start-up while its processes ran
+  // the other's steps, and the other's FSW took in twice the measurements.
+  Launcher a({"run", scenario, "--out", dir + "/a", "--no-plots"}, 45, dir + "/a.txt");
+  Launcher b({"run", scenario, "--out", dir + "/b", "--no-plots"}, 45, dir + "/b.txt");
+  const Result ra = a.Wait();
+  const Result rb = b.Wait();
+  ExpectCompleted(ra, dir + "/a");
+  ExpectCompleted(rb, dir + "/b");
+  const auto s0 = ReadJson(dir + "/solo/summary.json");
+  const auto sa = ReadJson(dir + "/a/summary.json");
+  const auto sb = ReadJson(dir + "/b/summary.json");
+  EXPECT_NE(sa["run_id"], sb["run_id"]);
+  EXPECT_EQ(sa["run_id"].get<std::string>().size(), 16u);
+  EXPECT_EQ(sa["metrics"], s0["metrics"]);
+  EXPECT_EQ(sb["metrics"], s0["metrics"]);
+  EXPECT_EQ(sa["metrics"]["fsw_measurements_received"], s0["metrics"]["fsw_measurements_received"]);
+  EXPECT_EQ(sa["steps"], s0["steps"]);
+  const std::string truth = ReadFile(dir + "/solo/truth.csv");
+  EXPECT_GT(truth.size(), 2000u * 100u);
+  EXPECT_TRUE(ReadFile(dir + "/a/truth.csv") == truth);
+  EXPECT_TRUE(ReadFile(dir + "/b/truth.csv") == truth);
+  // Nothing of the other run reached either (their partitions never matched): nothing to refuse.
+  EXPECT_FALSE(sa.contains("refused_foreign_samples")) << sa.dump(2);
+  EXPECT_FALSE(sb.contains("refused_foreign_samples")) << sb.dump(2);
+  // Each recording is of its own run, complete.
+  EXPECT_EQ(sa["recording"]["complete"], true);
+  EXPECT_EQ(sb["recording"]["complete"], true);
+}
+
+// satsim-replay of run A's recording (its step_begin, step_done, its RUN_COMPLETE at the end, its
+// measurements signed with the same node names) into run B's partition while B runs.
+TEST(Trust, AReplayOfAnotherRunIntoARunningRunIsRefusedAndTheRunCompletesAsAlone) {
+  const std::string dir = TestDir("trust_replay");
+  const std::string scenario = SafeModeCut(dir, 1500);
+  const Result ra = RunSatsim({"run", scenario, "--out", dir + "/a", "--no-plots"}, 46, dir + "/a.txt");
+  ExpectCompleted(ra, dir + "/a");
+  Launcher b({"run", scenario, "--out", dir + "/b", "--no-plots", "--run-id", "trusttestrunb"}, 46, dir + "/b.txt");
+  ASSERT_TRUE(WaitForStep(dir + "/b", 50, 60)) << ReadFile(dir + "/b.txt");
+  // As fast as it goes, into B's partition: it ends long before B.
+  // (Topics that B reads, each waiting for B's readers: a write before the match would reach nobody.)
+  Launcher replay({dir + "/a/record.db", "--run-id", "trusttestrunb", "--fast", "--wait-readers", "1", "--topics",
+                   "satsim/clock/step_begin,satsim/clock/step_done/fsw,satsim/dev/magnetometer/meas,satsim/plant/truth"},
+                  46, dir + "/replay.txt", "satsim-replay");
+  const Result rep = replay.Wait(120);
+  EXPECT_EQ(rep.exit_code, 0) << rep.output;
+  const Result rr = b.Wait();
+  ExpectCompleted(rr, dir + "/b");
+  const auto sa = ReadJson(dir + "/a/summary.json");
+  const auto sb = ReadJson(dir + "/b/summary.json");
+  EXPECT_EQ(sb["run_id"], "trusttestrunb");
+  EXPECT_EQ(sb["steps"], sa["steps"]);
+  EXPECT_EQ(sb["metrics"], sa["metrics"]);
+  EXPECT_TRUE(ReadFile(dir + "/b/truth.csv") == ReadFile(dir + "/a/truth.csv"));
+  ASSERT_TRUE(sb.contains("refused_foreign_samples")) << sb.dump(2);
+  EXPECT_GT(sb["refused_foreign_samples"].get<uint64_t>(), 1000u);
+  // The writer is named in the logs, once.
+  const std::string fsw_log = ReadFile(dir + "/b/logs/fsw.log");
+  EXPECT_NE(fsw_log.find("satsim-replay"), std::string::npos) << fsw_log.substr(0, 3000);
+}
+
+// A full output disk (a 1 MiB tmpfs): the run fails naming the file and the reason, never "completed".
+TEST(Trust, AFullDiskFailsTheRunNamingTheFile) {
+  const std::string dir = TestDir("trust_disk_full");
+  const std::string mnt = dir + "/small";
+  fs::create_directories(mnt);
+  if (mount("tmpfs", mnt.c_str(), "tmpfs", 0, "size=1m") != 0) {
+    GTEST_SKIP() << "cannot mount a tmpfs at " << mnt << " (needs root): " << std::strerror(errno);
+  }
+  struct Unmount {
+    std::string m;
+    ~Unmount() { umount2(m.c_str(), MNT_DETACH); }
+  } unmount{mnt};
+  const std::string scenario = SourceDir() + "/scenarios/tumble.yaml";
+  // Not recorded: truth.csv (about 1.5 MB) fills the disk.
+  const Result r = RunSatsim({"run", scenario, "--out", mnt + "/norec", "--no-record"}, 47, dir + "/norec.txt");
+  EXPECT_NE(r.exit_code, 0) << r.output;
+  EXPECT_EQ(r.output.find(": completed"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("no space left on device: " + mnt + "/norec/truth.csv"), std::string::npos) << r.output;
+  umount2(mnt.c_str(), MNT_DETACH);
+  ASSERT_EQ(mount("tmpfs", mnt.c_str(), "tmpfs", 0, "size=1m"), 0);
+  // Recorded: the recording fills it first; the recorder closes its file and says why, and the run fails.
+  const Result rec = RunSatsim({"run", scenario, "--out", mnt + "/rec"}, 47, dir + "/rec.txt");
+  EXPECT_NE(rec.exit_code, 0) << rec.output;
+  EXPECT_EQ(rec.output.find(": completed"), std::string::npos) << rec.output;
+  EXPECT_TRUE(rec.output.find("full") != std::string::npos || rec.output.find("no space") != std::string::npos)
+      << rec.output;
+}
