@@ -68,7 +68,8 @@ add_executable(satsim-export apps/export_main.cc)
 target_link_libraries(satsim-export PRIVATE satsim_recording CLI11::CLI11)
 
 if(SATSIM_BUILD_TESTS)
-  satsim_add_test(recording_test SOURCES recorder/test/idl_schema_test.cc LIBS satsim_recording satsim_runtime)
+  satsim_add_test(recording_test SOURCES recorder/test/idl_schema_test.cc recorder/test/crafted_recording_test.cc
+                  LIBS satsim_recording satsim_runtime)
 endif()
 
 add_executable(satsim-fake-magnetometer apps/fake_magnetometer_main.cc)

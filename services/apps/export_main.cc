@@ -11,6 +11,9 @@
 #include <cstdio>
 #include <fstream>
 #include <iostream>
+#include <cerrno>
+#include <cmath>
+#include <cstring>
 #include <list>
 #include <map>
 #include <unordered_map>
@@ -100,18 +103,33 @@ int main(int argc, char** argv) {
       for (const auto& t : topics) known += (known.empty() ? "" : ", ") + t.name;
       throw std::invalid_argument("--topic '" + topic + "' is not in " + file + " (topics: " + known + ")");
     }
-    const int64_t t0 = from_s <= -1e17 ? INT64_MIN : static_cast<int64_t>(from_s * 1e9);
-    const int64_t t1 = to_s >= 1e17 ? INT64_MAX : static_cast<int64_t>(to_s * 1e9);
-    std::vector<std::pair<int64_t, std::vector<FlatValue>>> rows;
-    Columns columns;
-    rec.ForEach(row->id, t0, t1, [&](const MessageRow& m) {
+    // Sim times in int64 nanoseconds: a bound outside that range is an error, not an overflow.
+    const auto time_ns = [&](const char* option, double v, int64_t unset) -> int64_t {
+      if (!app.count(option)) return unset;
+      if (!std::isfinite(v) || std::abs(v) > 9.2e9) {
+        throw std::invalid_argument(std::string(option) + " " + std::to_string(v) +
+                                    ": must be a finite sim time within +-9.2e9 s (int64 nanoseconds)");
+      }
+      return static_cast<int64_t>(std::llround(v * 1e9));
+    };
+    const int64_t t0 = time_ns("--from", from_s, INT64_MIN);
+    const int64_t t1 = time_ns("--to", to_s, INT64_MAX);
+    if (t1 < t0) throw std::invalid_argument("--to is before --from");
+    // Two passes, streamed (a recording may hold millions of rows): the columns first (a longer sequence
+    // in a later row adds columns), then the rows.
+    const auto decode = [&](const MessageRow& m) {
       try {
-        rows.emplace_back(m.sim_time_ns, schema.Decode(row->type_name, m.payload.data(), m.payload.size()));
+        return schema.Decode(row->type_name, m.payload.data(), m.payload.size());
       } catch (const IdlError& e) {
         throw IdlError("message at sim time " + std::to_string(m.sim_time_ns) + " ns, step " + std::to_string(m.step) +
                        ": " + e.what());
       }
-      columns.Add(rows.back().second);
+    };
+    Columns columns;
+    size_t rows = 0;
+    rec.ForEach(row->id, t0, t1, [&](const MessageRow& m) {
+      columns.Add(decode(m));
+      ++rows;
     });
     std::ofstream file_out;
     if (csv != "-") {
@@ -127,18 +145,22 @@ int main(int argc, char** argv) {
     for (size_t i = 0; i < cols.size(); ++i) pos[cols[i]] = i;
     std::vector<const std::string*> cells(cols.size());
     char tbuf[32];
-    for (const auto& [t_ns, values] : rows) {
+    rec.ForEach(row->id, t0, t1, [&](const MessageRow& m) {
+      const std::vector<FlatValue> values = decode(m);
       std::fill(cells.begin(), cells.end(), nullptr);
-      for (const auto& v : values) cells[pos[v.column]] = &v.text;
-      std::snprintf(tbuf, sizeof tbuf, "%.9f", static_cast<double>(t_ns) * 1e-9);
+      for (const auto& v : values) cells[pos.at(v.column)] = &v.text;
+      std::snprintf(tbuf, sizeof tbuf, "%.9f", static_cast<double>(m.sim_time_ns) * 1e-9);
       out << tbuf;
       for (const auto* c : cells) out << ',' << (c ? CsvField(*c) : "");
       out << '\n';
-    }
+      if (!out) throw std::runtime_error("writing " + csv + " failed (" + std::strerror(errno) + ")");
+    });
     out.flush();
     if (!out) throw std::runtime_error("writing " + csv + " failed");
     if (csv != "-") {
-      std::printf("%s: %zu rows, %zu columns -> %s\n", topic.c_str(), rows.size(), cols.size() + 1, csv.c_str());
+      file_out.close();
+      if (!file_out) throw std::runtime_error("closing " + csv + " failed (" + std::strerror(errno) + ")");
+      std::printf("%s: %zu rows, %zu columns -> %s\n", topic.c_str(), rows, cols.size() + 1, csv.c_str());
     }
     return 0;
   } catch (const std::exception& e) {

@@ -762,7 +762,10 @@ void MakePlots(const runtime::Scenario& sc, const std::string& dir) {
   fs::create_directories(dir + "/plots", ec);
   for (const auto& script : sc.plots) {
     const std::string log = dir + "/logs/plot-" + fs::path(script).stem().string() + ".log";
-    const pid_t pid = Spawn("/usr/bin/gnuplot", {"-e", "dir='" + fs::absolute(dir).string() + "'", script}, log);
+    // (No shell: gnuplot gets its arguments as they are. In its single-quoted string a quote is doubled.)
+    std::string quoted;
+    for (char c : fs::absolute(dir).string()) quoted += c == '\'' ? std::string("''") : std::string(1, c);
+    const pid_t pid = Spawn("/usr/bin/gnuplot", {"-e", "dir='" + quoted + "'", script}, log);
     int status = 0;
     waitpid(pid, &status, 0);
     if (WIFEXITED(status) && WEXITSTATUS(status) == 0) {
@@ -887,6 +890,12 @@ int main(int argc, char** argv) {
     std::printf("%s: valid (%zu nodes, %zu processes, %.1f s)\n", scenario_path.c_str(), sc.nodes.size(),
                 sc.Processes().size(), sc.duration_ns * 1e-9);
     return 0;
+  }
+  for (char c : out_dir) {
+    if (static_cast<unsigned char>(c) < 0x20) {
+      std::fprintf(stderr, "satsim: --out '%s' has a control character\n", out_dir.c_str());
+      return 2;
+    }
   }
   // The run's id: every participant of the run is in its partition (docs/reliability.md).
   try {

@@ -1,5 +1,6 @@
 #include "idl_schema.h"
 
+#include <algorithm>
 #include <cctype>
 #include <cstdio>
 #include <cstring>
@@ -114,12 +115,23 @@ class Parser {
   }
   int Number() {
     const std::string t = Peek().text;
-    if (t.empty() || !std::isdigit(static_cast<unsigned char>(t[0]))) Fail("a number");
+    if (t.empty() || t.size() > 9 || !std::all_of(t.begin(), t.end(), [](char c) { return std::isdigit(static_cast<unsigned char>(c)); })) {
+      Fail("a number of at most 9 digits");
+    }
     ++pos_;
-    return std::stoi(t);
+    return std::atoi(t.c_str());
   }
+  // Nesting (modules, sequences of sequences): a crafted IDL cannot exhaust the stack.
+  struct Nest {
+    explicit Nest(Parser& p) : p_(p) {
+      if (++p_.depth_ > kMaxIdlDepth) p_.Fail("at most " + std::to_string(kMaxIdlDepth) + " levels of nesting");
+    }
+    ~Nest() { --p_.depth_; }
+    Parser& p_;
+  };
 
   void Definition(std::map<std::string, IdlStruct>& structs, std::map<std::string, std::vector<std::string>>& enums) {
+    const Nest nest(*this);
     while (Peek().text[0] == '@') Annotation();
     const std::string kw = Next();
     if (kw == "module") {
@@ -165,6 +177,7 @@ class Parser {
   }
 
   IdlType Type() {
+    const Nest nest(*this);
     IdlType t;
     std::string first = Identifier();
     if (first == "unsigned") {
@@ -228,6 +241,7 @@ class Parser {
 
   const Lexed& lx_;
   size_t pos_ = 0;
+  int depth_ = 0;
 };
 
 // ------------------------------------------------------------------------------------ decoding
@@ -310,6 +324,7 @@ class Decoder {
 
   void Struct(const IdlStruct& st, const std::string& prefix, int depth) {
     if (depth > 16) throw IdlError("type " + st.name + " nests deeper than 16 levels");
+    Tick(prefix);
     for (const auto& m : st.members) {
       const std::string col = prefix + m.name;
       if (m.array_length > 0) {
@@ -325,7 +340,7 @@ class Decoder {
     switch (t.kind) {
       case IdlType::kPrimitive: {
         const uint64_t raw = in_.Unsigned(PrimitiveSize(t.name), col);
-        out_.push_back({col, unit, FormatPrimitive(t.name, raw)});
+        Emit({col, unit, FormatPrimitive(t.name, raw)});
         return;
       }
       case IdlType::kString: {
@@ -335,7 +350,7 @@ class Decoder {
         }
         std::string s = in_.Bytes(n, col);
         if (!s.empty() && s.back() == '\0') s.pop_back();
-        out_.push_back({col, unit, s});
+        Emit({col, unit, s});
         return;
       }
       case IdlType::kSequence: {
@@ -345,14 +360,15 @@ class Decoder {
                          std::to_string(t.bound));
         }
         if (t.bound == 0 && n > (1u << 24)) throw IdlError(col + ": implausible sequence count " + std::to_string(n));
-        for (uint64_t i = 0; i < n; ++i) Value(*t.element, col + "[" + std::to_string(i) + "]", unit, depth);
+        if (depth > kMaxIdlDepth) throw IdlError(col + ": nests deeper than " + std::to_string(kMaxIdlDepth) + " levels");
+        for (uint64_t i = 0; i < n; ++i) Value(*t.element, col + "[" + std::to_string(i) + "]", unit, depth + 1);
         return;
       }
       case IdlType::kNamed: {
         auto e = enums_.find(t.name);
         if (e != enums_.end()) {
           const uint64_t v = in_.Unsigned(4, col);
-          out_.push_back({col, unit, v < e->second.size() ? e->second[v] : std::to_string(v)});
+          Emit({col, unit, v < e->second.size() ? e->second[v] : std::to_string(v)});
           return;
         }
         auto s = structs_.find(t.name);
@@ -363,15 +379,31 @@ class Decoder {
     }
   }
 
+  // Every value and struct visited counts against one budget: a crafted payload (a 16 MB octet sequence)
+  // or type (an array of a billion empty structs) ends with an error, not with gigabytes or hours.
+  void Tick(const std::string& col) {
+    if (++work_ > kMaxIdlDecodedValues) {
+      throw IdlError(col + ": more than " + std::to_string(kMaxIdlDecodedValues) + " values in one sample");
+    }
+  }
+  void Emit(FlatValue v) {
+    Tick(v.column);
+    out_.push_back(std::move(v));
+  }
+
   const std::map<std::string, IdlStruct>& structs_;
   const std::map<std::string, std::vector<std::string>>& enums_;
   CdrReader& in_;
   std::vector<FlatValue>& out_;
+  uint64_t work_ = 0;
 };
 
 }  // namespace
 
 IdlSchema IdlSchema::Parse(const std::string& idl_text) {
+  if (idl_text.size() > kMaxIdlBytes) {
+    throw IdlError("IDL of " + std::to_string(idl_text.size()) + " bytes: at most " + std::to_string(kMaxIdlBytes));
+  }
   IdlSchema s;
   const Lexed lx = Lex(idl_text);
   Parser(lx).File(s.structs_, s.enums_);

@@ -42,6 +42,11 @@ struct IdlMember {
   std::string unit;       // from the member's comment "[unit]", else from the name's suffix, else ""
 };
 
+// Bounds for untrusted IDL text and payloads (a recording's stored IDL is read as untrusted input).
+constexpr size_t kMaxIdlBytes = 4u << 20;              // IDL text
+constexpr int kMaxIdlDepth = 16;                        // nested modules, sequences of sequences
+constexpr uint64_t kMaxIdlDecodedValues = 1000000;      // values (and structs) decoded from one sample
+
 struct IdlStruct {
   std::string name;
   std::vector<IdlMember> members;

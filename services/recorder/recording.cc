@@ -126,23 +126,92 @@ RecordingReader::RecordingReader(const std::string& path) : path_(path) {
   // Several processes open a recording at once (a replay node and the scenario checks of the others):
   // whoever comes second waits for the first one's brief lock instead of failing with "database is locked".
   sqlite3_busy_timeout(db_, 10000);
-  // A truncated or foreign file: SQLite says "file is not a database" or "malformed" here.
+  // A file is untrusted (docs/reliability.md): no SQL functions from its schema (views, triggers) run with
+  // this connection's rights, and it cannot be used to write.
+  sqlite3_db_config(db_, SQLITE_DBCONFIG_TRUSTED_SCHEMA, 0, nullptr);
+  sqlite3_db_config(db_, SQLITE_DBCONFIG_DEFENSIVE, 1, nullptr);
+  CheckSchema();
   sqlite3_stmt* st = nullptr;
   if (sqlite3_prepare_v2(db_, "SELECT value FROM meta WHERE key = 'format_version'", -1, &st, nullptr) != SQLITE_OK) {
     Fail(db_, path, "not a satsim recording");
   }
   const int rc = sqlite3_step(st);
-  const std::string v = rc == SQLITE_ROW ? reinterpret_cast<const char*>(sqlite3_column_text(st, 0)) : "";
+  const unsigned char* text = rc == SQLITE_ROW ? sqlite3_column_text(st, 0) : nullptr;
+  const std::string v = text ? reinterpret_cast<const char*>(text) : "";
   sqlite3_finalize(st);
-  if (v.empty()) Fail(nullptr, path, "not a satsim recording (no format_version)");
-  if (std::stoi(v) != kFormatVersion) {
-    throw RecordingError(path + ": recording format " + v + ", this build reads " + std::to_string(kFormatVersion));
+  if (v.empty()) Fail(nullptr, path, "not a satsim recording (table meta: no format_version)");
+  if (v != std::to_string(kFormatVersion)) {
+    throw RecordingError(path + ": table meta: format_version '" + v.substr(0, 40) + "' is not a format this build reads (" +
+                         std::to_string(kFormatVersion) + ")");
   }
   if (sqlite3_prepare_v2(db_, "PRAGMA quick_check", -1, &st, nullptr) == SQLITE_OK) {
     const int qc = sqlite3_step(st);
     const std::string r = qc == SQLITE_ROW ? reinterpret_cast<const char*>(sqlite3_column_text(st, 0)) : "";
     sqlite3_finalize(st);
     if (r != "ok") throw RecordingError(path + ": the recording is damaged: " + (r.empty() ? sqlite3_errmsg(db_) : r));
+  }
+}
+
+// The tables a recording must have, exactly as RecordingWriter makes them: tables (never views) with these
+// columns, types and NOT NULL constraints (so that a NULL can never reach a reader).
+void RecordingReader::CheckSchema() const {
+  struct Column {
+    const char* name;
+    const char* type;
+    bool not_null;
+  };
+  struct Table {
+    const char* name;
+    std::vector<Column> columns;
+  };
+  const std::vector<Table> expected = {
+      {"meta", {{"key", "TEXT", false}, {"value", "TEXT", false}}},
+      {"topics",
+       {{"id", "INTEGER", false}, {"name", "TEXT", true}, {"type_name", "TEXT", true}, {"type_description", "TEXT", true},
+        {"qos", "TEXT", true}}},
+      {"messages",
+       {{"id", "INTEGER", false}, {"topic_id", "INTEGER", true}, {"sim_time_ns", "INTEGER", true}, {"step", "INTEGER", true},
+        {"source_node", "TEXT", true}, {"recv_wall_ns", "INTEGER", true}, {"payload", "BLOB", true}}},
+  };
+  for (const auto& t : expected) {
+    sqlite3_stmt* st = nullptr;
+    // (A truncated or foreign file: SQLite says "file is not a database" or "malformed" here.)
+    if (sqlite3_prepare_v2(db_, "SELECT type FROM sqlite_schema WHERE name = ?", -1, &st, nullptr) != SQLITE_OK) {
+      Fail(db_, path_, "not a satsim recording");
+    }
+    sqlite3_bind_text(st, 1, t.name, -1, SQLITE_STATIC);
+    std::string type;
+    if (sqlite3_step(st) == SQLITE_ROW && sqlite3_column_text(st, 0)) {
+      type = reinterpret_cast<const char*>(sqlite3_column_text(st, 0));
+    }
+    sqlite3_finalize(st);
+    if (type.empty()) Fail(nullptr, path_, std::string("not a satsim recording (no table ") + t.name + ")");
+    if (type != "table") Fail(nullptr, path_, std::string("'") + t.name + "' is a " + type + ", not a table");
+    const std::string sql = std::string("PRAGMA table_info(") + t.name + ")";
+    if (sqlite3_prepare_v2(db_, sql.c_str(), -1, &st, nullptr) != SQLITE_OK) Fail(db_, path_, "cannot read table " + std::string(t.name));
+    size_t i = 0;
+    std::string problem;
+    while (sqlite3_step(st) == SQLITE_ROW) {
+      const auto text = [&](int c) {
+        const unsigned char* v = sqlite3_column_text(st, c);
+        return std::string(v ? reinterpret_cast<const char*>(v) : "");
+      };
+      const std::string name = text(1), type_name = text(2);
+      const bool not_null = sqlite3_column_int(st, 3) != 0;
+      if (problem.empty()) {
+        if (i >= t.columns.size()) {
+          problem = "has an extra column " + name;
+        } else if (name != t.columns[i].name || type_name != t.columns[i].type || (t.columns[i].not_null && !not_null)) {
+          problem = "column " + std::to_string(i) + " is '" + name + " " + type_name + (not_null ? " NOT NULL" : "") +
+                    "', expected '" + t.columns[i].name + " " + t.columns[i].type +
+                    (t.columns[i].not_null ? " NOT NULL" : "") + "'";
+        }
+      }
+      ++i;
+    }
+    sqlite3_finalize(st);
+    if (problem.empty() && i != t.columns.size()) problem = "has " + std::to_string(i) + " columns, expected " + std::to_string(t.columns.size());
+    if (!problem.empty()) Fail(nullptr, path_, std::string("table ") + t.name + " " + problem);
   }
 }
 
@@ -155,7 +224,7 @@ std::string RecordingReader::Meta(const std::string& key) const {
   sqlite3_prepare_v2(db_, "SELECT value FROM meta WHERE key = ?", -1, &st, nullptr);
   sqlite3_bind_text(st, 1, key.c_str(), -1, SQLITE_TRANSIENT);
   std::string v;
-  if (sqlite3_step(st) == SQLITE_ROW) v = reinterpret_cast<const char*>(sqlite3_column_text(st, 0));
+  if (sqlite3_step(st) == SQLITE_ROW && sqlite3_column_text(st, 0)) v = reinterpret_cast<const char*>(sqlite3_column_text(st, 0));
   sqlite3_finalize(st);
   return v;
 }
@@ -198,10 +267,13 @@ void RecordingReader::ForEach(int64_t topic_id, int64_t t0, int64_t t1,
     m.topic_id = sqlite3_column_int64(st, 0);
     m.sim_time_ns = sqlite3_column_int64(st, 1);
     m.step = static_cast<uint64_t>(sqlite3_column_int64(st, 2));
-    m.source_node = reinterpret_cast<const char*>(sqlite3_column_text(st, 3));
+    const unsigned char* source = sqlite3_column_text(st, 3);   // (NOT NULL by the checked schema; "" if empty)
+    m.source_node = source ? reinterpret_cast<const char*>(source) : "";
     m.recv_wall_ns = sqlite3_column_int64(st, 4);
     const auto* b = static_cast<const uint8_t*>(sqlite3_column_blob(st, 5));
-    m.payload.assign(b, b + sqlite3_column_bytes(st, 5));
+    const int n = sqlite3_column_bytes(st, 5);
+    if (b) m.payload.assign(b, b + n);
+    else m.payload.clear();
     f(m);
   }
   sqlite3_finalize(st);

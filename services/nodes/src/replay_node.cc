@@ -5,7 +5,7 @@
 //
 //   - name: replay
 //     kind: replay
-//     file: ../out/tumble/record.db   # relative to the scenario file
+//     file: /work/out/tumble/record.db   # absolute, or relative to the scenario file and inside its folder
 //     nodes: [plant, magnetometer]      # the recorded nodes it stands in for (default: every node)
 //     topics: [satsim/plant/truth]      # optionally only these of their topics
 //     from_s: 0                         # optionally only this sim-time range
@@ -34,8 +34,11 @@ class ReplayNode final : public Node {
   ReplayNode(const NodeSpec& spec, const Scenario& sc) : Node(spec.name, sc.spacecraft_id) {
     ConfigReader r = NodeConfig(spec, sc);
     const std::string file = r.String("file");
-    const std::filesystem::path base = std::filesystem::absolute(sc.file).parent_path();
-    path_ = std::filesystem::path(file).is_absolute() ? file : (base / file).lexically_normal().string();
+    try {
+      path_ = runtime::ScenarioRelativePath(sc.file, file, "file");
+    } catch (const runtime::ScenarioError& e) {
+      r.Fail("file", e.what());
+    }
     const auto nodes = r.Strings("nodes");
     const auto topics = r.Strings("topics");
     if (r.Has("from_s")) from_ns_ = static_cast<int64_t>(std::llround(r.Number("from_s", -1e9, 1e9) * 1e9));

@@ -6,6 +6,7 @@
 #include <cerrno>
 #include <cmath>
 #include <cstdlib>
+#include <map>
 #include <set>
 
 #include "satsim/plant/epoch.h"
@@ -20,7 +21,45 @@ bool ValidName(const std::string& n) {
   });
 }
 
+// YAML keeps every key of a mapping, and a look-up finds the first: a second `duration_s:` would be
+// silently ignored. Refused, naming both lines.
+void RefuseDuplicateKeys(const YAML::Node& n, const std::string& path, int depth = 0) {
+  if (depth > 64) throw ScenarioError(path + ": nested deeper than 64 levels");
+  if (n.IsMap()) {
+    std::map<std::string, int> seen;   // key -> its line (1-based)
+    for (auto it = n.begin(); it != n.end(); ++it) {
+      const std::string key = it->first.IsScalar() ? it->first.Scalar() : "(a non-scalar key)";
+      const int line = it->first.Mark().line + 1;
+      auto [at, fresh] = seen.emplace(key, line);
+      if (!fresh) {
+        throw ScenarioError(path + ":" + std::to_string(line) + ": duplicate key '" + key + "' (first at line " +
+                            std::to_string(at->second) + ")");
+      }
+      RefuseDuplicateKeys(it->second, path, depth + 1);
+    }
+  } else if (n.IsSequence()) {
+    for (const auto& e : n) RefuseDuplicateKeys(e, path, depth + 1);
+  }
+}
+
 }  // namespace
+
+std::string ScenarioRelativePath(const std::string& scenario_file, const std::string& given, const std::string& what) {
+  namespace fs = std::filesystem;
+  if (given.empty()) throw ScenarioError(what + " is empty");
+  for (char c : given) {
+    if (static_cast<unsigned char>(c) < 0x20) throw ScenarioError(what + " = '" + given + "' has a control character");
+  }
+  if (fs::path(given).is_absolute()) return fs::path(given).lexically_normal().string();
+  const fs::path base = fs::weakly_canonical(fs::absolute(scenario_file).parent_path());
+  const fs::path p = fs::weakly_canonical(base / given);
+  const auto rel = p.lexically_relative(base);
+  if (rel.empty() || *rel.begin() == "..") {
+    throw ScenarioError(what + " = '" + given + "' leaves the scenario's folder " + base.string() +
+                        " (give an absolute path to use a file elsewhere)");
+  }
+  return p.string();
+}
 
 const NodeSpec* Scenario::FindNode(const std::string& n) const {
   for (const auto& s : nodes) {
@@ -57,6 +96,7 @@ Scenario LoadScenario(const std::string& path) {
                         ": YAML syntax error: " + e.msg);
   }
   if (!s.root.IsMap()) throw ScenarioError(path + ": the scenario must be a YAML mapping");
+  RefuseDuplicateKeys(s.root, path);
   ConfigReader top(s.root, "", path);
 
   ConfigReader sc = top.Child("scenario");
@@ -72,12 +112,20 @@ Scenario LoadScenario(const std::string& path) {
   s.duration_ns = static_cast<int64_t>(std::llround(duration_s * 1e9));
   s.spacecraft_id = static_cast<uint16_t>(sc.Integer("spacecraft_id", 1, 65535, 1));
   if (sc.Has("plots")) {
-    // Paths relative to the scenario file's folder.
-    const std::filesystem::path base = std::filesystem::absolute(path).parent_path();
-    for (const auto& p : sc.node()["plots"]) {
-      const std::filesystem::path script = (base / p.as<std::string>()).lexically_normal();
-      if (!std::filesystem::exists(script)) sc.Fail("plots", "names '" + p.as<std::string>() + "', which does not exist");
-      s.plots.push_back(script.string());
+    // gnuplot scripts: paths relative to the scenario file's folder and inside it, or absolute.
+    const YAML::Node plots = sc.node()["plots"];
+    if (!plots.IsSequence()) sc.Fail("plots", "must be a list of gnuplot script paths");
+    if (plots.size() > 32) sc.Fail("plots", "names more than 32 scripts");
+    for (const auto& p : plots) {
+      if (!p.IsScalar()) sc.Fail("plots", "must be a list of gnuplot script paths (strings), not " + YAML::Dump(p));
+      std::string script;
+      try {
+        script = ScenarioRelativePath(path, p.Scalar(), "plots entry");
+      } catch (const ScenarioError& e) {
+        sc.Fail("plots", e.what());
+      }
+      if (!std::filesystem::is_regular_file(script)) sc.Fail("plots", "names '" + p.Scalar() + "', which does not exist");
+      s.plots.push_back(script);
     }
   }
   sc.Finish();

@@ -156,3 +156,33 @@ TEST(Scenario, DomainIdOverrideIsValidated) {
   unsetenv("SATSIM_DOMAIN_ID");
   EXPECT_EQ(runtime::EffectiveDomainId(s), 0);
 }
+
+// Issue 17: a second key is refused (YAML would keep the first silently), with both lines named.
+TEST(Scenario, DuplicateKeysAreRefusedWithBothLines) {
+  EXPECT_NE(ErrorOf(Replace(kGood, "  duration_s: 10\n", "  duration_s: 10\n  duration_s: 20\n"))
+                .find("s.yaml:5: duplicate key 'duration_s' (first at line 4)"),
+            std::string::npos)
+      << ErrorOf(Replace(kGood, "  duration_s: 10\n", "  duration_s: 10\n  duration_s: 20\n"));
+  // In a nested flow mapping too.
+  EXPECT_NE(ErrorOf(Replace(kGood, "{altitude_km: 720,", "{altitude_km: 720, altitude_km: 800,")).find("duplicate key 'altitude_km'"),
+            std::string::npos);
+}
+
+// plots: a list of paths inside the scenario's folder (or absolute); anything else named.
+TEST(Scenario, PlotsMustBeAListOfScriptsInsideTheScenariosFolder) {
+  const std::string with = "  duration_s: 10\n  plots: ";
+  EXPECT_NE(ErrorOf(Replace(kGood, "  duration_s: 10\n", with + "5\n")).find("scenario.plots must be a list of gnuplot script paths"),
+            std::string::npos) << ErrorOf(Replace(kGood, "  duration_s: 10\n", with + "5\n"));
+  const std::string map_error = ErrorOf(Replace(kGood, "  duration_s: 10\n", with + "{a: b}\n"));
+  EXPECT_NE(map_error.find("s.yaml:"), std::string::npos) << map_error;
+  EXPECT_NE(map_error.find("plots must be a list"), std::string::npos) << map_error;
+  EXPECT_NE(ErrorOf(Replace(kGood, "  duration_s: 10\n", with + "[[a]]\n")).find("(strings)"), std::string::npos);
+  const std::string escape = ErrorOf(Replace(kGood, "  duration_s: 10\n", with + "[../../../etc/passwd]\n"));
+  EXPECT_NE(escape.find("leaves the scenario's folder"), std::string::npos) << escape;
+  // Inside the folder and absolute: accepted (the file must exist).
+  const std::string good = WriteTemp("g", kGood);
+  const std::string dir = std::filesystem::path(good).parent_path().string();
+  std::ofstream(dir + "/fig.gp") << "print 1\n";
+  EXPECT_EQ(ErrorOf(Replace(kGood, "  duration_s: 10\n", with + "[fig.gp]\n")), "");
+  EXPECT_EQ(ErrorOf(Replace(kGood, "  duration_s: 10\n", with + "[" + dir + "/fig.gp]\n")), "");
+}

@@ -55,6 +55,9 @@ struct Scenario {
 Scenario LoadScenario(const std::string& path);
 // The domain id in force: SATSIM_DOMAIN_ID when set (validated), else the scenario's.
 int EffectiveDomainId(const Scenario& s);
+// A file a scenario names (a plot script, a recording to replay): relative to the scenario file's folder
+// and inside it, or absolute (an explicit choice). ScenarioError naming `what` otherwise.
+std::string ScenarioRelativePath(const std::string& scenario_file, const std::string& given, const std::string& what);
 // An environment variable's (or option's) integer value, strictly: the whole text a decimal integer in
 // [min, max]; ScenarioError naming it and the range otherwise.
 long ParseIntEnv(const std::string& name, const char* value, long min, long max);
