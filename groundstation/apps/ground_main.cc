@@ -32,6 +32,7 @@
 #include "satsim/ground/burn_effects.h"
 #include "satsim/plant/constants.h"
 #include "satsim/runtime/dds_bus.h"
+#include "satsim/runtime/files.h"
 #include "satsim/runtime/message_traits.h"
 #include "satsim/runtime/scenario.h"
 #include "satsim/runtime/topics.h"
@@ -51,6 +52,14 @@ namespace fs = std::filesystem;
 
 namespace {
 
+// A folder for outputs, or an error naming it (a failed create is not a crash later).
+void CreateFolder(const std::string& dir) {
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  if (ec) throw std::runtime_error("cannot create the folder " + dir + ": " + ec.message());
+}
+
+
 constexpr double kDeg = M_PI / 180;
 
 int Allowed(const std::string& scenario_path, const std::string& out, const ground::AllowedSeriesOptions& opt) {
@@ -65,7 +74,7 @@ int Allowed(const std::string& scenario_path, const std::string& out, const grou
     std::printf("  %3.0f %%\r", f * 100);
     std::fflush(stdout);
   });
-  fs::create_directories(out + "/plots");
+  CreateFolder(out + "/plots");
   const std::string csv = out + "/allowed_orbits.csv";
   ground::WriteAllowedSeriesCsv(series, csv);
   std::printf("  %zu orbits: allowed at the apogee %.1f %%, at the perigee %.1f %%, both %.1f %% -> %s\n",
@@ -123,18 +132,18 @@ int Maintain(const std::string& scenario_path, const std::string& out, const gro
                                                std::printf("  %3.0f %%\r", f * 100);
                                                std::fflush(stdout);
                                              });
-  fs::create_directories(out);
-  FILE* f = std::fopen((out + "/maintenance_" + mode + ".csv").c_str(), "w");
-  std::fprintf(f, "t_days,perigee_height_km,raan_drift_deviation_deg\n");
-  for (const auto& s : r.orbits) std::fprintf(f, "%.5f,%.3f,%.5f\n", s.t / 86400, s.hp_km, s.raan_dev_deg);
-  std::fclose(f);
-  f = std::fopen((out + "/burns_" + mode + ".csv").c_str(), "w");
-  std::fprintf(f, "t_start_days,duration_s,dv_mps,at_apogee,attitude,rule,predicted_hp_km\n");
+  CreateFolder(out);
+  runtime::OutputFile f(out + "/maintenance_" + mode + ".csv");   // every write checked: IoError names the file
+  f.Write("t_days,perigee_height_km,raan_drift_deviation_deg\n");
+  for (const auto& s : r.orbits) f.Printf("%.5f,%.3f,%.5f\n", s.t / 86400, s.hp_km, s.raan_dev_deg);
+  f.Close();
+  runtime::OutputFile b_csv(out + "/burns_" + mode + ".csv");
+  b_csv.Write("t_start_days,duration_s,dv_mps,at_apogee,attitude,rule,predicted_hp_km\n");
   for (const auto& b : r.burns) {
-    std::fprintf(f, "%.5f,%.1f,%.4f,%d,%s,%s,%.2f\n", b.t_start / 86400, b.duration, b.dv, b.at_apogee,
-                 b.attitude.c_str(), b.rule.c_str(), b.predicted_hp_km);
+    b_csv.Printf("%.5f,%.1f,%.4f,%d,%s,%s,%.2f\n", b.t_start / 86400, b.duration, b.dv, b.at_apogee, b.attitude.c_str(),
+                 b.rule.c_str(), b.predicted_hp_km);
   }
-  std::fclose(f);
+  b_csv.Close();
   std::printf("  hp_min_km %.1f  hp_max_km %.1f  raan_dev_max_deg %.3f  bound_violations %d  burns %zu  total_dv_mps %.2f"
               "  propellant_kg %.3f  sun_constraint_violations %d\n",
               r.hp_min_km, r.hp_max_km, r.raan_dev_max_deg, r.bound_violations, r.burns.size(), r.total_dv, r.propellant,
@@ -177,8 +186,8 @@ int Plan(const std::string& scenario_path, double t0, double t1, const std::stri
   }
   j["total_dv_mps"] = dv;
   j["propellant_kg"] = propellant;
-  std::printf("%s: plan for [%.0f, %.0f] s: %zu burns, %.2f m/s, %.3f kg; %zu telecommands -> %s\n", o.sc.name.c_str(),
-              t0, t1, in_window.size(), dv, propellant, tcs.size(), out.c_str());
+  std::printf("%s: plan for [%.0f, %.0f] s: %zu burns, %.2f m/s, %.3f kg; %zu telecommands\n", o.sc.name.c_str(), t0,
+              t1, in_window.size(), dv, propellant, tcs.size());
   for (const auto& f : tcs) {
     j["telecommands"].push_back({{"sequence_number", f.sequence_number}, {"command", fsw::TcName(f.command)},
                                  {"command_id", f.command}, {"exec_time_ns", f.exec_time_ns}, {"args", f.args},
@@ -189,7 +198,8 @@ int Plan(const std::string& scenario_path, double t0, double t1, const std::stri
                 args.c_str());
   }
   if (j["telecommands"].is_null()) j["telecommands"] = nlohmann::json::array();
-  std::ofstream(out) << j.dump(2) << "\n";
+  runtime::WriteFileAtomically(out, j.dump(2) + "\n");   // whole or absent; IoError names the file
+  std::printf("plan written: %s\n", out.c_str());
   return 0;
 }
 
@@ -439,7 +449,7 @@ int main(int argc, char** argv) {
       const double cycle_days = setup.cycle / 86400;
       if (mode != "all") return Maintain(scenario, out, cfg, years, cycle_days, mode);
       for (const char* m : {"none", "naive", "paper"}) Maintain(scenario, out, cfg, years, cycle_days, m);
-      fs::create_directories(out + "/plots");
+      CreateFolder(out + "/plots");
       const std::string gp = std::string(SATSIM_GROUND_PLOTS) + "/maintenance.gp";
       const std::string vars = "dir='" + fs::absolute(out).string() + "'; hp_min=" + std::to_string(cfg.hp_min_km) +
                                "; hp_max=" + std::to_string(cfg.hp_max_km) + "; raan_max=" +

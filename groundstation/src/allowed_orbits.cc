@@ -94,7 +94,9 @@ void WriteAllowedSeriesCsv(const AllowedSeries& s, const std::string& path) {
                  o.apogee_attitudes.c_str(), o.perigee_attitudes.c_str(), o.perigee_height_km, o.raan_deg,
                  o.arg_perigee_deg, o.inclination_deg, o.period_s, o.raan_drift_deviation_deg);
   }
-  std::fclose(f);
+  // (A library without the runtime's file helpers: the stream's error state and the close are checked here.)
+  const bool failed = std::ferror(f) != 0;
+  if (std::fclose(f) != 0 || failed) throw std::runtime_error("writing " + path + " failed (disk full?)");
 }
 
 }  // namespace satsim::ground

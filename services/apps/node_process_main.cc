@@ -25,9 +25,17 @@ using namespace satsim;
 #define SATSIM_NODE_MAIN main   // satsim-ground renames it: its own main adds the planner's commands
 #endif
 
+namespace {
+void OnStopSignal(int sig) { runtime::RequestStop(sig); }
+}  // namespace
+
 int SATSIM_NODE_MAIN(int argc, char** argv) {
   // Die with the launcher, whatever happens to it.
   prctl(PR_SET_PDEATHSIG, SIGKILL);
+  // SIGTERM (the launcher's stop, docker stop, compose): the host ends the run, the nodes close their files
+  // and the status is written (docs/reliability.md).
+  std::signal(SIGTERM, OnStopSignal);
+  std::signal(SIGINT, OnStopSignal);
   CLI::App app{std::string(SATSIM_EXECUTABLE) + ": hosts satsim nodes of one process over DDS"};
   std::string scenario_path, process, out_dir;
   app.add_option("--scenario", scenario_path, "scenario YAML file")->required();

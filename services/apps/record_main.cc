@@ -171,8 +171,14 @@ int main(int argc, char** argv) {
                "read the node processes' recording taps (satsim/record/tap/<process>) instead of their topics: the "
                "launcher's choice for lockstep runs, whose processes it starts with SATSIM_RECORD_TAP=1")
       ->excludes(be);
+  std::string run_id;
+  app.add_option("--run-id", run_id, "the run to record (default: $SATSIM_RUN_ID, which the launcher sets)");
   CLI11_PARSE(app, argc, argv);
   runtime::InitLogging("satsim-record");
+  if (run_id.empty()) {
+    const char* env = std::getenv("SATSIM_RUN_ID");
+    run_id = env ? env : "";
+  }
   // Nothing waits for a tap's recorder (its batches wait for it in the writers' histories): it runs at
   // nice 10, inherited by every thread created later, so that it yields a core to the lockstep loop but
   // still gets its share when other work loads the machine (SCHED_IDLE starved it then: lost batches).
@@ -205,11 +211,11 @@ int main(int argc, char** argv) {
     writer.SetMeta("domain_id", std::to_string(runtime::EffectiveDomainId(sc)));
     writer.SetMeta("idl", kSatsimIdl);
     writer.SetMeta("readers", taps ? "taps" : best_effort ? "best_effort" : "reliable");
-    const char* run_id = std::getenv("SATSIM_RUN_ID");
-    writer.SetMeta("run_id", run_id ? run_id : "");
+    writer.SetMeta("run_id", run_id);
     runtime::DdsOptions dds;
     dds.domain_id = runtime::EffectiveDomainId(sc);
-    dds.participant_name = "satsim-record";   // of the run in SATSIM_RUN_ID (the launcher's)
+    dds.participant_name = "satsim-record";
+    dds.run_id = run_id;
     dds.scenario = sc.name;
     dds.discovery = sc.dds.discovery;
     dds.server_host = sc.dds.server_host;

@@ -122,6 +122,7 @@ pid_t Spawn(const std::string& exe, const std::vector<std::string>& args, const 
   if (pid < 0) throw std::runtime_error("fork failed");
   if (pid == 0) {
     prctl(PR_SET_PDEATHSIG, SIGKILL);
+    setpgid(0, 0);   // its own process group: the launcher stops it with everything it started
     dup2(fds[1], STDOUT_FILENO);
     dup2(fds[1], STDERR_FILENO);
     const int devnull = open("/dev/null", O_RDONLY);
@@ -134,6 +135,7 @@ pid_t Spawn(const std::string& exe, const std::vector<std::string>& args, const 
     std::fprintf(stderr, "cannot execute %s\n", exe.c_str());
     _exit(127);
   }
+  setpgid(pid, pid);   // (also here: the child may not have run yet when the launcher signals its group)
   close(fds[1]);
   auto out = std::make_shared<ChildOutput>(fds[0], log_path);
   {
@@ -177,8 +179,8 @@ void ShowProgress(const std::string& dir, Clock::time_point start, bool final_li
 void StopAll(std::vector<Child>& children) {
   for (auto& c : children) {
     if (!c.exited && c.pid > 0) {
-      kill(c.pid, SIGTERM);
-      kill(c.pid, SIGCONT);   // a stopped (hung) process handles SIGTERM only once continued
+      kill(-c.pid, SIGCONT);   // a stopped (hung) process handles SIGTERM only once continued
+      kill(-c.pid, SIGTERM);   // (its process group: what it started goes too)
     }
   }
   const auto deadline = Clock::now() + std::chrono::milliseconds(1500);
@@ -195,7 +197,7 @@ void StopAll(std::vector<Child>& children) {
   }
   for (auto& c : children) {
     if (!c.exited) {
-      kill(c.pid, SIGKILL);
+      kill(-c.pid, SIGKILL);
       int status = 0;
       waitpid(c.pid, &status, 0);
       c.exited = true;
@@ -471,7 +473,7 @@ struct Docker {
 };
 
 int RunDistributed(const runtime::Scenario& sc, const std::string& dir_arg, const std::string& scenario_path, bool record,
-                   bool docker_mode) {
+                   bool docker_mode, double grace_s) {
   const std::string dir = docker_mode ? fs::absolute(dir_arg).lexically_normal().string() : dir_arg;
   runtime::InitLogging("satsim", dir + "/logs/launcher.log", spdlog::level::info);
   Docker docker;
@@ -502,6 +504,14 @@ int RunDistributed(const runtime::Scenario& sc, const std::string& dir_arg, cons
     }
     spdlog::info("docker: network {} (internal), containers {}-*", docker.network, docker.run_id);
   }
+  // Shared-memory segments of processes that died (a killed run): Fast DDS's own tool removes those whose
+  // owners are gone, and only those (docs/reliability.md). Again at the end, for this run's.
+  const auto shm_clean = [&](const char* when) {
+    if (RunToEnd("/usr/bin/fastdds", {"shm", "clean"}, dir + "/logs/shm-clean-" + when + ".log") != 0) {
+      spdlog::warn("fastdds shm clean failed ({}): see logs/shm-clean-{}.log", when, when);
+    }
+  };
+  if (!docker.on) shm_clean("start");
   // Starts one process: natively, or as a container of the run.
   auto start = [&](const std::string& process, const std::string& exe, const std::vector<std::string>& args,
                    const std::string& log) {
@@ -567,6 +577,7 @@ int RunDistributed(const runtime::Scenario& sc, const std::string& dir_arg, cons
                  fmt::join(c.nodes, ", "));
   }
   const std::string clock_process = sc.ClockNode().process;
+  Clock::time_point clock_done{};
   std::string error;
   bool interrupted = false;
   auto last_show = Clock::now();
@@ -618,6 +629,20 @@ int RunDistributed(const runtime::Scenario& sc, const std::string& dir_arg, cons
     bool all_done = true;
     for (const auto& c : children) all_done &= c.exited;
     if (all_done || !error.empty()) break;
+    // After the clock has finished, every process has the grace period to exit; one that hangs is named.
+    for (const auto& c : children) {
+      if (c.process == clock_process && c.exited && clock_done == Clock::time_point{}) clock_done = Clock::now();
+    }
+    if (clock_done != Clock::time_point{} && Clock::now() - clock_done > std::chrono::duration<double>(grace_s)) {
+      std::string hung;
+      for (const auto& c : children) {
+        if (!c.exited) hung += (hung.empty() ? "" : ", ") + ("'" + c.process + "' (pid " + std::to_string(c.pid) + ")");
+      }
+      error = "process(es) " + hung + " did not exit within " + fmt::format("{:g}", grace_s) +
+              " s after the clock finished: killed";
+      spdlog::error("{}", error);
+      break;
+    }
     if (g_signal) {
       interrupted = true;
       error = std::string("interrupted by ") + strsignal(g_signal.load());
@@ -654,6 +679,7 @@ int RunDistributed(const runtime::Scenario& sc, const std::string& dir_arg, cons
     StopAll(s);
   }
   docker.CleanUp();
+  if (!docker.on) shm_clean("end");
   ShowProgress(dir, start_time, true);
   Outcome o;
   o.wall_s = std::chrono::duration<double>(Clock::now() - start_time).count();
@@ -860,6 +886,9 @@ int main(int argc, char** argv) {
   run->add_flag("--no-record", no_record, "do not record the run's DDS traffic into DIR/record.db");
   std::string run_id;
   run->add_option("--run-id", run_id, "the run's id (default: a random one; docs/reliability.md)");
+  double grace_s = 10;
+  run->add_option("--grace-s", grace_s, "how long every process may take to exit after the clock has finished")
+      ->check(CLI::Range(0.5, 600.0));
   bool docker_mode = false;
   auto* inprocess_flag = run->get_option("--inprocess");
   run->add_flag("--docker", docker_mode, "every process in its own container (docker/build-images.sh builds the images)")
@@ -920,7 +949,7 @@ int main(int argc, char** argv) {
   fs::remove(out_dir + "/progress", ec);
   const std::string abs_scenario = fs::absolute(scenario_path).string();
   try {
-    const int rc = inprocess ? RunInProcess(sc, out_dir) : RunDistributed(sc, out_dir, abs_scenario, !no_record, docker_mode);
+    const int rc = inprocess ? RunInProcess(sc, out_dir) : RunDistributed(sc, out_dir, abs_scenario, !no_record, docker_mode, grace_s);
     if (rc == 0 && !no_plots) MakePlots(sc, out_dir);
     return rc;
   } catch (const std::exception& e) {

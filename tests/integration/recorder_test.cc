@@ -87,9 +87,18 @@ TEST(Recorder, SigkillLeavesAReadableFileAndTheRunGoesOn) {
   }
   ASSERT_TRUE(killed);
   const Result r = l.Wait(300);
-  EXPECT_EQ(r.exit_code, 0) << r.output;   // the run does not depend on its recorder
+  // The run does not depend on its recorder: every node goes on to the end. But a run whose recording is
+  // incomplete did not complete (issue 17): the verdict is non-zero and names the recorder.
+  EXPECT_EQ(r.exit_code, 1) << r.output;
   const auto s = ReadJson(dir + "/run/summary.json");
   EXPECT_EQ(s["recording"]["complete"], false);
+  EXPECT_EQ(s["result"], "failed");
+  EXPECT_NE(s["error"].get<std::string>().find("the recording is incomplete: satsim-record ended with signal 9"),
+            std::string::npos) << s.dump(2);
+  for (auto& [name, n] : s["nodes"].items()) {
+    EXPECT_EQ(n["status"], "completed") << name;
+    EXPECT_EQ(n["steps"], 3001) << name;
+  }
   const rec::RecordingReader db(dir + "/run/record.db");
   EXPECT_FALSE(db.indexed());   // the index is built on close: a killed recorder leaves none
   uint64_t truth = 0;
@@ -149,10 +158,11 @@ TEST(Recorder, ReplayIsRecordedAgainByteForByte) {
   const std::string scenario = Short(dir, 300);
   const Result r = RunSatsim({"run", scenario, "--out", dir + "/run"}, 40, dir + "/run.txt");
   ASSERT_EQ(r.exit_code, 0) << r.output;
-  // A second recorder on another domain, then the replay into it.
-  Launcher second({"--scenario", scenario, "--out", dir + "/again.db"}, 41, dir + "/again.txt", "satsim-record");
-  Launcher rep({dir + "/run/record.db", "--fast", "--wait-readers", "1", "--wait-timeout-s", "30"}, 41,
-               dir + "/replay.txt", "satsim-replay");
+  // A second recorder on another domain, then the replay into it: both of one run (its partition).
+  Launcher second({"--scenario", scenario, "--out", dir + "/again.db", "--run-id", "again"}, 41, dir + "/again.txt",
+                  "satsim-record");
+  Launcher rep({dir + "/run/record.db", "--fast", "--wait-readers", "1", "--wait-timeout-s", "30", "--run-id", "again"},
+               41, dir + "/replay.txt", "satsim-replay");
   const Result rr = rep.Wait(120);
   ASSERT_EQ(rr.exit_code, 0) << rr.output;
   std::this_thread::sleep_for(std::chrono::milliseconds(500));

@@ -85,7 +85,7 @@ void OutputFile::Close() {
 void WriteFileAtomically(const std::string& path, const std::string& content, bool sync) {
   const std::string tmp = path + ".tmp." + std::to_string(getpid());
   const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
-  if (fd < 0) throw IoError(errno, tmp);
+  if (fd < 0) throw IoError(errno, path);   // (the temporary file beside it could not be made)
   size_t done = 0;
   while (done < content.size()) {
     const ssize_t n = ::write(fd, content.data() + done, content.size() - done);

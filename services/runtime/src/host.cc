@@ -3,6 +3,8 @@
 #include <spdlog/spdlog.h>
 
 #include <algorithm>
+#include <atomic>
+#include <cstring>
 #include <deque>
 #include <filesystem>
 #include <fstream>
@@ -17,6 +19,16 @@ namespace satsim::runtime {
 namespace fs = std::filesystem;
 
 namespace {
+std::atomic<int> g_stop_signal{0};
+
+// A wait of the step protocol in slices, so that a stop request (SIGTERM) is seen within 100 ms.
+template <class Lock, class TimePoint>
+void WaitSlice(std::condition_variable& cv, Lock& lock, TimePoint deadline) {
+  const auto slice_end = std::chrono::steady_clock::now() + std::chrono::milliseconds(100);
+  if (deadline < slice_end) cv.wait_until(lock, deadline);
+  else cv.wait_until(lock, slice_end);
+}
+
 // Logs a message from a node that the scenario does not know, once per name and place.
 void ReportUnknownSource(const std::string& source, const std::string& where, const std::string& file) {
   static std::mutex mutex;
@@ -27,6 +39,15 @@ void ReportUnknownSource(const std::string& source, const std::string& where, co
   }
 }
 }  // namespace
+
+void RequestStop(int signal_number) { g_stop_signal.store(signal_number); }
+int StopRequested() { return g_stop_signal.load(); }
+
+std::string Host::StopReason() const {
+  const int sig = StopRequested();
+  return std::string("stopped by signal ") + std::to_string(sig) + " (" + strsignal(sig) + ") at step " +
+         std::to_string(steps_ > 0 ? steps_ - 1 : 0);
+}
 
 struct Host::Entry {
   std::string name;
@@ -422,6 +443,10 @@ bool Host::WaitMatched() {
       }
     }
     if (missing.empty()) return true;
+    if (StopRequested()) {
+      abort_reason_ = StopReason() + ", during discovery";
+      return false;
+    }
     if (Clock::now() > next_report) {
       spdlog::info("still waiting for discovery:{}", missing);
       next_report = Clock::now() + std::chrono::seconds(5);
@@ -447,6 +472,10 @@ bool Host::WaitReady() {
       missing += std::string(missing.empty() ? "" : ", ") + "the recorder (satsim-record: its readers are not all matched)";
     }
     if (missing.empty()) return true;
+    if (StopRequested()) {
+      abort_reason_ = StopReason() + ", before the run started";
+      return false;
+    }
     if (Clock::now() > deadline) {
       abort_reason_ = BlameLocked("start-up: no ready signal from " + missing);
       return false;
@@ -467,8 +496,8 @@ bool Host::WaitBegin(uint64_t k, msg::StepBegin& out) {
       q.pop_front();
       return true;
     }
-    if (Clock::now() > deadline) return false;
-    bus_.cv().wait_until(lock, deadline);
+    if (Clock::now() > deadline || StopRequested()) return false;
+    WaitSlice(bus_.cv(), lock, deadline);
   }
 }
 
@@ -523,7 +552,11 @@ bool Host::RunNode(Entry& e, uint64_t k, int64_t t_ns, int64_t prev_t_ns, bool p
                                     " s for inputs of step " + std::to_string(k) + " from: " + missing);
         return false;
       }
-      bus_.cv().wait_until(lock, deadline);
+      if (StopRequested()) {
+        abort_reason_ = StopReason();
+        return false;
+      }
+      WaitSlice(bus_.cv(), lock, deadline);
     }
   }
   const int c = e.order;
@@ -677,8 +710,14 @@ int Host::ClockFinishStep(const msg::StepBegin& sb) {
         }
       }
       if (missing.empty()) break;
+      if (StopRequested()) {
+        abort_reason_ = StopReason();
+        lock.unlock();
+        PublishBegin(k + 1, t_k, t_k, msg::RUN_ABORTED, {}, abort_reason_);
+        return 1;
+      }
       if (Clock::now() < deadline) {
-        bus_.cv().wait_until(lock, deadline);
+        WaitSlice(bus_.cv(), lock, deadline);
         continue;
       }
       // Blame the silent nodes that were not themselves waiting for another silent node.
@@ -878,6 +917,12 @@ int Host::Run() {
   while (true) {
     msg::StepBegin sb;
     if (!WaitBegin(k, sb)) {
+      if (StopRequested()) {   // SIGTERM: finalize (files flushed and closed), write the status, exit non-zero
+        abort_reason_ = StopReason();
+        spdlog::error("{}", abort_reason_);
+        Finish("aborted", abort_reason_);
+        return 1;
+      }
       abort_reason_ = Blame("the clock (" + Describe(scenario_.ClockNode().name) + ") stopped answering: no step " +
                             std::to_string(k) + " within the timeout");
       spdlog::error("{}", abort_reason_);

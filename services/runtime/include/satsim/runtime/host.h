@@ -25,6 +25,12 @@
 
 namespace satsim::runtime {
 
+// A stop request (a node process's SIGTERM/SIGINT handler calls it; async-signal-safe): every wait of the
+// step protocol sees it within 100 ms, the host finalizes its nodes (their files flushed and closed), and
+// Run returns non-zero with the reason "stopped by signal N". The clock announces the abort to the others.
+void RequestStop(int signal_number);
+int StopRequested();   // the signal number, 0 if none
+
 struct HostOptions {
   std::string process_name;   // "plant", "devices", ... or "inprocess"
   std::string out_dir;        // run folder: status/, progress, node outputs ("" = none)
@@ -103,6 +109,7 @@ class Host {
   // A failure's reason, led by the foreign writers that disturbed the run (if any).
   std::string Blame(const std::string& reason) const;
   std::string BlameLocked(const std::string& reason) const;   // caller holds the bus mutex
+  std::string StopReason() const;
 
   const Scenario& scenario_;
   Bus& bus_;
