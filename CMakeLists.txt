@@ -14,6 +14,9 @@ set(CMAKE_ARCHIVE_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
 
 option(SATSIM_BUILD_TESTS "Build the unit, integration and reference tests" ON)
 option(SATSIM_BUILD_BENCH "Build the benchmarks" ON)
+# The libFuzzer targets (tests/fuzz/, scripts/fuzz.sh): a build of its own with clang, every library
+# instrumented for coverage and built with AddressSanitizer and UndefinedBehaviorSanitizer.
+option(SATSIM_FUZZ "Build the libFuzzer targets (clang only; scripts/fuzz.sh)" OFF)
 
 find_package(fastcdr REQUIRED)
 find_package(fastrtps REQUIRED)
@@ -28,6 +31,14 @@ find_package(SQLite3 REQUIRED)
 find_program(FASTDDSGEN fastddsgen REQUIRED)
 
 add_compile_options(-Wall -Wextra -Wno-unused-parameter)
+if(SATSIM_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "SATSIM_FUZZ needs clang (CXX=clang++), not ${CMAKE_CXX_COMPILER_ID}")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined,float-cast-overflow -fno-sanitize-recover=all
+                      -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined,float-cast-overflow)
+endif()
 
 if(SATSIM_BUILD_TESTS)
   enable_testing()
@@ -56,4 +67,7 @@ if(SATSIM_BUILD_BENCH)
 endif()
 if(SATSIM_BUILD_TESTS)
   add_subdirectory(tests)
+endif()
+if(SATSIM_FUZZ)
+  add_subdirectory(tests/fuzz)
 endif()

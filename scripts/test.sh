@@ -3,5 +3,6 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/setup.sh
+scripts/fuzz.sh --build   # the libFuzzer targets (clang, build-fuzz/): CTest's fuzz_short runs them
 cd build
 ctest --output-on-failure --timeout 600 -j 2 "$@"

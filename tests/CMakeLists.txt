@@ -28,3 +28,7 @@ add_test(NAME docker_images COMMAND ${CMAKE_SOURCE_DIR}/docker/build-images.sh $
 set_tests_properties(docker_images PROPERTIES FIXTURES_SETUP docker_images RUN_SERIAL TRUE TIMEOUT 1200)
 gtest_discover_tests(docker_test DISCOVERY_TIMEOUT 60
   PROPERTIES RUN_SERIAL TRUE TIMEOUT 900 FIXTURES_REQUIRED docker_images)
+
+# The fuzz targets, about 20 s each (scripts/fuzz.sh; built by scripts/test.sh into build-fuzz/ with clang).
+add_test(NAME fuzz_short COMMAND ${CMAKE_SOURCE_DIR}/scripts/fuzz.sh 20)
+set_tests_properties(fuzz_short PROPERTIES RUN_SERIAL TRUE TIMEOUT 900)

@@ -120,6 +120,19 @@ void RecordingWriter::Close() {
 
 RecordingReader::RecordingReader(const std::string& path) : path_(path) {
   if (!std::filesystem::exists(path)) throw RecordingError(path + ": no such recording");
+  try {
+    Open();
+  } catch (...) {
+    // A refused file: the destructor does not run for a constructor that throws (found by fuzz_recording:
+    // every refused recording leaked its SQLite connection).
+    if (db_) sqlite3_close(db_);
+    db_ = nullptr;
+    throw;
+  }
+}
+
+void RecordingReader::Open() {
+  const std::string& path = path_;
   if (sqlite3_open_v2(path.c_str(), &db_, SQLITE_OPEN_READONLY, nullptr) != SQLITE_OK) {
     Fail(db_, path, "cannot open the recording");
   }

@@ -89,6 +89,7 @@ class RecordingReader {
   std::map<int64_t, std::set<std::string>> Sources() const;
 
  private:
+  void Open();
   void CheckSchema() const;
   sqlite3* db_ = nullptr;
   std::string path_;

@@ -2,6 +2,7 @@
 // bit; a stopped FSW container is named, the run ends, and no container or network is left.
 // The images are built once by the CTest fixture `docker_images` (docker/build-images.sh).
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <cstdio>
 #include <thread>
@@ -22,8 +23,10 @@ std::string Shell(const std::string& cmd) {
   return out;
 }
 
-void ExpectNoContainerLeft(pid_t launcher) {
-  const std::string run = "satsim-" + std::to_string(launcher);
+// `run_id`: the run's id (summary.json); its containers, network and label are satsim-<run id>.
+void ExpectNoContainerLeft(const std::string& run_id) {
+  ASSERT_FALSE(run_id.empty());
+  const std::string run = "satsim-" + run_id;
   EXPECT_EQ(Shell("docker ps -aq --filter label=satsim.run=" + run), "") << "containers left behind";
   EXPECT_EQ(Shell("docker network ls -q --filter name=^" + run + "$"), "") << "network left behind";
 }
@@ -44,7 +47,7 @@ void ExpectSameTruth(const std::string& scenario, const std::string& dir, int do
   EXPECT_GT(a.size(), 1000u);
   EXPECT_TRUE(a == b) << "truth differs between the native and the docker run";
   EXPECT_EQ(ReadJson(dir + "/native/summary.json")["metrics"], s["metrics"]);
-  ExpectNoContainerLeft(l.pid());
+  ExpectNoContainerLeft(s["run_id"].get<std::string>());
 }
 
 }  // namespace
@@ -72,9 +75,10 @@ TEST(Docker, StoppedFswContainerIsNamedAndNothingIsLeft) {
     r["scenario"]["duration_s"] = 86400 * 10;
     r["runtime"]["node_timeout_s"] = 5;
   });
-  Launcher l({"run", scenario, "--docker", "--out", out}, 54, dir + "/run.txt");
+  const std::string run_id = "dockerstop" + std::to_string(getpid());
+  Launcher l({"run", scenario, "--docker", "--out", out, "--run-id", run_id}, 54, dir + "/run.txt");
   ASSERT_TRUE(WaitForStep(out, 300, 600)) << ReadFile(dir + "/run.txt");
-  const std::string fsw = "satsim-" + std::to_string(l.pid()) + "-fsw";
+  const std::string fsw = "satsim-" + run_id + "-fsw";
   const double t_stop = Now();
   Shell("docker stop -t 2 " + fsw);
   const Result r = l.Wait(120);
@@ -85,5 +89,5 @@ TEST(Docker, StoppedFswContainerIsNamedAndNothingIsLeft) {
   EXPECT_EQ(s["result"], "failed");
   const std::string error = s["error"];
   EXPECT_NE(error.find("'fsw'"), std::string::npos) << error;
-  ExpectNoContainerLeft(l.pid());
+  ExpectNoContainerLeft(run_id);
 }

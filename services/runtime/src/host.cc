@@ -150,7 +150,7 @@ void Host::BeginSink::OnSampleFrom(const void* s, const WriterId& writer) {
   const auto& sb = *static_cast<const msg::StepBegin*>(s);
   std::lock_guard<std::mutex> lock(bus_.mutex());
   std::string why;
-  if (sb.header().source_node().to_string() != host_.clock_name_) {
+  if (host_.clock_name_ != sb.header().source_node().c_str()) {
     why = "a StepBegin signed '" + sb.header().source_node().to_string() + "', not the clock '" + host_.clock_name_ + "'";
   } else if (!host_.WriterIsProcess(writer, host_.clock_process_, &why)) {
     why = "a StepBegin from " + why;
@@ -280,12 +280,25 @@ Host::~Host() = default;
 
 bool Host::WriterIsProcess(const WriterId& w, const std::string& process, std::string* why) const {
   if (!w.known()) return true;   // the in-process bus: every writer is the run's
+  // The participants already found to be of the run, by GUID prefix (a participant's claim does not change):
+  // one look-up in the bus's table per participant, not per sample.
+  std::array<uint8_t, 12> prefix;
+  std::copy(w.guid.begin(), w.guid.begin() + 12, prefix.begin());
+  {
+    std::lock_guard<std::mutex> lock(claims_mutex_);
+    auto it = known_processes_.find(prefix);
+    if (it != known_processes_.end() && it->second == process) return true;
+  }
   ParticipantClaim c;
   std::string what;
   if (!bus_.WriterClaim(w, &c)) what = "an undiscovered participant";
   else if (!c.satsim) what = "a participant that is not satsim's";
   else if (c.process != process) what = c.process.empty() ? "a tool's participant" : "process '" + c.process + "'";
-  else return true;
+  else {
+    std::lock_guard<std::mutex> lock(claims_mutex_);
+    known_processes_[prefix] = c.process;
+    return true;
+  }
   if (why) *why = what + " (" + bus_.DescribeWriter(w) + ")";
   return false;
 }

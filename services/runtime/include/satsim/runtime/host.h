@@ -12,7 +12,9 @@
 
 #include <nlohmann/json.hpp>
 
+#include <array>
 #include <chrono>
+#include <mutex>
 #include <map>
 #include <memory>
 #include <set>
@@ -144,6 +146,8 @@ class Host {
   struct Refused { uint64_t count = 0; std::string writer, why; };
   std::map<std::string, Refused> refused_;   // by writer GUID + topic
   uint64_t refused_total_ = 0;
+  mutable std::mutex claims_mutex_;   // (taken by DDS delivery threads, with or without the bus mutex)
+  mutable std::map<std::array<uint8_t, 12>, std::string> known_processes_;   // participant -> its process
   Clock::time_point last_progress_{};
   bool progress_failed_ = false;
   Clock::time_point paced_start_{};
