@@ -389,6 +389,7 @@ std::string WriteDiscoveryServerProfile(const runtime::Scenario& sc, const std::
 // The recorder stops after the run: SIGTERM, and time to commit what it still holds.
 void StopRecorder(Child& rec) {
   if (rec.pid <= 0 || rec.exited) return;
+  kill(rec.pid, SIGCONT);   // a stopped recorder handles nothing until continued
   kill(rec.pid, SIGTERM);
   const auto deadline = Clock::now() + std::chrono::seconds(90);   // it may have a backlog to store (≤ 60 s)
   int status = 0;

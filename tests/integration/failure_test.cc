@@ -81,7 +81,8 @@ TEST(Failure, HungNodeIsDetectedWithinTheTimeoutAndNamed) {
   const std::string error = s["error"];
   EXPECT_NE(error.find("'fsw'"), std::string::npos) << error;
   EXPECT_NE(error.find("stopped answering"), std::string::npos) << error;
-  EXPECT_EQ(s["nodes"]["fsw"]["status"], "no-status");   // it never wrote its status: it was stopped
+  // The launcher continues it (SIGCONT) and stops it (SIGTERM): it ends its run and writes its status.
+  EXPECT_EQ(s["nodes"]["fsw"]["status"], "aborted") << s.dump(2);
   ExpectNothingLeft(out);
 }
 
