@@ -98,7 +98,6 @@ class Host::DoneSink final : public SampleSink {
     const std::string source = d.header().source_node().to_string();
     auto it = states.find(source);
     if (it == states.end()) {
-      ReportUnknownSource(source, topics::kStepDone, host_.scenario_.file);
       host_.RefuseForeign(topics::kStepDone, writer, "a StepDone of '" + source + "', a node the scenario does not have");
       return;
     }
