@@ -75,7 +75,9 @@ endif()
 add_executable(satsim-fake-magnetometer apps/fake_magnetometer_main.cc)
 target_link_libraries(satsim-fake-magnetometer PRIVATE satsim_devices CLI11::CLI11)
 
-add_executable(satsim apps/satsim_main.cc)
+add_executable(satsim apps/satsim_main.cc apps/launcher/supervisor.cc apps/launcher/verdict.cc
+  apps/launcher/docker_mode.cc apps/launcher/reaper.cc apps/launcher/recording_commands.cc)
+target_include_directories(satsim PRIVATE apps)
 target_link_libraries(satsim PRIVATE satsim_nodes satsim_recording CLI11::CLI11)
 target_compile_definitions(satsim PRIVATE SATSIM_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 

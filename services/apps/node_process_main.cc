@@ -45,6 +45,7 @@ int SATSIM_NODE_MAIN(int argc, char** argv) {
 
   runtime::InitLogging(std::string(SATSIM_EXECUTABLE) + ":" + process);
   try {
+    runtime::LingerRequested();   // (a bad SATSIM_LINGER is refused now, not after the run)
     const runtime::Scenario scenario = runtime::LoadScenario(scenario_path);
     nodes::ValidateScenario(scenario);
     std::set<std::string> local;
@@ -85,6 +86,7 @@ int SATSIM_NODE_MAIN(int argc, char** argv) {
       spdlog::error("cannot write the process status: {}", e.what());
       return rc == 0 ? 1 : rc;
     }
+    runtime::LingerUntilStopped();   // (docker-compose: until the verdict service has judged the run)
     spdlog::info("exit {}", rc);
     return rc;
   } catch (const runtime::ScenarioError& e) {

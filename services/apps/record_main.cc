@@ -1,5 +1,6 @@
 // satsim-record: records every topic of a run into one SQLite file (docs/recording.md).
 //   satsim-record --scenario S.yaml --out DIR/record.db [--commit-period-s 0.2] [--best-effort | --taps]
+//                 [--until-done] [--status FILE] [--run-id ID]
 // The topics and their types come from the scenario's nodes (their declared outputs) and the step
 // protocol. Each sample is read in its raw form (runtime/raw_type.h: the CDR bytes as sent, never
 // deserialized) and stored with its header fields. With --taps (the launcher's lockstep runs) the samples
@@ -8,6 +9,7 @@
 // commits every commit period, so a recorder killed with SIGKILL leaves a file that lacks at most
 // that period. SIGTERM or SIGINT: the last samples are committed and the file is closed.
 #include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
 #include <spdlog/spdlog.h>
 #include <sys/prctl.h>
 #include <sys/resource.h>
@@ -24,6 +26,8 @@
 #include "../recorder/recording.h"
 #include "satsim/nodes/registry.h"
 #include "satsim/runtime/dds_bus.h"
+#include "satsim/runtime/files.h"
+#include "satsim/runtime/host.h"
 #include "satsim/runtime/log.h"
 #include "satsim/runtime/message_traits.h"
 #include "satsim/runtime/topics.h"
@@ -35,7 +39,10 @@ using Clock = std::chrono::steady_clock;
 namespace {
 
 std::atomic<bool> g_stop{false};
-void OnSignal(int) { g_stop = true; }
+void OnSignal(int sig) {
+  g_stop = true;
+  runtime::RequestStop(sig);   // (SATSIM_LINGER's wait sees it)
+}
 
 // The readers per topic queue their rows for the main loop (their DDS threads never wait for the database).
 struct Queue {
@@ -173,8 +180,39 @@ int main(int argc, char** argv) {
       ->excludes(be);
   std::string run_id;
   app.add_option("--run-id", run_id, "the run to record (default: $SATSIM_RUN_ID, which the launcher sets)");
+  bool until_done = false;
+  app.add_flag("--until-done", until_done,
+               "close the recording once every process's final tap batch is in, without waiting for SIGTERM "
+               "(docker-compose, where no launcher stops the recorder)")
+      ->needs("--taps");
+  std::string status_file;
+  app.add_option("--status", status_file,
+                 "write the recorder's end here as JSON (result completed|failed, reason, messages, lost_samples), "
+                 "atomically, once the file is closed: what `satsim verdict` waits for");
   CLI11_PARSE(app, argc, argv);
   runtime::InitLogging("satsim-record");
+  // The end, as `satsim verdict` reads it (DIR/status/recorder.json in docker-compose); then, with
+  // SATSIM_LINGER=1, wait to be stopped. Returns rc.
+  uint64_t messages_recorded = 0, samples_lost = 0;
+  const auto finish = [&](int rc, const std::string& reason) {
+    if (!status_file.empty()) {
+      nlohmann::json st = {{"process", "recorder"}, {"result", rc == 0 ? "completed" : "failed"}, {"reason", reason},
+                           {"messages", messages_recorded}, {"lost_samples", samples_lost}, {"run_id", run_id}};
+      try {
+        runtime::WriteFileAtomically(status_file, st.dump(2) + "\n");
+      } catch (const std::exception& e) {
+        spdlog::error("cannot write the recorder's status: {}", e.what());
+        if (rc == 0) rc = 1;
+      }
+    }
+    try {
+      runtime::LingerUntilStopped();
+    } catch (const std::exception& e) {
+      spdlog::error("{}", e.what());
+      if (rc == 0) rc = 2;
+    }
+    return rc;
+  };
   if (run_id.empty()) {
     const char* env = std::getenv("SATSIM_RUN_ID");
     run_id = env ? env : "";
@@ -334,6 +372,9 @@ int main(int argc, char** argv) {
         const auto quiet_for = Clock::now() - last_arrival;
         const bool done = taps ? taps_done || quiet_for > std::chrono::seconds(3) : quiet_for > std::chrono::milliseconds(500);
         if (done || Clock::now() - stop_at > std::chrono::seconds(60)) break;
+      } else if (until_done && taps_done) {
+        spdlog::info("every process's final tap batch is in: closing the recording (--until-done)");
+        break;
       }
       {
         std::lock_guard<std::mutex> lock(writer_mutex);
@@ -353,7 +394,7 @@ int main(int argc, char** argv) {
       spdlog::error("recording stopped: {} (the file keeps what was committed before; the run's recording is "
                     "incomplete)", storage_error);
       std::fprintf(stderr, "satsim-record: recording stopped: %s\n", storage_error.c_str());
-      return 3;
+      return finish(3, "recording stopped: " + storage_error);
     }
     uint64_t lost = 0;
     for (const auto& r : readers) lost += r->lost();
@@ -382,9 +423,11 @@ int main(int argc, char** argv) {
     getrusage(RUSAGE_SELF, &ru);
     spdlog::info("recording closed: {} messages, {} lost; recorder CPU {:.2f} s user, {:.2f} s system", writer.messages(), lost,
                  ru.ru_utime.tv_sec + ru.ru_utime.tv_usec * 1e-6, ru.ru_stime.tv_sec + ru.ru_stime.tv_usec * 1e-6);
-    return 0;
+    messages_recorded = writer.messages();
+    samples_lost = lost;
+    return finish(0, "");
   } catch (const std::exception& e) {
     spdlog::error("{}", e.what());
-    return 1;
+    return finish(1, e.what());
   }
 }

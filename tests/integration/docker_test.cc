@@ -1,15 +1,23 @@
 // Runs in containers (satsim run --docker, docs/docker.md): the same truth as the native run, bit for
-// bit; a stopped FSW container is named, the run ends, and no container or network is left.
+// bit; a stopped FSW container is named, the run ends, and no container or network is left, even when
+// the launcher itself is killed. The README's plain docker-compose command ends with the run's verdict.
 // The images are built once by the CTest fixture `docker_images` (docker/build-images.sh).
 #include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
+#include <fstream>
+#include <sstream>
+
 #include <cstdio>
+#include <filesystem>
 #include <thread>
 
 #include "harness.h"
 
 using namespace satsim::test;
+namespace fs = std::filesystem;
 
 namespace {
 
@@ -50,7 +58,127 @@ void ExpectSameTruth(const std::string& scenario, const std::string& dir, int do
   ExpectNoContainerLeft(s["run_id"].get<std::string>());
 }
 
+// The README's docker-compose command, with SATSIM_OUT set to `out` (the README's own line, so that the
+// test fails when the documented command does).
+std::string ReadmeComposeCommand(const std::string& out) {
+  std::ifstream f(SourceDir() + "/README.md");
+  std::string line;
+  const std::string prefix = "SATSIM_OUT=$PWD/out/compose ";
+  while (std::getline(f, line)) {
+    if (line.find("docker-compose -f docker/compose.yaml up") == std::string::npos) continue;
+    if (line.rfind(prefix, 0) != 0) return "";
+    return "SATSIM_OUT=" + out + " " + line.substr(prefix.size());
+  }
+  return "";
+}
+
+// `cmd` by bash in the source folder, output into `log`, in a compose project of its own; not waited for.
+pid_t StartCompose(const std::string& project, const std::string& cmd, const std::string& log) {
+  const pid_t pid = fork();
+  if (pid == 0) {
+    setenv("COMPOSE_PROJECT_NAME", project.c_str(), 1);
+    if (chdir(SourceDir().c_str()) != 0) _exit(127);
+    const std::string line = cmd + " > '" + log + "' 2>&1";
+    execl("/bin/bash", "bash", "-c", line.c_str(), static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  return pid;
+}
+
+int WaitExit(pid_t pid, double timeout_s) {
+  const double deadline = Now() + timeout_s;
+  int status = 0;
+  while (Now() < deadline) {
+    if (waitpid(pid, &status, WNOHANG) == pid) return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  }
+  kill(pid, SIGKILL);
+  waitpid(pid, &status, 0);
+  return -1;
+}
+
+void ComposeDown(const std::string& project) {
+  Shell("cd " + SourceDir() + " && COMPOSE_PROJECT_NAME=" + project +
+        " docker-compose -f docker/compose.yaml down -t 2 > /dev/null 2>&1");
+  EXPECT_EQ(Shell("docker ps -aq --filter label=com.docker.compose.project=" + project), "") << "containers left";
+}
+
 }  // namespace
+
+// docs/docker.md, README: the plain docker-compose command ends with the verdict of `satsim verdict` (exit 0
+// only when complete) and gives the native run's truth, metrics and a complete recording.
+TEST(Docker, ReadmeComposeCommandEndsWithTheRunsVerdictAndTheNativeTruth) {
+  const std::string dir = TestDir("compose");
+  const Result native = RunSatsim({"run", SourceDir() + "/scenarios/tumble.yaml", "--out", dir + "/native", "--no-plots"},
+                                  55, dir + "/native.txt");
+  ASSERT_EQ(native.exit_code, 0) << native.output;
+  const std::string cmd = ReadmeComposeCommand(dir + "/compose");
+  ASSERT_FALSE(cmd.empty()) << "no docker-compose command of the documented form in README.md";
+  const std::string project = "satsimtest" + std::to_string(getpid());
+  const int rc = WaitExit(StartCompose(project, cmd, dir + "/compose.txt"), 600);
+  ComposeDown(project);
+  ASSERT_EQ(rc, 0) << ReadFile(dir + "/compose.txt");
+  const auto s = ReadJson(dir + "/compose/summary.json");
+  ASSERT_TRUE(s.is_object()) << ReadFile(dir + "/compose.txt");
+  EXPECT_EQ(s["result"], "completed") << s.dump(2);
+  EXPECT_EQ(s["mode"], "compose");
+  EXPECT_EQ(s["recording"]["complete"], true);
+  EXPECT_EQ(s["recording"]["lost_samples"], 0);
+  const auto n = ReadJson(dir + "/native/summary.json");
+  EXPECT_EQ(s["steps"], n["steps"]);
+  EXPECT_EQ(s["metrics"], n["metrics"]);
+  const std::string a = ReadFile(dir + "/native/truth.csv"), b = ReadFile(dir + "/compose/truth.csv");
+  EXPECT_GT(a.size(), 1000u);
+  EXPECT_TRUE(a == b) << "truth differs between the native and the compose run";
+}
+
+// A container killed in the middle: compose stops the others and the verdict; the command fails, and
+// summary.json says which process gave no status.
+TEST(Docker, ComposeRunWithAKilledContainerFailsAndSaysWhich) {
+  const std::string dir = TestDir("compose_kill");
+  fs::create_directories(dir + "/scenarios");
+  ScenarioVariant("scenarios/tumble.yaml", dir + "/scenarios/long.yaml", [](YAML::Node& r) {
+    r["scenario"]["duration_s"] = 86400 * 10;
+  });
+  const std::string cmd = ReadmeComposeCommand(dir + "/compose");
+  ASSERT_FALSE(cmd.empty());
+  const std::string project = "satsimtestkill" + std::to_string(getpid());
+  const pid_t up = StartCompose(project, "SATSIM_SCENARIO_DIR=" + dir + "/scenarios SATSIM_SCENARIO=/scenarios/long.yaml " + cmd,
+                                dir + "/compose.txt");
+  const bool started = WaitForStep(dir + "/compose", 300, 600);
+  Shell("docker kill " + project + "_fsw_1 > /dev/null 2>&1");
+  const int rc = WaitExit(up, 120);
+  ComposeDown(project);
+  ASSERT_TRUE(started) << ReadFile(dir + "/compose.txt");
+  EXPECT_NE(rc, 0) << ReadFile(dir + "/compose.txt");
+  const auto s = ReadJson(dir + "/compose/summary.json");
+  ASSERT_TRUE(s.is_object()) << ReadFile(dir + "/compose.txt");
+  EXPECT_EQ(s["result"], "failed");
+  const std::string error = s["error"];
+  EXPECT_NE(error.find("fsw"), std::string::npos) << error;
+}
+
+// A launcher killed with SIGKILL cannot clean up: its reaper removes the run's containers and network.
+TEST(Docker, KilledLauncherLeavesNoContainerNorNetwork) {
+  const std::string dir = TestDir("docker_kill_launcher");
+  const std::string out = dir + "/run";
+  const std::string scenario = ScenarioVariant("scenarios/tumble.yaml", dir + "/long.yaml", [](YAML::Node& r) {
+    r["scenario"]["duration_s"] = 86400 * 10;
+  });
+  const std::string run_id = "dockerkill" + std::to_string(getpid());
+  Launcher l({"run", scenario, "--docker", "--out", out, "--run-id", run_id}, 56, dir + "/run.txt");
+  ASSERT_TRUE(WaitForStep(out, 300, 600)) << ReadFile(dir + "/run.txt");
+  ASSERT_NE(Shell("docker ps -q --filter label=satsim.run=satsim-" + run_id), "");
+  kill(l.pid(), SIGKILL);
+  l.Wait(10);
+  const double deadline = Now() + 60;
+  while (Now() < deadline && !ProcessesWith("--dir " + out).empty()) {   // the reaper at work
+    std::this_thread::sleep_for(std::chrono::milliseconds(200));
+  }
+  EXPECT_TRUE(ProcessesWith("--dir " + out).empty()) << "the reaper did not finish";
+  ExpectNoContainerLeft(run_id);
+  EXPECT_NE(ReadFile(out + "/logs/reaper.log").find("containers and network removed"), std::string::npos);
+}
 
 TEST(Docker, TumbleInContainersGivesTheNativeTruthBitForBit) {
   const std::string dir = TestDir("docker_tumble");

@@ -1,5 +1,8 @@
 // Failures: a killed or hung node is named, the run ends non-zero within the timeout and leaves no
-// process behind; a bad scenario is refused with its line; every socket of a run is on loopback.
+// process behind; a node that hangs at exit is named and killed after the grace period; a stopped
+// recorder never gives a "completed" run with a partial recording; a killed launcher leaves neither
+// processes nor shared memory; a bad scenario is refused with its line; every socket of a run is on
+// loopback.
 #include <dirent.h>
 #include <gtest/gtest.h>
 #include <signal.h>
@@ -84,6 +87,113 @@ TEST(Failure, HungNodeIsDetectedWithinTheTimeoutAndNamed) {
   // The launcher continues it (SIGCONT) and stops it (SIGTERM): it ends its run and writes its status.
   EXPECT_EQ(s["nodes"]["fsw"]["status"], "aborted") << s.dump(2);
   ExpectNothingLeft(out);
+}
+
+std::set<std::string> ShmSegments() {
+  std::set<std::string> out;
+  DIR* d = opendir("/dev/shm");
+  while (dirent* e = d ? readdir(d) : nullptr) {
+    const std::string n = e->d_name;
+    if (n.rfind("fastrtps_", 0) == 0) out.insert(n);
+  }
+  if (d) closedir(d);
+  return out;
+}
+
+// A node that hangs while the run ends (stopped, here, after it was lost with on_loss: continue) does
+// not keep the launcher waiting: after --grace-s it is named, continued, stopped, and the run fails.
+TEST(Failure, NodeHangingAtExitIsNamedAndKilledAfterTheGracePeriod) {
+  const std::string dir = TestDir("hang_at_exit");
+  const std::string out = dir + "/run";
+  const std::string scenario = ScenarioVariant("scenarios/tumble.yaml", dir + "/cont.yaml", [](YAML::Node& r) {
+    r["scenario"]["duration_s"] = 20000;
+    r["runtime"]["node_timeout_s"] = 1.0;
+    NodeNamed(r, "fsw")["on_loss"] = "continue";
+  });
+  Launcher l({"run", scenario, "--out", out, "--grace-s", "2"}, 46, dir + "/run.txt");
+  ASSERT_TRUE(WaitForStep(out, 100, 60)) << ReadFile(dir + "/run.txt");
+  const pid_t fsw = FindProcess(out, "satsim-fsw");
+  ASSERT_GT(fsw, 0);
+  kill(fsw, SIGSTOP);
+  const Result r = l.Wait(120);
+  EXPECT_NE(r.exit_code, 0);
+  const auto s = ReadJson(out + "/summary.json");
+  ASSERT_TRUE(s.is_object()) << r.output;
+  EXPECT_EQ(s["steps"], 20001) << r.output;   // the clock reached the end without it
+  EXPECT_EQ(s["result"], "failed");
+  const std::string error = s["error"];
+  EXPECT_NE(error.find("'fsw' (pid " + std::to_string(fsw) + ") did not exit within 2 s after the clock finished"),
+            std::string::npos) << error;
+  ExpectNothingLeft(out);
+}
+
+// A recorder stopped (SIGSTOP) in the middle of a run: the run either completes with every sample
+// recorded or fails saying the recording is incomplete; never "completed" with a partial recording.
+TEST(Failure, StoppedRecorderNeverGivesACompletedRunWithAPartialRecording) {
+  const std::string dir = TestDir("stopped_recorder");
+  const std::string out = dir + "/run";
+  const std::string scenario = ScenarioVariant("scenarios/tumble.yaml", dir + "/mid.yaml", [](YAML::Node& r) {
+    r["scenario"]["duration_s"] = 20000;
+  });
+  Launcher l({"run", scenario, "--out", out, "--no-plots"}, 47, dir + "/run.txt");
+  ASSERT_TRUE(WaitForStep(out, 100, 60)) << ReadFile(dir + "/run.txt");
+  const pid_t rec = FindProcess(out + "/record.db", "satsim-record");
+  ASSERT_GT(rec, 0);
+  kill(rec, SIGSTOP);
+  const Result r = l.Wait(300);
+  const auto s = ReadJson(out + "/summary.json");
+  ASSERT_TRUE(s.is_object()) << r.output;
+  if (r.exit_code == 0) {
+    EXPECT_EQ(s["recording"]["complete"], true);
+    EXPECT_EQ(s["recording"]["lost_samples"], 0);
+    // Every step's truth sample is in the recording.
+    const Result info = RunSatsim({"info", out + "/record.db"}, 47, dir + "/info.txt");
+    ASSERT_EQ(info.exit_code, 0) << info.output;
+    std::istringstream lines(info.output);
+    std::string line;
+    bool seen = false;
+    while (std::getline(lines, line)) {
+      std::istringstream f(line);
+      std::string topic, type, qos;
+      uint64_t count = 0;
+      if (f >> topic >> type >> qos >> count && topic == "satsim/plant/truth") {
+        EXPECT_EQ(count, s["steps"].get<uint64_t>()) << line;
+        seen = true;
+      }
+    }
+    EXPECT_TRUE(seen) << info.output;
+  } else {
+    EXPECT_EQ(s["result"], "failed");
+    EXPECT_NE(s["error"].get<std::string>().find("recording"), std::string::npos) << s["error"];
+    EXPECT_NE(s["error"].get<std::string>().find("the recorder was stopped"), std::string::npos) << s["error"];
+  }
+  ExpectNothingLeft(out);
+}
+
+// A launcher killed with SIGKILL: its processes die with it, and its reaper removes the run's
+// shared-memory segments (Fast DDS's `fastdds shm clean`) once they are gone.
+TEST(Failure, KilledLauncherLeavesNoProcessNorSharedMemory) {
+  const std::string dir = TestDir("kill_launcher");
+  const std::string out = dir + "/run";
+  const auto before = ShmSegments();
+  Launcher l({"run", LongTumble(dir, 5.0), "--out", out}, 48, dir + "/run.txt");
+  ASSERT_TRUE(WaitForStep(out, 200, 60)) << ReadFile(dir + "/run.txt");
+  std::set<std::string> of_run;
+  for (const auto& seg : ShmSegments()) {
+    if (!before.count(seg)) of_run.insert(seg);
+  }
+  EXPECT_FALSE(of_run.empty()) << "the run made no shared-memory segment: nothing to check";
+  kill(l.pid(), SIGKILL);
+  l.Wait(10);
+  for (int i = 0; i < 600 && !ProcessesWith("--dir " + out).empty(); ++i) {   // the reaper at work
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  }
+  EXPECT_TRUE(ProcessesWith("--dir " + out).empty()) << "the reaper did not finish";
+  ExpectNothingLeft(out);
+  const auto after = ShmSegments();
+  for (const auto& seg : of_run) EXPECT_EQ(after.count(seg), 0u) << "/dev/shm/" << seg << " left behind";
+  EXPECT_NE(ReadFile(out + "/logs/reaper.log").find("fastdds shm clean: exit 0"), std::string::npos)
+      << ReadFile(out + "/logs/reaper.log");
 }
 
 // With on_loss: continue the run goes on without the node; the summary still says it was lost.

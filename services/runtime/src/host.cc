@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <atomic>
+#include <cstdlib>
 #include <cstring>
 #include <deque>
 #include <filesystem>
@@ -42,6 +43,17 @@ void ReportUnknownSource(const std::string& source, const std::string& where, co
 
 void RequestStop(int signal_number) { g_stop_signal.store(signal_number); }
 int StopRequested() { return g_stop_signal.load(); }
+
+bool LingerRequested() {
+  const char* v = std::getenv("SATSIM_LINGER");
+  return v && *v && ParseIntEnv("SATSIM_LINGER", v, 0, 1) == 1;
+}
+
+void LingerUntilStopped() {
+  if (!LingerRequested() || StopRequested()) return;
+  spdlog::info("finished; lingering until stopped (SATSIM_LINGER=1)");
+  while (!StopRequested()) std::this_thread::sleep_for(std::chrono::milliseconds(100));
+}
 
 std::string Host::StopReason() const {
   const int sig = StopRequested();

@@ -33,6 +33,13 @@ namespace satsim::runtime {
 void RequestStop(int signal_number);
 int StopRequested();   // the signal number, 0 if none
 
+// SATSIM_LINGER=1 (docker/compose.yaml, docs/docker.md): a process that has finished its part of the run
+// (status written, files closed) stays until it is stopped (SIGTERM/SIGINT: RequestStop), so that
+// docker-compose's --abort-on-container-exit ends the run when the verdict service has judged it, not when
+// the first process is done. LingerUntilStopped returns at once without it, or if a stop came already.
+bool LingerRequested();   // SATSIM_LINGER: "1" yes, unset/"0" no, anything else: ScenarioError naming it
+void LingerUntilStopped();
+
 struct HostOptions {
   std::string process_name;   // "plant", "devices", ... or "inprocess"
   std::string out_dir;        // run folder: status/, progress, node outputs ("" = none)

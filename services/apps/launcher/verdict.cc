@@ -1,0 +1,244 @@
+#include "verdict.h"
+
+#include <spdlog/spdlog.h>
+
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <thread>
+#include <vector>
+#include <cstdlib>
+#include <fstream>
+
+#include "recording.h"
+#include "satsim/runtime/files.h"
+#include "supervisor.h"
+
+namespace satsim::launcher {
+
+nlohmann::json ReadStatus(const std::string& dir, const std::string& process) {
+  std::ifstream f(dir + "/status/" + process + ".json");
+  if (!f) return nullptr;
+  try {
+    return nlohmann::json::parse(f);
+  } catch (const std::exception&) {
+    return nullptr;
+  }
+}
+
+void MergeStatus(const nlohmann::json& st, const std::string& process, const std::string& how, int exit_code,
+                 Outcome& out) {
+  if (st.is_null()) return;
+  if (st.contains("nodes")) {
+    for (auto& [name, n] : st["nodes"].items()) {
+      out.nodes[name] = {{"process", process}, {"steps", n.value("steps", 0)}, {"status", n.value("status", "")},
+                         {"detail", n.value("detail", "")}, {"exit_status", how}, {"exit_code", exit_code}};
+      for (auto& [k, v] : n["metrics"].items()) out.metrics[k] = v;
+    }
+  }
+  out.steps = std::max<uint64_t>(out.steps, st.value("steps", 0));
+  out.loop_wall_s = std::max(out.loop_wall_s, st.value("loop_wall_s", 0.0));
+  out.refused_foreign_samples += st.value("refused_foreign_samples", uint64_t{0});
+}
+
+// Whether a process's status says it saw the whole run: "" if so, else why not (the verdict's check,
+// docs/reliability.md: exit 0 is not enough; the clock must have reached the scenario's end, and every
+// process must have followed it there and closed its files).
+std::string IncompleteStatus(const nlohmann::json& st, const std::string& process, const runtime::Scenario& sc,
+                             uint64_t clock_steps) {
+  if (!st.is_object()) return "process '" + process + "' wrote no status file";
+  if (st.value("result", "") != "completed") {
+    return "process '" + process + "' ended with result '" + st.value("result", "") + "'" +
+           (st.value("reason", "").empty() ? "" : ": " + st.value("reason", ""));
+  }
+  if (st.value("sim_time_ns", int64_t{-1}) < sc.duration_ns) {
+    return "process '" + process + "' ended at t = " + std::to_string(st.value("sim_time_ns", int64_t{-1}) * 1e-9) +
+           " s, before the scenario's end (" + std::to_string(sc.duration_ns * 1e-9) + " s)";
+  }
+  if (st.value("steps", uint64_t{0}) != clock_steps) {
+    return "process '" + process + "' saw " + std::to_string(st.value("steps", uint64_t{0})) + " steps, the clock " +
+           std::to_string(clock_steps);
+  }
+  return "";
+}
+
+// The run's id (SATSIM_RUN_ID, set by main for every process of the run).
+std::string RunId() {
+  const char* v = std::getenv("SATSIM_RUN_ID");
+  return v ? v : "";
+}
+
+// Whole or absent (a temporary file renamed over it); false, with the reason printed, if it cannot be written.
+bool WriteSummary(const runtime::Scenario& sc, const std::string& dir, const std::string& mode, const Outcome& o) {
+  const double sim_s = sc.duration_ns * 1e-9;
+  nlohmann::json j;
+  j["run_id"] = RunId();
+  j["scenario"] = sc.name;
+  j["scenario_file"] = sc.file;
+  j["mode"] = mode;
+  j["result"] = o.ok ? "completed" : "failed";
+  j["error"] = o.error;
+  j["sim_duration_s"] = sim_s;
+  j["steps"] = o.steps;
+  j["wall_s"] = o.wall_s;
+  j["real_time_factor"] = o.wall_s > 0 ? sim_s / o.wall_s : 0.0;
+  j["loop_wall_s"] = o.loop_wall_s;
+  j["loop_steps_per_second"] = o.loop_wall_s > 0 ? o.steps / o.loop_wall_s : 0.0;
+  j["nodes"] = o.nodes;
+  j["metrics"] = o.metrics;
+  if (!o.recording.is_null()) j["recording"] = o.recording;
+  if (o.refused_foreign_samples > 0) j["refused_foreign_samples"] = o.refused_foreign_samples;
+  try {
+    runtime::WriteFileAtomically(dir + "/summary.json", j.dump(2) + "\n");
+    return true;
+  } catch (const std::exception& e) {
+    spdlog::error("cannot write the summary: {}", e.what());
+    std::fprintf(stderr, "satsim: cannot write the summary: %s\n", e.what());
+    return false;
+  }
+}
+
+void PrintSummary(const runtime::Scenario& sc, const std::string& dir, const std::string& mode, const Outcome& o) {
+  std::printf("\n%s (%s): %s\n", sc.name.c_str(), mode.c_str(), o.ok ? "completed" : "FAILED");
+  if (!o.error.empty()) std::printf("  error: %s\n", o.error.c_str());
+  std::printf("  %.1f s of sim time in %llu steps, %.2f s wall (%.0fx real time); step loop %.0f steps/s\n",
+              sc.duration_ns * 1e-9, static_cast<unsigned long long>(o.steps), o.wall_s,
+              o.wall_s > 0 ? sc.duration_ns * 1e-9 / o.wall_s : 0.0, o.loop_wall_s > 0 ? o.steps / o.loop_wall_s : 0.0);
+  for (auto& [name, n] : o.nodes.items()) {
+    std::printf("  node %-14s %-10s %8llu steps  %s\n", name.c_str(), n.value("status", "").c_str(),
+                static_cast<unsigned long long>(n.value("steps", 0)), n.value("exit_status", "").c_str());
+  }
+  for (auto& [k, v] : o.metrics.items()) std::printf("  %-32s %s\n", k.c_str(), v.dump().c_str());
+  std::printf("  summary: %s/summary.json, logs: %s/logs/\n", dir.c_str(), dir.c_str());
+}
+
+void CheckRecording(const runtime::Scenario& sc, const std::string& dir, int recorder_exit_code,
+                    const std::string& recorder_how, const std::string& recorder_error, std::string& error,
+                    Outcome& o) {
+  o.recording = {{"file", dir + "/record.db"}, {"exit_status", recorder_how}, {"complete", recorder_exit_code == 0}};
+  if (recorder_exit_code != 0 && error.empty()) {
+    // The recording is part of the run's output: a run whose recording stopped did not complete.
+    error = "the recording is incomplete: satsim-record ended with " + recorder_how + recorder_error;
+    spdlog::error("{}", error);
+  }
+  // How the recorder read the run (taps | reliable), and what it missed, as it counted it.
+  try {
+    const recorder::RecordingReader rec(dir + "/record.db");
+    o.recording["readers"] = rec.Meta("readers");
+    const std::string lost = rec.Meta("lost_samples");
+    if (!lost.empty()) o.recording["lost_samples"] = std::stoull(lost);
+    if (!lost.empty() && lost != "0") spdlog::warn("the recording lacks {} samples (recorder log)", lost);
+    const std::string unfinished = rec.Meta("taps_unfinished");
+    if (!unfinished.empty()) {
+      o.recording["taps_unfinished"] = unfinished;
+      spdlog::warn("the recording may lack the last samples of process(es) {} (no final tap batch)", unfinished);
+    }
+    // Lockstep runs lose nothing by design; paced runs' data topics are best effort (docs/recording.md).
+    const bool lost_any = !lost.empty() && lost != "0" && sc.mode == runtime::TimeMode::kLockstep;
+    if ((lost_any || !unfinished.empty()) && error.empty()) {
+      error = "the recording is incomplete: " +
+              (lost_any ? lost + " samples never reached the recorder" : "no final tap batch from " + unfinished);
+    }
+    if (rec.Meta("run_id") != RunId() && error.empty()) {
+      error = "the recording is of run '" + rec.Meta("run_id") + "', not of this run '" + RunId() + "'";
+    }
+  } catch (const std::exception& e) {
+    // A recorder that died leaves no count; its exit status says so.
+    if (error.empty()) error = std::string("the recording cannot be read: ") + e.what();
+  }
+  o.recording["complete"] = o.recording["complete"].get<bool>() && error.empty();
+  }
+
+int JudgeRun(const runtime::Scenario& sc, const std::string& dir, bool record, double grace_s,
+             const std::atomic<int>& stop) {
+  using Clock = std::chrono::steady_clock;
+  namespace fs = std::filesystem;
+  const auto start = Clock::now();
+  std::error_code ec;
+  fs::remove(dir + "/summary.json", ec);   // an earlier run's verdict must not stand for this one
+  fs::remove_all(dir + "/status", ec);
+  fs::create_directories(dir + "/status", ec);
+  if (ec) {
+    std::fprintf(stderr, "satsim verdict: cannot create %s/status: %s\n", dir.c_str(), ec.message().c_str());
+    return 2;
+  }
+  std::vector<std::string> expected = sc.Processes();
+  if (record) expected.push_back("recorder");
+  spdlog::info("judging run '{}' of {} in {}: waiting for the status of {}", RunId(), sc.name, dir,
+               fmt::format("{}", fmt::join(expected, ", ")));
+  std::printf("[satsim] verdict of %s: waiting for %zu processes to end (%s/status/)\n", sc.name.c_str(),
+              expected.size(), dir.c_str());
+  std::fflush(stdout);
+  Clock::time_point first_failure{};
+  std::string missing;
+  auto last_show = Clock::now();
+  bool interrupted = false;
+  while (true) {
+    missing.clear();
+    bool failed = false;
+    for (const auto& p : expected) {
+      const auto st = ReadStatus(dir, p);
+      if (!st.is_object()) {
+        missing += (missing.empty() ? "" : ", ") + p;
+      } else if (st.value("result", "") != "completed") {
+        failed = true;
+      }
+    }
+    if (missing.empty()) break;
+    if (failed && first_failure == Clock::time_point{}) first_failure = Clock::now();
+    if (first_failure != Clock::time_point{} &&
+        Clock::now() - first_failure > std::chrono::duration<double>(grace_s)) {
+      break;
+    }
+    if (stop.load() != 0) {
+      interrupted = true;
+      break;
+    }
+    if (Clock::now() - last_show > std::chrono::milliseconds(500)) {
+      ShowProgress(dir, start, false);
+      last_show = Clock::now();
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  }
+  ShowProgress(dir, start, true);
+  Outcome o;
+  o.wall_s = std::chrono::duration<double>(Clock::now() - start).count();
+  std::string error;
+  const std::string clock_process = sc.ClockNode().process;
+  const auto clock_status = ReadStatus(dir, clock_process);
+  const uint64_t clock_steps = clock_status.is_object() ? clock_status.value("steps", uint64_t{0}) : 0;
+  for (const auto& p : sc.Processes()) {
+    const auto st = ReadStatus(dir, p);
+    // (A container's exit code is compose's to see, not ours: the status file is the process's word.)
+    MergeStatus(st, p, "container", st.is_object() ? 0 : -1, o);
+    if (error.empty()) error = IncompleteStatus(st, p, sc, clock_steps);
+    for (const auto& n : sc.nodes) {
+      if (n.process == p && !o.nodes.contains(n.name)) {
+        o.nodes[n.name] = {{"process", p}, {"steps", 0}, {"status", "no-status"}, {"exit_status", "container"},
+                           {"exit_code", -1}};
+      }
+    }
+  }
+  if (interrupted) {
+    const std::string why = "stopped by signal " + std::to_string(stop.load()) +
+                            " before every process had ended (docker-compose stops the others when one container "
+                            "ends; no status from: " + missing + ")";
+    error = error.empty() ? why : why + "; " + error;
+  }
+  if (record) {
+    const auto rs = ReadStatus(dir, "recorder");
+    const bool rec_ok = rs.is_object() && rs.value("result", "") == "completed";
+    const std::string rec_how = !rs.is_object() ? "no status" : "result " + rs.value("result", std::string("?"));
+    const std::string rec_reason = rs.is_object() && !rs.value("reason", "").empty() ? ": " + rs.value("reason", "") : "";
+    CheckRecording(sc, dir, rec_ok ? 0 : 1, rec_how, rec_reason, error, o);
+  }
+  o.ok = error.empty();
+  o.error = error;
+  if (!o.ok) spdlog::error("{}", error);
+  if (!WriteSummary(sc, dir, "compose", o)) o.ok = false;
+  PrintSummary(sc, dir, "compose", o);
+  if (o.ok) return 0;
+  return interrupted ? 130 : 1;
+}
+
+}  // namespace satsim::launcher
