@@ -73,19 +73,22 @@ int SATSIM_NODE_MAIN(int argc, char** argv) {
     dds.paced = scenario.mode == runtime::TimeMode::kPaced;
     // The launcher's recorder reads a tap of every process in lockstep runs (docs/recording.md).
     if (const char* tap = std::getenv("SATSIM_RECORD_TAP"); tap && std::string(tap) == "1") dds.tap_process = process;
-    runtime::DdsBus bus(dds);
-    runtime::HostOptions options{process, out_dir};
-    // The launcher says how many recorders read the run (satsim-record): the host waits for them at start.
-    if (const char* rec = std::getenv("SATSIM_RECORDERS")) options.recorders = runtime::ParseIntEnv("SATSIM_RECORDERS", rec, 0, 16);
-    runtime::Host host(scenario, nodes::MakeAllNodes(scenario), local, bus, options);
-    const int rc = host.Run();
-    bus.FinishTap(60);   // the tap's last batch reaches the recorder before the process ends
-    try {
-      host.WriteStatus(rc);
-    } catch (const std::exception& e) {
-      spdlog::error("cannot write the process status: {}", e.what());
-      return rc == 0 ? 1 : rc;
-    }
+    int rc = 0;
+    {
+      runtime::DdsBus bus(dds);
+      runtime::HostOptions options{process, out_dir};
+      // The launcher says how many recorders read the run (satsim-record): the host waits for them at start.
+      if (const char* rec = std::getenv("SATSIM_RECORDERS")) options.recorders = runtime::ParseIntEnv("SATSIM_RECORDERS", rec, 0, 16);
+      runtime::Host host(scenario, nodes::MakeAllNodes(scenario), local, bus, options);
+      rc = host.Run();
+      bus.FinishTap(60);   // the tap's last batch reaches the recorder before the process ends
+      try {
+        host.WriteStatus(rc);
+      } catch (const std::exception& e) {
+        spdlog::error("cannot write the process status: {}", e.what());
+        return rc == 0 ? 1 : rc;
+      }
+    }   // (the participant leaves the domain here: a recorder waiting for its writers to go sees it)
     runtime::LingerUntilStopped();   // (docker-compose: until the verdict service has judged the run)
     spdlog::info("exit {}", rc);
     return rc;

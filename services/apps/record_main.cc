@@ -338,7 +338,7 @@ int main(int argc, char** argv) {
       return !rows.empty();
     };
     // After SIGTERM: go on until what DDS still holds is in (below).
-    Clock::time_point stop_at{}, last_arrival = Clock::now();
+    Clock::time_point stop_at{}, last_arrival = Clock::now(), taps_done_at{};
     uint64_t batches_seen = 0;
     std::string storage_error;
     while (storage_error.empty()) try {
@@ -373,8 +373,15 @@ int main(int argc, char** argv) {
         const bool done = taps ? taps_done || quiet_for > std::chrono::seconds(3) : quiet_for > std::chrono::milliseconds(500);
         if (done || Clock::now() - stop_at > std::chrono::seconds(60)) break;
       } else if (until_done && taps_done) {
-        spdlog::info("every process's final tap batch is in: closing the recording (--until-done)");
-        break;
+        // Every final batch is in; the readers stay until the writers are gone (their processes wait for
+        // this reader's acknowledgement of the final batch before they let go), at most 10 s.
+        if (taps_done_at == Clock::time_point{}) {
+          taps_done_at = Clock::now();
+          spdlog::info("every process's final tap batch is in (--until-done): closing once their writers are gone");
+        }
+        bool writers_gone = true;
+        for (const auto& r : readers) writers_gone &= r->matched() == 0;
+        if (writers_gone || Clock::now() - taps_done_at > std::chrono::seconds(10)) break;
       }
       {
         std::lock_guard<std::mutex> lock(writer_mutex);

@@ -34,8 +34,10 @@ std::vector<std::string> Docker::RunArgs(const std::string& process, const std::
 
 std::string Docker::CleanUpCommand() const {
   // (run_id and network are "satsim-" + 16 hex digits: nothing to quote.)
-  return "ids=$(docker ps -aq --filter label=satsim.run=" + run_id + "); [ -z \"$ids\" ] || docker rm -f $ids; " +
-         "docker network rm " + network;
+  // Stopped first (SIGTERM, 10 s: the processes write their status, the recorder closes its file), then
+  // removed (a --rm container may be gone by then).
+  return "ids=$(docker ps -aq --filter label=satsim.run=" + run_id + "); [ -z \"$ids\" ] || " +
+         "{ docker stop -t 10 $ids; docker rm -f $ids 2> /dev/null; }; docker network rm " + network;
 }
 
 void Docker::CleanUp() {

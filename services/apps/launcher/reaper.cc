@@ -99,17 +99,19 @@ int RunReaper(pid_t parent, const ReaperTask& task) {
   if (sig == SIGTERM) return 0;   // the launcher ended normally and cleaned up itself
   std::FILE* log = std::fopen((task.dir + "/logs/reaper.log").c_str(), "a");
   Log(log, "the launcher (pid " + std::to_string(parent) + ") died: cleaning up its run " + task.dir);
-  // Its processes die with it (SIGKILL); the recorder closes its file first (up to a minute).
+  // Containers are the docker daemon's, not its children: stopped and removed first (their processes show
+  // in /proc with `--out DIR` too).
+  if (!task.docker_cleanup.empty()) {
+    const int rc = RunToEnd("/bin/sh", {"-c", task.docker_cleanup}, task.dir + "/logs/docker-cleanup.log");
+    Log(log, "containers and network removed (exit " + std::to_string(rc) + ", logs/docker-cleanup.log)");
+  }
+  // Its native processes die with it (SIGKILL); the recorder closes its file first (up to a minute).
   const auto deadline = Clock::now() + std::chrono::seconds(90);
   while (CountProcessesWith("--out " + task.dir) > 0 && Clock::now() < deadline) {
     std::this_thread::sleep_for(std::chrono::milliseconds(50));
   }
   const int left = CountProcessesWith("--out " + task.dir);
   if (left > 0) Log(log, std::to_string(left) + " process(es) of the run still running after 90 s");
-  if (!task.docker_cleanup.empty()) {
-    const int rc = RunToEnd("/bin/sh", {"-c", task.docker_cleanup}, task.dir + "/logs/docker-cleanup.log");
-    Log(log, "containers and network removed (exit " + std::to_string(rc) + ", logs/docker-cleanup.log)");
-  }
   const int rc = RunToEnd("/usr/bin/fastdds", {"shm", "clean"}, task.dir + "/logs/shm-clean-reaper.log");
   Log(log, "fastdds shm clean: exit " + std::to_string(rc));
   if (log) std::fclose(log);

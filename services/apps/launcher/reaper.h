@@ -4,9 +4,9 @@
 // daemon, not to the launcher, and shared-memory segments stay in /dev/shm after their owners die.
 //
 // `satsim run` starts it first (`satsim reap`, an internal command): it gets SIGUSR1 when the launcher dies
-// (PR_SET_PDEATHSIG survives its exec), waits for the run's processes (those with `--out DIR`) to be gone,
-// then removes the run's containers and network (--docker) and runs `fastdds shm clean` (which removes only
-// segments whose owners are dead). A launcher that ends normally cleans up itself and stops the reaper with
+// (PR_SET_PDEATHSIG survives its exec), stops and removes the run's containers and network (--docker),
+// waits for the run's processes (those with `--out DIR`) to be gone, and runs `fastdds shm clean` (which
+// removes only segments whose owners are dead). A launcher that ends normally cleans up itself and stops the reaper with
 // SIGTERM.
 #pragma once
 
