@@ -57,6 +57,8 @@ function(satsim_add_test name)
 endfunction()
 
 add_subdirectory(idl)
+add_subdirectory(astro)
+add_subdirectory(link)
 add_subdirectory(plant)
 add_subdirectory(devices)
 add_subdirectory(fsw)

@@ -11,12 +11,13 @@
 #include <cmath>
 #include <cstdio>
 
-#include "satsim/plant/constants.h"
-#include "satsim/plant/kepler.h"
-#include "satsim/plant/orbit_propagator.h"
+#include "satsim/astro/constants.h"
+#include "satsim/astro/kepler.h"
+#include "satsim/astro/orbit_propagator.h"
 #include "satsim/plant/spacecraft_plant.h"
 
 using namespace satsim::plant;
+using namespace satsim::astro;
 using namespace satsim::constants;
 using Clock = std::chrono::steady_clock;
 

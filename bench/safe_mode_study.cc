@@ -17,8 +17,8 @@
 
 #include "study_common.h"
 #include "satsim/nodes/registry.h"
-#include "satsim/plant/ephemeris.h"
-#include "satsim/plant/epoch.h"
+#include "satsim/astro/ephemeris.h"
+#include "satsim/astro/epoch.h"
 #include "satsim/runtime/host.h"
 #include "satsim/runtime/inprocess_bus.h"
 
@@ -116,10 +116,10 @@ int main(int argc, char** argv) {
     for (int i = 0; i < runs; ++i) {
       YAML::Node r = fresh();
       const int day = static_cast<int>(u01(rng) * 365);
-      const plant::Epoch e0 = plant::Epoch::FromIsoUtc("2026-01-01T12:00:00Z");
-      const plant::Epoch epoch = plant::Epoch::FromJulianDateUtc(2451545.0 + e0.DaysSinceJ2000Utc() + day);
+      const astro::Epoch e0 = astro::Epoch::FromIsoUtc("2026-01-01T12:00:00Z");
+      const astro::Epoch epoch = astro::Epoch::FromJulianDateUtc(2451545.0 + e0.DaysSinceJ2000Utc() + day);
       const std::string iso = epoch.ToIsoUtc();
-      const Eigen::Vector3d s = plant::SunPositionN(epoch, 0);
+      const Eigen::Vector3d s = astro::SunPositionN(epoch, 0);
       const double raan = std::fmod(std::atan2(s.y(), s.x()) * 180 / M_PI + 157.5 + 720.0, 360.0);
       Eigen::Quaterniond q(n01(rng), n01(rng), n01(rng), n01(rng));
       q.normalize();

@@ -12,9 +12,12 @@ add_library(satsim_runtime
   runtime/src/inprocess_bus.cc
   runtime/src/dds_bus.cc
   runtime/src/host.cc
+  runtime/src/host_startup.cc
+  runtime/src/host_clock.cc
+  runtime/src/host_control.cc
   runtime/src/raw_type.cc)
 target_include_directories(satsim_runtime PUBLIC runtime/include)
-target_link_libraries(satsim_runtime PUBLIC satsim_idl satsim_plant spdlog::spdlog yaml-cpp nlohmann_json::nlohmann_json
+target_link_libraries(satsim_runtime PUBLIC satsim_idl satsim_astro spdlog::spdlog yaml-cpp nlohmann_json::nlohmann_json
   Eigen3::Eigen Threads::Threads fastrtps fastcdr)
 target_compile_definitions(satsim_runtime PRIVATE
   SATSIM_INSTALLED_PROFILE="${SATSIM_PROFILE_INSTALLED}" SATSIM_SOURCE_PROFILE="${SATSIM_PROFILE_SRC}")
@@ -34,7 +37,12 @@ add_library(satsim_nodes
   nodes/src/magnetometer_node.cc
   nodes/src/fsw_monitor_node.cc
   nodes/src/device_node.cc
-  nodes/src/device_nodes.cc
+  nodes/src/gnss_node.cc
+  nodes/src/attitude_sensor_node.cc
+  nodes/src/magnetorquer_node.cc
+  nodes/src/cmg_node.cc
+  nodes/src/solar_array_drive_node.cc
+  nodes/src/thruster_node.cc
   nodes/src/magnetometer_bridge_node.cc
   nodes/src/safe_mode_node.cc
   nodes/src/safe_mode_evaluator_node.cc
@@ -53,8 +61,8 @@ foreach(exe satsim-plant satsim-devices satsim-fsw satsim-ground)
   target_compile_definitions(${exe} PRIVATE SATSIM_EXECUTABLE="${exe}")
   target_link_libraries(${exe} PRIVATE satsim_nodes CLI11::CLI11)
 endforeach()
-# satsim-ground: also the planner's commands (groundstation/apps/ground_main.cc).
-target_sources(satsim-ground PRIVATE ${CMAKE_SOURCE_DIR}/groundstation/apps/ground_main.cc)
+# satsim-ground: also the planner's commands (apps/ground_main.cc).
+target_sources(satsim-ground PRIVATE apps/ground_main.cc)
 target_compile_definitions(satsim-ground PRIVATE SATSIM_NODE_MAIN=NodeProcessMain
   SATSIM_GROUND_PLOTS="${CMAKE_SOURCE_DIR}/groundstation/plots")
 

@@ -32,3 +32,15 @@ gtest_discover_tests(docker_test DISCOVERY_TIMEOUT 60
 # The fuzz targets, about 20 s each (scripts/fuzz.sh; built by scripts/test.sh into build-fuzz/ with clang).
 add_test(NAME fuzz_short COMMAND ${CMAKE_SOURCE_DIR}/scripts/fuzz.sh 20)
 set_tests_properties(fuzz_short PROPERTIES RUN_SERIAL TRUE TIMEOUT 900)
+
+# The layering rule (docs/layering.md) on the source tree, and on a fixture tree with two breaches, which
+# it must refuse (so that the check can fail).
+add_test(NAME layering COMMAND ${CMAKE_COMMAND} -DROOT=${CMAKE_SOURCE_DIR} -P ${CMAKE_CURRENT_SOURCE_DIR}/layering/check_layering.cmake)
+file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/layering_fixture/fsw/src/breach.cc
+  "#include \"satsim/plant/spacecraft_plant.h\"   // the truth model, in the FSW\n")
+file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/layering_fixture/astro/src/breach.cc
+  "#include <fastdds/dds/domain/DomainParticipant.hpp>   // the middleware, in a library\n")
+add_test(NAME layering_refuses_a_breach
+  COMMAND ${CMAKE_COMMAND} -DROOT=${CMAKE_CURRENT_BINARY_DIR}/layering_fixture -P ${CMAKE_CURRENT_SOURCE_DIR}/layering/check_layering.cmake)
+set_tests_properties(layering_refuses_a_breach PROPERTIES
+  PASS_REGULAR_EXPRESSION "2 include\\(s\\) break the layering rule.*astro/src/breach.cc: #include fastdds/dds/domain/DomainParticipant.hpp.*fsw/src/breach.cc: #include satsim/plant/spacecraft_plant.h \\(fsw/ may include only")

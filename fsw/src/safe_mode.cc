@@ -4,9 +4,10 @@
 #include <cmath>
 #include <stdexcept>
 
-#include "satsim/plant/constants.h"
-#include "satsim/plant/environment_models.h"
-#include "satsim/plant/ephemeris.h"
+#include "satsim/astro/constants.h"
+#include "satsim/astro/frames.h"
+#include "satsim/astro/environment_models.h"
+#include "satsim/astro/ephemeris.h"
 
 namespace satsim::fsw {
 
@@ -21,7 +22,7 @@ int64_t ToNs(double t) { return static_cast<int64_t>(std::llround(t * 1e9)); }
 }  // namespace
 
 SafeMode::SafeMode(const SafeModeConfig& config)
-    : c_(config), epoch_(plant::Epoch::FromIsoUtc(config.epoch_utc)), law_(DesignDigitalLaw(config.T_u, config.prototype)) {
+    : c_(config), epoch_(astro::Epoch::FromIsoUtc(config.epoch_utc)), law_(DesignDigitalLaw(config.T_u, config.prototype)) {
   if (!(c_.T_u > 0 && c_.l_max > 0)) throw std::invalid_argument("safe mode: T_u and l_max must be > 0");
   if (c_.magnetometer_filter_samples < 1) throw std::invalid_argument("safe mode: magnetometer_filter_samples >= 1");
 }
@@ -32,9 +33,11 @@ Eigen::Matrix3d SafeMode::Inertia(double gamma) const {
 
 void SafeMode::Navigate(const SafeModeTick& tick) {
   if (tick.gnss_valid) {
-    const Quat q_NE(Eigen::AngleAxisd(epoch_.Gmst(ToNs(tick.t)), Eigen::Vector3d::UnitZ()));
-    const Eigen::Vector3d p_N = q_NE * tick.p_EB_E;
-    const Eigen::Vector3d v_N = q_NE * tick.v_EB_E + Eigen::Vector3d(0, 0, constants::kIers2010_EarthRate).cross(p_N);
+    const double gmst = epoch_.Gmst(ToNs(tick.t));
+    const Quat q_NE = astro::EarthFixedAttitude(gmst);
+    const auto pv = astro::EarthFixedToInertial(gmst, tick.p_EB_E, tick.v_EB_E);
+    const Eigen::Vector3d& p_N = pv.p_NB_N;
+    const Eigen::Vector3d& v_N = pv.v_NB_N;
     // An ascending node: z changes sign upward. A crossing within a tenth of an orbit of the start or of
     // the last counted node is the same node seen again (noise at the start) and is not counted.
     const double period = 2 * M_PI * std::sqrt(std::pow(p_N.norm(), 3) / constants::kEgm96_Mu);
@@ -66,8 +69,8 @@ bool SafeMode::SunlitAhead(double t) const {
   for (double dt : {0.0, c_.T_u + c_.eclipse_margin_s}) {
     const double r = p_N_.norm();
     const Eigen::Vector3d p = p_N_ + v_N_ * dt - 0.5 * constants::kEgm96_Mu / (r * r * r) * p_N_ * dt * dt;
-    const Eigen::Vector3d s = plant::SunPositionN(epoch_, ToNs(t + dt));
-    if (plant::SunlitFraction(p, s, plant::ShadowModel::kConical) < 1.0) return false;
+    const Eigen::Vector3d s = astro::SunPositionN(epoch_, ToNs(t + dt));
+    if (astro::SunlitFraction(p, s, astro::ShadowModel::kConical) < 1.0) return false;
   }
   return true;
 }
@@ -125,7 +128,7 @@ void SafeMode::OnAscendingNode(double t) {
 
 SafeModeCommands SafeMode::Control(const SafeModeTick& tick) {
   SafeModeCommands cmd;
-  const Eigen::Vector3d s_N = plant::SunPositionN(epoch_, ToNs(tick.t)).normalized();
+  const Eigen::Vector3d s_N = astro::SunPositionN(epoch_, ToNs(tick.t)).normalized();
   const Eigen::Matrix3d J = Inertia(panel_angle_);
   status_.sunlit = SunlitAhead(tick.t);
   Eigen::Vector3d M = Eigen::Vector3d::Zero();
@@ -211,7 +214,7 @@ SafeModeCommands SafeMode::Step(const SafeModeTick& tick) {
     while (next_control_t_ <= tick.t + 1e-6) next_control_t_ += c_.T_u;
   }
   if (have_nav_) {
-    const Eigen::Vector3d s_N = plant::SunPositionN(epoch_, ToNs(tick.t)).normalized();
+    const Eigen::Vector3d s_N = astro::SunPositionN(epoch_, ToNs(tick.t)).normalized();
     const Eigen::Vector3d p2_N = q_NB_ * Eigen::Vector3d(-std::sin(panel_angle_), std::cos(panel_angle_), 0);
     status_.phi_sp = std::acos(std::clamp(p2_N.dot(s_N), -1.0, 1.0));
   }

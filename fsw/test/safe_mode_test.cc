@@ -8,11 +8,11 @@
 
 #include <cmath>
 
-#include "satsim/plant/constants.h"
-#include "satsim/plant/dipole_field.h"
-#include "satsim/plant/environment_models.h"
-#include "satsim/plant/ephemeris.h"
-#include "satsim/plant/kepler.h"
+#include "satsim/astro/constants.h"
+#include "satsim/astro/dipole_field.h"
+#include "satsim/astro/environment_models.h"
+#include "satsim/astro/ephemeris.h"
+#include "satsim/astro/kepler.h"
 
 using namespace satsim;
 using namespace satsim::fsw;
@@ -30,23 +30,23 @@ Trace Fly(SafeModeConfig c, double orbits, PanelReference ref) {
   c.panel_reference = ref;
   c.retarget = Retarget::kSun;
   SafeMode fsw(c);
-  const plant::Epoch epoch = plant::Epoch::FromIsoUtc(c.epoch_utc);
-  plant::OrbitalElements el{};
+  const astro::Epoch epoch = astro::Epoch::FromIsoUtc(c.epoch_utc);
+  astro::OrbitalElements el{};
   el.semi_major_axis = constants::kWgs84_Re + 720e3;
   el.inclination = 98.26 * constants::kDegToRad;
   el.raan = 157.5 * constants::kDegToRad;
-  const plant::CartesianState s0 = plant::ElementsToCartesian(el, constants::kEgm96_Mu);
+  const astro::CartesianState s0 = astro::ElementsToCartesian(el, constants::kEgm96_Mu);
   const double period = 2 * M_PI * std::sqrt(std::pow(el.semi_major_axis, 3) / constants::kEgm96_Mu);
   const Quat offset(Eigen::AngleAxisd(5.0 * constants::kDegToRad, Eigen::Vector3d(1, 1, 0).normalized()));
-  const plant::TiltedDipoleField field;
+  const astro::TiltedDipoleField field;
   Trace tr;
   tr.stage_at_orbit_start.assign(40, -1);
   int last_orbit = 0;
   for (int k = 0; k <= static_cast<int>(orbits * period); ++k) {
     const double t = k;
     const int64_t t_ns = static_cast<int64_t>(k) * 1'000'000'000LL;
-    const plant::CartesianState s = plant::KeplerPropagate(s0, t, constants::kEgm96_Mu);
-    const Eigen::Vector3d sun = plant::SunPositionN(epoch, t_ns);
+    const astro::CartesianState s = astro::KeplerPropagate(s0, t, constants::kEgm96_Mu);
+    const Eigen::Vector3d sun = astro::SunPositionN(epoch, t_ns);
     const Quat q_NB = SunTargetAttitude(sun.normalized(), s.p_N.cross(s.v_N).normalized()) * offset;
     const double gmst = epoch.Gmst(t_ns);
     const Quat q_NE(Eigen::AngleAxisd(gmst, Eigen::Vector3d::UnitZ()));
@@ -74,9 +74,9 @@ Trace Fly(SafeModeConfig c, double orbits, PanelReference ref) {
       // Sunlit over the whole hold interval, by the truth model?
       bool sunlit = true;
       for (double dt = 0; dt <= cmd.hold; dt += 1.0) {
-        const plant::CartesianState sf = plant::KeplerPropagate(s0, t + dt, constants::kEgm96_Mu);
+        const astro::CartesianState sf = astro::KeplerPropagate(s0, t + dt, constants::kEgm96_Mu);
         const int64_t ns = t_ns + static_cast<int64_t>(dt * 1e9);
-        if (plant::SunlitFraction(sf.p_N, plant::SunPositionN(epoch, ns), plant::ShadowModel::kConical) < 1) sunlit = false;
+        if (astro::SunlitFraction(sf.p_N, astro::SunPositionN(epoch, ns), astro::ShadowModel::kConical) < 1) sunlit = false;
       }
       if (st.stage != SafeStage::kRateDamping) {
         if (!sunlit && cmd.dipole_B.norm() > 0) ++tr.eclipse_dipoles;

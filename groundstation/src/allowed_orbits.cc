@@ -4,24 +4,24 @@
 #include <cstdio>
 #include <stdexcept>
 
-#include "satsim/plant/constants.h"
-#include "satsim/plant/ephemeris.h"
+#include "satsim/astro/constants.h"
+#include "satsim/astro/ephemeris.h"
 
 namespace satsim::ground {
 
-double J2NodeRate(const plant::OrbitalElements& el) {
+double J2NodeRate(const astro::OrbitalElements& el) {
   const double a = el.semi_major_axis, p = a * (1 - el.eccentricity * el.eccentricity);
   const double n = std::sqrt(constants::kEgm96_Mu / (a * a * a));
   return -1.5 * n * constants::kEgm96_J2 * std::pow(constants::kEgm96_Re / p, 2) * std::cos(el.inclination);
 }
 
-AllowedSeries AllowedOrbitSeries(const plant::Epoch& epoch, const plant::OrbitalElements& initial,
+AllowedSeries AllowedOrbitSeries(const astro::Epoch& epoch, const astro::OrbitalElements& initial,
                                  const AllowedSeriesOptions& options, const std::function<void(double)>& progress) {
   using constants::kEgm96_Mu;
-  const plant::CartesianState c0 = plant::ElementsToCartesian(initial, kEgm96_Mu);
+  const astro::CartesianState c0 = astro::ElementsToCartesian(initial, kEgm96_Mu);
   // One sample per revolution, at its ascending node (root-found): osculating elements taken at the same
   // place of every revolution, so that the series shows the secular and long-period motion.
-  plant::OrbitPropagator prop(options.forces, epoch, {c0.p_N, c0.v_N, options.mass}, {}, 0.0, /*find_events=*/true);
+  astro::OrbitPropagator prop(options.forces, epoch, {c0.p_N, c0.v_N, options.mass}, {}, 0.0, /*find_events=*/true);
   const double t_end = options.years * 365.25 * 86400.0;
   AllowedSeries out;
   // The nominal drift: first-order J2 at the first revolution's elements (taken at its node, like every
@@ -30,16 +30,16 @@ AllowedSeries AllowedOrbitSeries(const plant::Epoch& epoch, const plant::Orbital
   double raan0 = 0, raan_unwrapped = 0, raan_prev = 0, t0 = 0;
   double next_report = 0;
   int both = 0, apogee = 0, perigee = 0;
-  std::vector<plant::OrbitEventRecord> events;
+  std::vector<astro::OrbitEventRecord> events;
   for (double t = 0; t < t_end;) {
     t = std::min(t + 86400.0, t_end);
     events.clear();
     prop.PropagateTo(t, &events);
     for (const auto& ev : events) {
-      if (ev.kind != plant::OrbitEventKind::kAscendingNode) continue;
-      const plant::OrbitalElements el = plant::CartesianToElements({ev.state.p_N, ev.state.v_N}, kEgm96_Mu);
+      if (ev.kind != astro::OrbitEventKind::kAscendingNode) continue;
+      const astro::OrbitalElements el = astro::CartesianToElements({ev.state.p_N, ev.state.v_N}, kEgm96_Mu);
       if (!(el.eccentricity < 1.0) || el.semi_major_axis <= 0) throw std::runtime_error("the orbit is no longer elliptic");
-      const Vec3 u_sun_N = plant::SunPositionN(epoch, static_cast<int64_t>(std::llround(ev.t * 1e9))).normalized();
+      const Vec3 u_sun_N = astro::SunPositionN(epoch, static_cast<int64_t>(std::llround(ev.t * 1e9))).normalized();
       const SunAngles sun = SunAnglesOf(SunInOrbitPlaneFrame(u_sun_N, el.raan, el.inclination, el.arg_perigee));
       OrbitAllowance o;
       o.orbit = static_cast<int>(out.orbits.size());

@@ -1,4 +1,5 @@
-#include "satsim/ground/burn_effects.h"
+#include "satsim/astro/constants.h"
+#include "satsim//ground/burn_effects.h"
 
 #include <cmath>
 #include <stdexcept>
@@ -6,10 +7,10 @@
 namespace satsim::ground {
 
 namespace {
-constexpr double kG0 = 9.80665;   // [m/s^2] standard gravity (specific impulse in seconds)
+using constants::kStandardGravity;
 }
 
-ImpulseEffect TransversalImpulseEffect(const plant::OrbitalElements& el, double nu, double dv_T, double mu) {
+ImpulseEffect TransversalImpulseEffect(const astro::OrbitalElements& el, double nu, double dv_T, double mu) {
   const double a = el.semi_major_axis, e = el.eccentricity;
   const double p = a * (1 - e * e), h = std::sqrt(mu * p), r = p / (1 + e * std::cos(nu));
   ImpulseEffect out;
@@ -23,7 +24,7 @@ ImpulseEffect TransversalImpulseEffect(const plant::OrbitalElements& el, double 
 
 BurnCost BurnCostOf(double dv, double thrust, double isp, double m0) {
   if (!(thrust > 0) || !(isp > 0) || !(m0 > 0)) throw std::invalid_argument("BurnCostOf: thrust, isp and mass must be > 0");
-  const double ve = isp * kG0;
+  const double ve = isp * kStandardGravity;
   const double propellant = m0 * (1 - std::exp(-std::abs(dv) / ve));
   return {propellant * ve / thrust, propellant};   // mass flow = F / ve
 }

@@ -69,9 +69,9 @@ PlanFile ReadPlan(const std::string& text, const std::string& what) {
     const std::string at = what + ": telecommands[" + std::to_string(i) + "]";
     const Json& t = list[i];
     if (!t.is_object()) throw PlanError(at + " = " + Shown(t) + ": must be an object");
-    fsw::TcFrame f;
+    link::TcFrame f;
     f.sequence_number = Integer<uint32_t>(t, at, "sequence_number", 1, std::numeric_limits<uint32_t>::max());
-    f.command = Integer<int32_t>(t, at, "command_id", 0, static_cast<int32_t>(fsw::TcCommand::kDeviceFailure));
+    f.command = Integer<int32_t>(t, at, "command_id", 0, static_cast<int32_t>(link::TcCommand::kDeviceFailure));
     f.exec_time_ns = Integer<int64_t>(t, at, "exec_time_ns", 0, std::numeric_limits<int64_t>::max());
     f.crc32 = Integer<uint32_t>(t, at, "crc32", 0, std::numeric_limits<uint32_t>::max());
     if (!t.contains("args")) throw PlanError(at + ".args is missing");
@@ -89,9 +89,9 @@ PlanFile ReadPlan(const std::string& text, const std::string& what) {
     }
     // A name, when given, must be the id's (a plan edited by hand says one thing and means another otherwise).
     if (t.contains("command")) {
-      if (!t["command"].is_string() || t["command"].get<std::string>() != fsw::TcName(f.command)) {
+      if (!t["command"].is_string() || t["command"].get<std::string>() != link::TcName(f.command)) {
         throw PlanError(at + ".command = " + Shown(t["command"]) + " does not match command_id " +
-                        std::to_string(f.command) + " (" + fsw::TcName(f.command) + ")");
+                        std::to_string(f.command) + " (" + link::TcName(f.command) + ")");
       }
     }
     out.telecommands.push_back(std::move(f));

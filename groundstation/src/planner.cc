@@ -7,8 +7,8 @@
 #include <spdlog/spdlog.h>
 
 #include "satsim/ground/burn_effects.h"
-#include "satsim/plant/constants.h"
-#include "satsim/plant/ephemeris.h"
+#include "satsim/astro/constants.h"
+#include "satsim/astro/ephemeris.h"
 
 namespace satsim::ground {
 
@@ -45,14 +45,14 @@ PlannedBurn MakeBurn(double dv, double t_center, double longest, bool at_apogee,
   return b;
 }
 
-double HpKm(const plant::OrbitalElements& el) {
+double HpKm(const astro::OrbitalElements& el) {
   return (el.semi_major_axis * (1 - el.eccentricity) - constants::kWgs84_Re) * 1e-3;
 }
 // The revolution's sample at its ascending node: elements, h_pi, RAAN-drift deviation.
-OrbitSample NodeSample(const plant::OrbitEventRecord& ev, double raan_ref, double rate, double t_ref) {
+OrbitSample NodeSample(const astro::OrbitEventRecord& ev, double raan_ref, double rate, double t_ref) {
   OrbitSample s;
   s.t = ev.t;
-  s.el = plant::CartesianToElements({ev.state.p_N, ev.state.v_N}, kMu);
+  s.el = astro::CartesianToElements({ev.state.p_N, ev.state.v_N}, kMu);
   s.hp_km = HpKm(s.el);
   s.raan_dev_deg = std::remainder(s.el.raan - raan_ref - rate * (ev.t - t_ref), kTwoPi) * 180 / M_PI;
   return s;
@@ -71,11 +71,11 @@ BurnsCost CostOfBurns(const std::vector<PlannedBurn>& burns, double thrust, doub
   return c;
 }
 
-OrbitSample NodeSample(const plant::OrbitEventRecord& node, const MaintenanceReference& ref) {
+OrbitSample NodeSample(const astro::OrbitEventRecord& node, const MaintenanceReference& ref) {
   return NodeSample(node, ref.raan_ref, ref.rate, ref.t_ref);
 }
 
-MaintenanceReference ReferenceOf(const plant::Epoch& epoch, const plant::OrbitState& start, const MaintenanceConfig& cfg) {
+MaintenanceReference ReferenceOf(const astro::Epoch& epoch, const astro::OrbitState& start, const MaintenanceConfig& cfg) {
   const auto first = PredictOrbits(epoch, start, 0, 30 * 86400, cfg, 0, 0, 0);
   if (first.size() < 2) throw std::runtime_error("fewer than two ascending nodes within 30 days");
   MaintenanceReference r;
@@ -100,7 +100,7 @@ BoundsSummary SummarizeBounds(const std::vector<OrbitSample>& orbits, const Main
   return b;
 }
 
-double TimeBetweenTrueAnomalies(const plant::OrbitalElements& el, double nu0, double nu1, double mu) {
+double TimeBetweenTrueAnomalies(const astro::OrbitalElements& el, double nu0, double nu1, double mu) {
   const double n = std::sqrt(mu / std::pow(el.semi_major_axis, 3));
   // Mean anomaly is monotonic in nu within one revolution; handle nu = pi exactly (tan(pi/2)).
   auto M = [&](double nu) {
@@ -114,43 +114,43 @@ double TimeBetweenTrueAnomalies(const plant::OrbitalElements& el, double nu0, do
   return dM / n;
 }
 
-void ExecuteBurn(plant::OrbitPropagator& prop, const PlannedBurn& b, double thrust, double isp, double aim_step) {
+void ExecuteBurn(astro::OrbitPropagator& prop, const PlannedBurn& b, double thrust, double isp, double aim_step) {
   prop.PropagateTo(b.t_start);
-  const double ve = isp * 9.80665;
+  const double ve = isp * constants::kStandardGravity;
   const double t_end = b.t_start + b.duration;
   const double sign = b.dv >= 0 ? 1.0 : -1.0;
   for (double t = b.t_start; t < t_end - 1e-9;) {
     const double t_next = std::min(t + aim_step, t_end);
     const auto& s = prop.state();
-    const plant::Vec3 t_hat = s.p_N.cross(s.v_N).cross(s.p_N).normalized();
+    const astro::Vec3 t_hat = s.p_N.cross(s.v_N).cross(s.p_N).normalized();
     prop.SetThrust(sign * thrust * t_hat, thrust / ve);
     prop.PropagateTo(t_next);
     t = t_next;
   }
-  prop.SetThrust(plant::Vec3::Zero(), 0.0);
+  prop.SetThrust(astro::Vec3::Zero(), 0.0);
 }
 
-std::vector<OrbitSample> PredictOrbits(const plant::Epoch& epoch, const plant::OrbitState& state, double t0, double t1,
+std::vector<OrbitSample> PredictOrbits(const astro::Epoch& epoch, const astro::OrbitState& state, double t0, double t1,
                                        const MaintenanceConfig& cfg, double nominal_raan_rate, double raan_ref,
                                        double t_ref, const std::vector<PlannedBurn>& burns) {
-  plant::OrbitPropagator prop(cfg.forces, epoch, state, {}, t0, /*find_events=*/true);
+  astro::OrbitPropagator prop(cfg.forces, epoch, state, {}, t0, /*find_events=*/true);
   std::vector<PlannedBurn> todo;
   for (const auto& b : burns) {
     if (b.t_start >= t0) todo.push_back(b);
   }
   std::sort(todo.begin(), todo.end(), [](const auto& a, const auto& b) { return a.t_start < b.t_start; });
   std::vector<OrbitSample> out;
-  std::vector<plant::OrbitEventRecord> events;
+  std::vector<astro::OrbitEventRecord> events;
   size_t next_burn = 0;
   auto take = [&]() {
     for (const auto& ev : events) {
-      if (ev.kind != plant::OrbitEventKind::kAscendingNode) continue;
+      if (ev.kind != astro::OrbitEventKind::kAscendingNode) continue;
       OrbitSample s = NodeSample(ev, raan_ref, nominal_raan_rate, t_ref);
       const double nu_node = Wrap(-s.el.arg_perigee);
       s.t_apogee = s.t + TimeBetweenTrueAnomalies(s.el, nu_node, M_PI, kMu);
       s.t_next_perigee = s.t_apogee + TimeBetweenTrueAnomalies(s.el, M_PI, 0.0, kMu);
       auto sun_at = [&](double t) {
-        const Vec3 u = plant::SunPositionN(epoch, static_cast<int64_t>(std::llround(t * 1e9))).normalized();
+        const Vec3 u = astro::SunPositionN(epoch, static_cast<int64_t>(std::llround(t * 1e9))).normalized();
         return SunAnglesOf(SunInOrbitPlaneFrame(u, s.el.raan, s.el.inclination, s.el.arg_perigee));
       };
       const SunLimits planning{cfg.limits.delta + cfg.limit_margin, cfg.limits.psi - cfg.limit_margin};
@@ -177,7 +177,7 @@ std::vector<OrbitSample> PredictOrbits(const plant::Epoch& epoch, const plant::O
   return out;
 }
 
-std::vector<PlannedBurn> PlanCorrections(const plant::Epoch& epoch, const plant::OrbitState& state, double t0,
+std::vector<PlannedBurn> PlanCorrections(const astro::Epoch& epoch, const astro::OrbitState& state, double t0,
                                          const MaintenanceConfig& cfg, double nominal_raan_rate, double raan_ref,
                                          double t_ref, bool naive) {
   std::vector<PlannedBurn> burns;
@@ -267,28 +267,28 @@ std::vector<PlannedBurn> PlanCorrections(const plant::Epoch& epoch, const plant:
 
 namespace satsim::ground {
 
-MaintenanceResult SimulateMaintenance(const plant::Epoch& epoch, const plant::OrbitalElements& initial, double mass,
+MaintenanceResult SimulateMaintenance(const astro::Epoch& epoch, const astro::OrbitalElements& initial, double mass,
                                       const MaintenanceConfig& cfg, double years, double cycle, bool plan, bool naive,
                                       const std::function<void(double)>& progress) {
-  const plant::CartesianState c0 = plant::ElementsToCartesian(initial, kMu);
-  const plant::OrbitState s0{c0.p_N, c0.v_N, mass};
+  const astro::CartesianState c0 = astro::ElementsToCartesian(initial, kMu);
+  const astro::OrbitState s0{c0.p_N, c0.v_N, mass};
   const MaintenanceReference ref = ReferenceOf(epoch, s0, cfg);
   const double raan_ref = ref.raan_ref, t_ref = ref.t_ref, rate = ref.rate;
   MaintenanceResult r;
   r.nominal_raan_rate = rate;
-  plant::OrbitPropagator truth(cfg.forces, epoch, s0, {}, 0.0, /*find_events=*/true);
-  std::vector<plant::OrbitEventRecord> events;
+  astro::OrbitPropagator truth(cfg.forces, epoch, s0, {}, 0.0, /*find_events=*/true);
+  std::vector<astro::OrbitEventRecord> events;
   auto collect = [&]() {
     for (const auto& ev : events) {
-      if (ev.kind != plant::OrbitEventKind::kAscendingNode) continue;
+      if (ev.kind != astro::OrbitEventKind::kAscendingNode) continue;
       r.orbits.push_back(NodeSample(ev, raan_ref, rate, t_ref));
     }
     events.clear();
   };
   auto check_sun = [&](const PlannedBurn& b) {
     const auto& st = truth.state();
-    const plant::OrbitalElements el = plant::CartesianToElements({st.p_N, st.v_N}, kMu);
-    const Vec3 u = plant::SunPositionN(epoch, static_cast<int64_t>(std::llround(truth.time() * 1e9))).normalized();
+    const astro::OrbitalElements el = astro::CartesianToElements({st.p_N, st.v_N}, kMu);
+    const Vec3 u = astro::SunPositionN(epoch, static_cast<int64_t>(std::llround(truth.time() * 1e9))).normalized();
     const Vec3 u_A = SunInOrbitPlaneFrame(u, el.raan, el.inclination, el.arg_perigee);
     CorrectionAttitude a = CorrectionAttitude::kYAlongTransversal;
     for (CorrectionAttitude x : kAllCorrectionAttitudes) {

@@ -6,48 +6,48 @@
 #include <cmath>
 
 #include "satsim/ground/burn_effects.h"
-#include "satsim/plant/constants.h"
-#include "satsim/plant/orbit_propagator.h"
+#include "satsim/astro/constants.h"
+#include "satsim/astro/orbit_propagator.h"
 
 using namespace satsim;
 using namespace satsim::ground;
 
 namespace {
-constexpr double kDeg = M_PI / 180;
+using satsim::constants::kDeg;
 constexpr double kMu = constants::kEgm96_Mu;
 
 struct BurnResult {
-  plant::OrbitalElements before, after;
+  astro::OrbitalElements before, after;
   double dv;   // [m/s] delivered
 };
 
 // Burns F [N] along the transversal (re-aimed every 10 s) for `duration` centred on true anomaly nu_c.
 BurnResult FiniteBurn(double nu_c, double thrust, double duration) {
-  const plant::OrbitalElements el{26554e3, 0.72, 63.4 * kDeg, 0.0, 270 * kDeg, nu_c};
-  const plant::CartesianState c = plant::ElementsToCartesian(el, kMu);
+  const astro::OrbitalElements el{26554e3, 0.72, 63.4 * kDeg, 0.0, 270 * kDeg, nu_c};
+  const astro::CartesianState c = astro::ElementsToCartesian(el, kMu);
   // Start half a burn earlier: propagate the Keplerian orbit back.
-  const plant::CartesianState start = plant::KeplerPropagate(c, -duration / 2, kMu);
+  const astro::CartesianState start = astro::KeplerPropagate(c, -duration / 2, kMu);
   const double mass = 1500;
-  plant::OrbitPropagator prop({0, false, false}, plant::Epoch::FromIsoUtc("2026-01-01T00:00:00Z"),
+  astro::OrbitPropagator prop({0, false, false}, astro::Epoch::FromIsoUtc("2026-01-01T00:00:00Z"),
                               {start.p_N, start.v_N, mass}, {1e-12, 1e-5, 1e-8}, 0.0, false);
   BurnResult r;
-  r.before = plant::CartesianToElements({start.p_N, start.v_N}, kMu);
+  r.before = astro::CartesianToElements({start.p_N, start.v_N}, kMu);
   const double dt = 10;
   for (double t = 0; t < duration - 1e-9; t += dt) {
     const auto& s = prop.state();
-    const plant::Vec3 h = s.p_N.cross(s.v_N);
-    const plant::Vec3 t_hat = h.cross(s.p_N).normalized();   // in the plane, normal to r, along the motion
+    const astro::Vec3 h = s.p_N.cross(s.v_N);
+    const astro::Vec3 t_hat = h.cross(s.p_N).normalized();   // in the plane, normal to r, along the motion
     prop.SetThrust(thrust * t_hat, 0.0);
     prop.PropagateTo(std::min(t + dt, duration));
   }
-  prop.SetThrust(plant::Vec3::Zero(), 0.0);
-  r.after = plant::CartesianToElements({prop.state().p_N, prop.state().v_N}, kMu);
+  prop.SetThrust(astro::Vec3::Zero(), 0.0);
+  r.after = astro::CartesianToElements({prop.state().p_N, prop.state().v_N}, kMu);
   r.dv = thrust / mass * duration;
   return r;
 }
 
-double PerigeeRadius(const plant::OrbitalElements& e) { return e.semi_major_axis * (1 - e.eccentricity); }
-double Period(const plant::OrbitalElements& e) { return 2 * M_PI * std::sqrt(std::pow(e.semi_major_axis, 3) / kMu); }
+double PerigeeRadius(const astro::OrbitalElements& e) { return e.semi_major_axis * (1 - e.eccentricity); }
+double Period(const astro::OrbitalElements& e) { return 2 * M_PI * std::sqrt(std::pow(e.semi_major_axis, 3) / kMu); }
 }  // namespace
 
 TEST(BurnEffects, ApogeeBurnMovesThePerigeeAsGaussSays) {
@@ -78,7 +78,7 @@ TEST(BurnEffects, PerigeeBurnChangesThePeriodNotThePerigee) {
 }
 
 TEST(BurnEffects, RocketEquation) {
-  const double ve = 220 * 9.80665;
+  const double ve = 220 * constants::kStandardGravity;
   const BurnCost c = BurnCostOf(10.0, 1.0, 220.0, 1500.0);
   EXPECT_NEAR(c.propellant, 1500 * (1 - std::exp(-10 / ve)), 1e-9);
   EXPECT_NEAR(c.propellant, 1500 * 10 / ve, 0.01 * c.propellant);   // small dv: m dv / ve

@@ -7,16 +7,17 @@
 
 #include "satsim/ground/burn_effects.h"
 #include "satsim/ground/planner.h"
+#include "satsim/fsw/telecommands.h"
 #include "satsim/ground/telecommand_plan.h"
-#include "satsim/plant/constants.h"
+#include "satsim/astro/constants.h"
 
 using namespace satsim;
 using namespace satsim::ground;
 
 namespace {
-constexpr double kDeg = M_PI / 180;
-const plant::OrbitalElements kMolniya{26554e3, 0.72, 63.4 * kDeg, 0.0, 270 * kDeg, 0.0};
-const plant::Epoch kEpoch = plant::Epoch::FromIsoUtc("2026-01-01T00:00:00Z");
+using satsim::constants::kDeg;
+const astro::OrbitalElements kMolniya{26554e3, 0.72, 63.4 * kDeg, 0.0, 270 * kDeg, 0.0};
+const astro::Epoch kEpoch = astro::Epoch::FromIsoUtc("2026-01-01T00:00:00Z");
 }  // namespace
 
 TEST(Planner, KeepsTheBoundsForAYearWithinTheSunLimits) {
@@ -41,7 +42,7 @@ TEST(Planner, KeepsTheBoundsForAYearWithinTheSunLimits) {
   const double bought = none.orbits.back().hp_km - paper.orbits.back().hp_km;
   EXPECT_NEAR(-dv_apogee * per_mps, bought, 0.15 * bought);
   // The propellant is the rocket equation's for the total dv (small dv: m dv / ve).
-  EXPECT_NEAR(paper.propellant, 1500 * paper.total_dv / (cfg.isp * 9.80665), 0.02 * paper.propellant);
+  EXPECT_NEAR(paper.propellant, 1500 * paper.total_dv / (cfg.isp * constants::kStandardGravity), 0.02 * paper.propellant);
   // Every burn is a transversal burn within its window: apogee burns centred on the apogee.
   for (const auto& b : paper.burns) {
     EXPECT_FALSE(b.attitude.empty());
@@ -63,7 +64,7 @@ TEST(Planner, NaivePlannerCorrectsTooLate) {
 TEST(Planner, PlanBecomesTelecommandsTheFswAccepts) {
   MaintenanceConfig cfg;
   cfg.horizon = 240 * 86400;
-  const plant::CartesianState c = plant::ElementsToCartesian(kMolniya, constants::kEgm96_Mu);
+  const astro::CartesianState c = astro::ElementsToCartesian(kMolniya, constants::kEgm96_Mu);
   const auto first = PredictOrbits(kEpoch, {c.p_N, c.v_N, 1500}, 0, 86400, cfg, 0, 0, 0);
   ASSERT_FALSE(first.empty());
   const auto burns = PlanCorrections(kEpoch, {c.p_N, c.v_N, 1500}, 0, cfg, J2NodeRate(first.front().el),
@@ -72,15 +73,15 @@ TEST(Planner, PlanBecomesTelecommandsTheFswAccepts) {
   const auto tcs = BurnsToTelecommands(burns, 100);
   ASSERT_EQ(tcs.size(), 3 * burns.size());
   fsw::TelecommandQueue q;
-  for (const auto& f : tcs) EXPECT_TRUE(q.Submit(f, 0).accepted) << fsw::TcName(f.command);
+  for (const auto& f : tcs) EXPECT_TRUE(q.Submit(f, 0).accepted) << link::TcName(f.command);
   EXPECT_EQ(q.pending(), tcs.size());
-  fsw::TcFrame bad = tcs.front();
+  link::TcFrame bad = tcs.front();
   bad.exec_time_ns += 1;   // the CRC no longer matches
   bad.sequence_number = 1000;
   EXPECT_FALSE(fsw::TelecommandQueue().Submit(bad, 0).accepted);
   // Attitude first, then on, then off, for each burn.
-  EXPECT_EQ(tcs[0].command, static_cast<int32_t>(fsw::TcCommand::kBurnAttitude));
-  EXPECT_EQ(tcs[1].command, static_cast<int32_t>(fsw::TcCommand::kThrusterOn));
-  EXPECT_EQ(tcs[2].command, static_cast<int32_t>(fsw::TcCommand::kThrusterOff));
+  EXPECT_EQ(tcs[0].command, static_cast<int32_t>(link::TcCommand::kBurnAttitude));
+  EXPECT_EQ(tcs[1].command, static_cast<int32_t>(link::TcCommand::kThrusterOn));
+  EXPECT_EQ(tcs[2].command, static_cast<int32_t>(link::TcCommand::kThrusterOff));
   EXPECT_NEAR((tcs[2].exec_time_ns - tcs[1].exec_time_ns) * 1e-9, tcs[1].args[0], 1e-6);
 }

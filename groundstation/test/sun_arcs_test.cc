@@ -8,12 +8,12 @@
 
 #include "satsim/ground/allowed_orbits.h"
 #include "satsim/ground/sun_arcs.h"
-#include "satsim/plant/constants.h"
+#include "satsim/astro/constants.h"
 
 using namespace satsim::ground;
 
 namespace {
-constexpr double kDeg = M_PI / 180;
+using satsim::constants::kDeg;
 
 // The largest distance [rad] between a point that `a` classifies differently from the scan `b` and the
 // nearest boundary of the scan: 0 when they agree everywhere; an arc end off by x shows as ~x.
@@ -118,10 +118,10 @@ TEST(SunArcs, PaperLimitsGiveTheExpectedArcsForASunInThePlane) {
 // Over two years of a Molniya orbit the Sun geometry sweeps through allowed and forbidden orbits; the
 // series is deterministic and its fractions add up.
 TEST(AllowedOrbits, MolniyaSeriesSweepsTheSunGeometry) {
-  satsim::plant::OrbitalElements el{26554e3, 0.72, 63.4 * kDeg, 0.0, 270 * kDeg, 0.0};
+  satsim::astro::OrbitalElements el{26554e3, 0.72, 63.4 * kDeg, 0.0, 270 * kDeg, 0.0};
   AllowedSeriesOptions opt;
   opt.years = 2;
-  const auto s = AllowedOrbitSeries(satsim::plant::Epoch::FromIsoUtc("2026-01-01T00:00:00Z"), el, opt);
+  const auto s = AllowedOrbitSeries(satsim::astro::Epoch::FromIsoUtc("2026-01-01T00:00:00Z"), el, opt);
   ASSERT_GT(s.orbits.size(), 1400u);   // 2 years of ~11.97 h revolutions: 1,465
   ASSERT_LT(s.orbits.size(), 1500u);
   EXPECT_GT(s.allowed_fraction, 0.05);
@@ -146,7 +146,7 @@ TEST(AllowedOrbits, MolniyaSeriesSweepsTheSunGeometry) {
 // The RAAN-drift deviation is measured from the first-order J2 drift: with J2 alone it stays small (the
 // second-order and short-period terms), with the Sun and the Moon it grows (their secular node drift).
 TEST(AllowedOrbits, RaanDriftDeviationIsMeasuredFromTheJ2Drift) {
-  satsim::plant::OrbitalElements el{26554e3, 0.72, 63.4 * kDeg, 0.0, 270 * kDeg, 0.0};
+  satsim::astro::OrbitalElements el{26554e3, 0.72, 63.4 * kDeg, 0.0, 270 * kDeg, 0.0};
   // Analytic truth: paper 002's per-orbit dOmega = 3 C20 pi R^2 cos i / p^2 over one period.
   const double p = el.semi_major_axis * (1 - el.eccentricity * el.eccentricity);
   const double period = 2 * M_PI * std::sqrt(std::pow(el.semi_major_axis, 3) / satsim::constants::kEgm96_Mu);
@@ -158,7 +158,7 @@ TEST(AllowedOrbits, RaanDriftDeviationIsMeasuredFromTheJ2Drift) {
   j2.forces = {2, false, false};
   AllowedSeriesOptions all = j2;
   all.forces = {6, true, true};
-  const auto epoch = satsim::plant::Epoch::FromIsoUtc("2026-01-01T00:00:00Z");
+  const auto epoch = satsim::astro::Epoch::FromIsoUtc("2026-01-01T00:00:00Z");
   const auto a = AllowedOrbitSeries(epoch, el, j2), b = AllowedOrbitSeries(epoch, el, all);
   double dev_j2 = 0, dev_all = 0;
   for (const auto& o : a.orbits) dev_j2 = std::max(dev_j2, std::abs(o.raan_drift_deviation_deg));

@@ -3,9 +3,9 @@
 #include <cmath>
 #include <stdexcept>
 
-#include "satsim/plant/constants.h"
-#include "satsim/plant/ephemeris.h"
-#include "satsim/plant/igrf.h"
+#include "satsim/astro/constants.h"
+#include "satsim/astro/ephemeris.h"
+#include "satsim/astro/igrf.h"
 
 namespace satsim::plant {
 namespace {
@@ -232,7 +232,7 @@ Vec3 SpacecraftPlant::FieldN() const { return FieldAt(state_.p_NB_N, t_ns_); }
 Vec3 SpacecraftPlant::SunN() const { return ephemeris_.Sun(static_cast<double>(t_ns_) * 1e-9); }
 
 double SpacecraftPlant::SunlitFraction() const {
-  return plant::SunlitFraction(state_.p_NB_N, SunN(), config_.orbit.shadow);
+  return astro::SunlitFraction(state_.p_NB_N, SunN(), config_.orbit.shadow);
 }
 
 }  // namespace satsim::plant

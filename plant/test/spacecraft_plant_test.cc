@@ -4,10 +4,11 @@
 
 #include <cmath>
 
-#include "satsim/plant/constants.h"
-#include "satsim/plant/kepler.h"
+#include "satsim/astro/constants.h"
+#include "satsim/astro/kepler.h"
 
 using namespace satsim::plant;
+using namespace satsim::astro;
 using namespace satsim::constants;
 
 namespace {
@@ -222,4 +223,19 @@ TEST(SpacecraftPlant, AscendingNodesAreRootFoundOnePeriodApart) {
   ASSERT_GE(nodes.size(), 3u);
   EXPECT_NEAR(nodes[0], (2 * M_PI - 0.5) / (2 * M_PI) * period, 1e-3);
   for (size_t i = 1; i < nodes.size(); ++i) EXPECT_NEAR(nodes[i] - nodes[i - 1], period, 1e-3);
+}
+
+// The plant's field option: IGRF-13 differs from the dipole by the non-dipole part (percent level).
+TEST(SpacecraftPlant, CanUseTheIgrf13Field) {
+  SpacecraftPlantConfig c;
+  c.orbit.zonal_degree = 0;
+  SpacecraftState s;
+  s.p_NB_N = Vec3(7000e3, 0, 0);
+  s.v_NB_N = Vec3(0, 7546, 0);
+  SpacecraftPlant dipole(c, Epoch::FromIsoUtc("2024-01-01T00:00:00Z"), s);
+  c.field = MagneticFieldModel::kIgrf13;
+  SpacecraftPlant igrf(c, Epoch::FromIsoUtc("2024-01-01T00:00:00Z"), s);
+  const double rel = (igrf.FieldN() - dipole.FieldN()).norm() / dipole.FieldN().norm();
+  EXPECT_GT(rel, 0.005);
+  EXPECT_LT(rel, 0.5);
 }

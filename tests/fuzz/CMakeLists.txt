@@ -13,7 +13,7 @@ endfunction()
 # The scenario loader alone (its sources, not the DDS runtime around it).
 satsim_fuzz_target(fuzz_scenario SOURCES fuzz_scenario.cc ${CMAKE_SOURCE_DIR}/services/runtime/src/scenario.cc
                    ${CMAKE_SOURCE_DIR}/services/runtime/src/config.cc
-                   LIBS satsim_plant yaml-cpp)
+                   LIBS satsim_astro yaml-cpp)
 target_include_directories(fuzz_scenario PRIVATE ${CMAKE_SOURCE_DIR}/services/runtime/include)
 satsim_fuzz_target(fuzz_idl SOURCES fuzz_idl.cc LIBS satsim_recording)
 satsim_fuzz_target(fuzz_cdr SOURCES fuzz_cdr.cc LIBS satsim_recording)

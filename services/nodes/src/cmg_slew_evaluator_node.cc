@@ -10,7 +10,7 @@
 #include "satsim/fsw/slew_guidance.h"
 #include "satsim/nodes/registry.h"
 #include "satsim/runtime/files.h"
-#include "satsim/plant/constants.h"
+#include "satsim/astro/constants.h"
 #include "satsim/runtime/topics.h"
 
 namespace satsim::nodes {
@@ -21,7 +21,7 @@ using fsw::Quat;
 
 namespace {
 
-constexpr double kDeg = constants::kDegToRad;
+using constants::kDeg;
 
 class CmgSlewEvaluatorNode final : public Node {
  public:

@@ -10,8 +10,9 @@
 #include "satsim/fsw/cmg_steering.h"
 #include "satsim/fsw/slew_guidance.h"
 #include "satsim/nodes/registry.h"
-#include "satsim/plant/constants.h"
-#include "satsim/plant/epoch.h"
+#include "satsim/astro/constants.h"
+#include "satsim/astro/frames.h"
+#include "satsim/astro/epoch.h"
 #include "satsim/runtime/topics.h"
 
 namespace satsim::nodes {
@@ -22,11 +23,11 @@ using fsw::Quat;
 
 namespace {
 
-constexpr double kDeg = constants::kDegToRad;
+using constants::kDeg;
 
 class CmgSlewNode final : public Node {
  public:
-  CmgSlewNode(const NodeSpec& spec, const Scenario& sc) : Node(spec.name, sc.spacecraft_id), epoch_(plant::Epoch::FromIsoUtc(sc.epoch_utc)) {
+  CmgSlewNode(const NodeSpec& spec, const Scenario& sc) : Node(spec.name, sc.spacecraft_id), epoch_(astro::Epoch::FromIsoUtc(sc.epoch_utc)) {
     ConfigReader r = NodeConfig(spec, sc);
     period_ns_ = static_cast<int64_t>(std::llround(r.Number("period_s", 1e-3, 10.0, 0.05) * 1e9));
     J_ = Vector3d(r.Vector3("inertia_diag_kgm2", 1e-6, 1e9)).asDiagonal();
@@ -61,9 +62,10 @@ class CmgSlewNode final : public Node {
     const double t = ctx.t();
     for (const auto& g : gnss_->samples()) {
       if (!g.valid()) continue;
-      const Quat q_NE(Eigen::AngleAxisd(epoch_.Gmst(g.fix_time_ns()), Vector3d::UnitZ()));
-      p_N_ = q_NE * Vector3d(g.p_EB_E().data());
-      v_N_ = q_NE * Vector3d(g.v_EB_E().data()) + Vector3d(0, 0, constants::kIers2010_EarthRate).cross(p_N_);
+      const auto pv = astro::EarthFixedToInertial(epoch_.Gmst(g.fix_time_ns()), Vector3d(g.p_EB_E().data()),
+                                                  Vector3d(g.v_EB_E().data()));
+      p_N_ = pv.p_NB_N;
+      v_N_ = pv.v_NB_N;
       t_fix_ = g.fix_time_ns() * 1e-9;
       have_orbit_ = true;
     }
@@ -134,7 +136,7 @@ class CmgSlewNode final : public Node {
                  slew_.stretched() ? " (stretched to the limits)" : "", opt_.delta0, opt_.psi0, opt_.evaluations);
   }
 
-  plant::Epoch epoch_;
+  astro::Epoch epoch_;
   int64_t period_ns_;
   Eigen::Matrix3d J_;
   double h0_ = 5;

@@ -11,11 +11,11 @@
 #include <map>
 
 #include "maintenance_nodes.h"
-#include "satsim/fsw/telecommands.h"
+#include "satsim/link/telecommand_frame.h"
 #include "satsim/ground/telecommand_plan.h"
 #include "satsim/nodes/registry.h"
-#include "satsim/plant/constants.h"
-#include "satsim/plant/kepler.h"
+#include "satsim/astro/constants.h"
+#include "satsim/astro/kepler.h"
 #include "satsim/runtime/topics.h"
 
 namespace satsim::nodes {
@@ -27,7 +27,7 @@ namespace {
 class GroundStationNode final : public Node {
  public:
   GroundStationNode(const NodeSpec& spec, const Scenario& sc)
-      : Node(spec.name, sc.spacecraft_id), epoch_(plant::Epoch::FromIsoUtc(sc.epoch_utc)) {
+      : Node(spec.name, sc.spacecraft_id), epoch_(astro::Epoch::FromIsoUtc(sc.epoch_utc)) {
     setup_ = ReadMaintenanceSetup(sc);
     ConfigReader r = NodeConfig(spec, sc);
     for (const char* k : {"planner", "cycle_days", "maintenance"}) r.Has(k);   // read by ReadMaintenanceSetup
@@ -43,7 +43,7 @@ class GroundStationNode final : public Node {
   }
 
   void Initialize(const InitContext&) override {
-    const plant::CartesianState c = plant::ElementsToCartesian(setup_.initial, constants::kEgm96_Mu);
+    const astro::CartesianState c = astro::ElementsToCartesian(setup_.initial, constants::kEgm96_Mu);
     ref_ = ground::ReferenceOf(epoch_, {c.p_N, c.v_N, setup_.mass}, setup_.config);
     spdlog::info("ground: planner '{}', cycle {:.1f} days, h_pi band [{:.0f}, {:.0f}] km, |RAAN-drift deviation| <= {:.2f} deg, "
                  "nominal drift {:.5f} deg/day",
@@ -115,7 +115,7 @@ class GroundStationNode final : public Node {
   void Relay(const msg::Telecommand& in) {
     msg::Telecommand tc = in;
     spdlog::info("ground: relaying operator telecommand #{} ({}) from '{}' for t = {:.1f} s", tc.sequence_number(),
-                 fsw::TcName(static_cast<int32_t>(tc.command())), in.header().source_node().to_string(),
+                 link::TcName(static_cast<int32_t>(tc.command())), in.header().source_node().to_string(),
                  tc.exec_time_ns() * 1e-9);
     tc_out_->Write(tc);
     ++relayed_;
@@ -130,10 +130,10 @@ class GroundStationNode final : public Node {
       spdlog::warn("ground: no orbit telemetry yet at t = {:.0f} s: cycle not planned", ctx.t());
       return;
     }
-    plant::OrbitState s = orbit_;
+    astro::OrbitState s = orbit_;
     if (orbit_t_ns_ != ctx.t_ns) {
       // The latest downlinked orbit is older than now: predicted to now.
-      plant::OrbitPropagator prop(setup_.config.forces, epoch_, s, {}, orbit_t_ns_ * 1e-9, false);
+      astro::OrbitPropagator prop(setup_.config.forces, epoch_, s, {}, orbit_t_ns_ * 1e-9, false);
       prop.PropagateTo(ctx.t());
       s = prop.state();
     }
@@ -179,13 +179,13 @@ class GroundStationNode final : public Node {
                  burns.size(), dv, propellant, frames.size());
   }
 
-  plant::Epoch epoch_;
+  astro::Epoch epoch_;
   MaintenanceSetup setup_;
   ground::MaintenanceReference ref_;
   int64_t contact_ns_ = 0;
   int64_t next_cycle_ns_ = 0;
   uint32_t next_sequence_ = 1;
-  plant::OrbitState orbit_;
+  astro::OrbitState orbit_;
   int64_t orbit_t_ns_ = 0;
   bool have_orbit_ = false;
   uint64_t plans_ = 0, planned_burns_ = 0, sent_ = 0, relayed_ = 0, acked_ = 0, nacked_ = 0, executed_ = 0,

@@ -19,9 +19,9 @@
 #include "satsim/ground/sun_arcs.h"
 #include "satsim/nodes/registry.h"
 #include "satsim/runtime/files.h"
-#include "satsim/plant/constants.h"
-#include "satsim/plant/ephemeris.h"
-#include "satsim/plant/kepler.h"
+#include "satsim/astro/constants.h"
+#include "satsim/astro/ephemeris.h"
+#include "satsim/astro/kepler.h"
 #include "satsim/runtime/topics.h"
 
 namespace satsim::nodes {
@@ -31,7 +31,7 @@ using Eigen::Vector3d;
 
 namespace {
 
-constexpr double kDeg = constants::kDegToRad;
+using constants::kDeg;
 
 struct Revolution {
   ground::OrbitSample sample;
@@ -46,7 +46,7 @@ struct ExecutedBurn {
 class MaintenanceEvaluatorNode final : public Node {
  public:
   MaintenanceEvaluatorNode(const NodeSpec& spec, const Scenario& sc)
-      : Node(spec.name, sc.spacecraft_id), epoch_(plant::Epoch::FromIsoUtc(sc.epoch_utc)), duration_ns_(sc.duration_ns) {
+      : Node(spec.name, sc.spacecraft_id), epoch_(astro::Epoch::FromIsoUtc(sc.epoch_utc)), duration_ns_(sc.duration_ns) {
     setup_ = ReadMaintenanceSetup(sc);
     ConfigReader r = NodeConfig(spec, sc);
     compare_ = r.Bool("compare_with_library", true);
@@ -60,7 +60,7 @@ class MaintenanceEvaluatorNode final : public Node {
 
   void Initialize(const InitContext& init) override {
     out_dir_ = init.out_dir;
-    const plant::CartesianState c = plant::ElementsToCartesian(setup_.initial, constants::kEgm96_Mu);
+    const astro::CartesianState c = astro::ElementsToCartesian(setup_.initial, constants::kEgm96_Mu);
     start_ = {c.p_N, c.v_N, setup_.mass};
     ref_ = ground::ReferenceOf(epoch_, start_, setup_.config);
     if (out_dir_.empty()) return;
@@ -97,7 +97,7 @@ class MaintenanceEvaluatorNode final : public Node {
     }
     for (const auto& e : events_->samples()) {
       if (e.kind() != msg::EVENT_ASCENDING_NODE) continue;
-      plant::OrbitEventRecord rec{plant::OrbitEventKind::kAscendingNode, e.event_time_ns() * 1e-9,
+      astro::OrbitEventRecord rec{astro::OrbitEventKind::kAscendingNode, e.event_time_ns() * 1e-9,
                                   {Vector3d(e.p_NB_N().data()), Vector3d(e.v_NB_N().data()), e.mass()}};
       AddRevolution(rec, e.event_time_ns());
     }
@@ -173,11 +173,11 @@ class MaintenanceEvaluatorNode final : public Node {
   }
 
  private:
-  void AddRevolution(const plant::OrbitEventRecord& rec, int64_t t_ns) {
+  void AddRevolution(const astro::OrbitEventRecord& rec, int64_t t_ns) {
     Revolution r;
     r.sample = ground::NodeSample(rec, ref_);
-    const Vector3d u_sun_N = plant::SunPositionN(epoch_, t_ns).normalized();
-    const plant::OrbitalElements& el = r.sample.el;
+    const Vector3d u_sun_N = astro::SunPositionN(epoch_, t_ns).normalized();
+    const astro::OrbitalElements& el = r.sample.el;
     const ground::SunAngles sun = ground::SunAnglesOf(
         ground::SunInOrbitPlaneFrame(u_sun_N, el.raan, el.inclination, el.arg_perigee));
     const auto& w = setup_.config.windows;
@@ -198,12 +198,12 @@ class MaintenanceEvaluatorNode final : public Node {
     f.Close();
   }
 
-  plant::Epoch epoch_;
+  astro::Epoch epoch_;
   int64_t duration_ns_;
   MaintenanceSetup setup_;
   bool compare_ = true;
   std::string out_dir_;
-  plant::OrbitState start_;
+  astro::OrbitState start_;
   ground::MaintenanceReference ref_;
   runtime::OutputFile csv_;
   std::vector<Revolution> revolutions_;

@@ -2,14 +2,14 @@
 // maintenance evaluator and `satsim-ground maintain/plan`, so that they all plan the same way.
 #include "satsim/nodes/registry.h"
 
-#include "satsim/plant/constants.h"
+#include "satsim/astro/constants.h"
 
 namespace satsim::nodes {
 
 using namespace satsim::runtime;
 
 MaintenanceSetup ReadMaintenanceSetup(const Scenario& sc) {
-  constexpr double kDeg = constants::kDegToRad;
+  using constants::kDeg;
   MaintenanceSetup m;
   ground::MaintenanceConfig& c = m.config;
   // The nodes as the scenario file lists them: a replayed scenario (`satsim plot`) has the plant, the

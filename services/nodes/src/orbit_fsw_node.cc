@@ -9,8 +9,9 @@
 #include "maintenance_nodes.h"
 #include "satsim/fsw/orbit_executive.h"
 #include "satsim/nodes/registry.h"
-#include "satsim/plant/constants.h"
-#include "satsim/plant/epoch.h"
+#include "satsim/astro/constants.h"
+#include "satsim/astro/frames.h"
+#include "satsim/astro/epoch.h"
 #include "satsim/runtime/topics.h"
 
 namespace satsim::nodes {
@@ -23,7 +24,7 @@ namespace {
 class OrbitFswNode final : public Node {
  public:
   OrbitFswNode(const NodeSpec& spec, const Scenario& sc)
-      : Node(spec.name, sc.spacecraft_id), epoch_(plant::Epoch::FromIsoUtc(sc.epoch_utc)) {
+      : Node(spec.name, sc.spacecraft_id), epoch_(astro::Epoch::FromIsoUtc(sc.epoch_utc)) {
     ConfigReader r = NodeConfig(spec, sc);
     telemetry_ns_ = static_cast<int64_t>(std::llround(r.Number("telemetry_period_s", 1.0, 86400.0, 3600.0) * 1e9));
     fsw::ExecutiveConfig c;
@@ -50,11 +51,10 @@ class OrbitFswNode final : public Node {
     bool fix_valid = false;
     const msg::GnssMeasurement* g = gnss_->latest();
     if (g && g->fix_time_ns() == ctx.t_ns && g->valid()) {
-      const double gmst = epoch_.Gmst(ctx.t_ns);
-      const Eigen::Quaterniond q_NE(Eigen::AngleAxisd(gmst, Vector3d::UnitZ()));
-      const Vector3d w_NE_N(0, 0, constants::kIers2010_EarthRate);
-      p_N_ = q_NE * Vector3d(g->p_EB_E().data());
-      v_N_ = q_NE * Vector3d(g->v_EB_E().data()) + w_NE_N.cross(p_N_);
+      const auto pv = astro::EarthFixedToInertial(epoch_.Gmst(ctx.t_ns), Vector3d(g->p_EB_E().data()),
+                                                  Vector3d(g->v_EB_E().data()));
+      p_N_ = pv.p_NB_N;
+      v_N_ = pv.v_NB_N;
       fix_valid = true;
     }
     bool report = ctx.t_ns >= next_telemetry_ns_;
@@ -166,7 +166,7 @@ class OrbitFswNode final : public Node {
     telemetry_out_->Write(t);
   }
 
-  plant::Epoch epoch_;
+  astro::Epoch epoch_;
   int64_t telemetry_ns_ = 0;
   int64_t next_telemetry_ns_ = 0;
   fsw::OrbitExecutive exec_;

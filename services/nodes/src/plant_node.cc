@@ -8,19 +8,19 @@
 
 #include "satsim/nodes/registry.h"
 #include "satsim/runtime/files.h"
-#include "satsim/plant/constants.h"
-#include "satsim/plant/ephemeris.h"
-#include "satsim/plant/kepler.h"
+#include "satsim/astro/constants.h"
+#include "satsim/astro/ephemeris.h"
+#include "satsim/astro/kepler.h"
 #include "satsim/plant/spacecraft_plant.h"
 #include "satsim/runtime/topics.h"
 
 namespace satsim::nodes {
 
 using namespace satsim::runtime;
-using plant::Vec3;
+using astro::Vec3;
 
-plant::OrbitalElements ReadOrbitElements(const ConfigReader& orbit) {
-  plant::OrbitalElements el{};
+astro::OrbitalElements ReadOrbitElements(const ConfigReader& orbit) {
+  astro::OrbitalElements el{};
   // altitude_km (circular orbits) or semi_major_axis_km
   if (orbit.Has("semi_major_axis_km") && orbit.Has("altitude_km")) {
     orbit.Fail("altitude_km", "and semi_major_axis_km both given: give one");
@@ -40,7 +40,7 @@ namespace {
 
 class PlantNode final : public Node {
  public:
-  PlantNode(const NodeSpec& spec, const Scenario& sc) : Node(spec.name, sc.spacecraft_id), epoch_(plant::Epoch::FromIsoUtc(sc.epoch_utc)) {
+  PlantNode(const NodeSpec& spec, const Scenario& sc) : Node(spec.name, sc.spacecraft_id), epoch_(astro::Epoch::FromIsoUtc(sc.epoch_utc)) {
     ConfigReader r = NodeConfig(spec, sc);
     max_step_ns_ = static_cast<int64_t>(std::llround(r.Number("max_step_s", 1e-3, 86400.0, 60.0) * 1e9));
     mass_ = r.Number("mass_kg", 1e-3, 1e7, 1000.0);
@@ -63,7 +63,7 @@ class PlantNode final : public Node {
     }
     if (given > 1) att.Fail(key, "give one initial attitude: q_NB, q_OB, q_LB or q_SB");
     const auto q = given ? att.Numbers(key, 4, -1.0, 1.0) : std::vector<double>{1, 0, 0, 0};
-    q_NB0_ = plant::Quat(q[0], q[1], q[2], q[3]);
+    q_NB0_ = astro::Quat(q[0], q[1], q[2], q[3]);
     if (std::abs(q_NB0_.norm() - 1.0) > 1e-6) att.Fail(key, "must be a unit quaternion (scalar first)");
     attitude_reference_ = key == "q_OB" ? "orbital" : key == "q_LB" ? "lvlh" : key == "q_SB" ? "sun_target" : "inertial";
     w_NB_B0_ = att.Vector3("w_NB_B_degps", -360.0, 360.0, Vec3::Zero()) * constants::kDegToRad;
@@ -81,7 +81,7 @@ class PlantNode final : public Node {
       config_.cmgs.h0 = cmgs.Number("h0_Nms", 0, 1e5);
       const std::string layout = cmgs.Choice("layout", {"two_pair_coplanar"}, "two_pair_coplanar");
       // Paper 001: units 1, 2 with gimbal axes along body x, units 3, 4 along body y.
-      plant::Mat3 c12, c34;
+      astro::Mat3 c12, c34;
       c12 << 1, 0, 0, 0, 0, -1, 0, 1, 0;
       c34 << 0, 0, -1, 1, 0, 0, 0, -1, 0;
       config_.cmgs.C_BG = {c12, c12, c34, c34};
@@ -103,8 +103,8 @@ class PlantNode final : public Node {
     config_.orbit.srp_area = forces.Number("srp_area_m2", 1e-6, 1e4, 1.0);
     config_.orbit.reflectivity = forces.Number("reflectivity", 0.0, 2.0, 1.3);
     config_.orbit.shadow = forces.Choice("shadow", {"cylindrical", "conical"}, "conical") == "conical"
-                               ? plant::ShadowModel::kConical
-                               : plant::ShadowModel::kCylindrical;
+                               ? astro::ShadowModel::kConical
+                               : astro::ShadowModel::kCylindrical;
     config_.field = forces.Choice("magnetic_field", {"dipole", "igrf13"}, "dipole") == "igrf13"
                         ? plant::MagneticFieldModel::kIgrf13
                         : plant::MagneticFieldModel::kTiltedDipole;
@@ -132,7 +132,7 @@ class PlantNode final : public Node {
   }
 
   void Initialize(const InitContext& init) override {
-    const plant::CartesianState s = plant::ElementsToCartesian(elements_, constants::kEgm96_Mu);
+    const astro::CartesianState s = astro::ElementsToCartesian(elements_, constants::kEgm96_Mu);
     plant::SpacecraftState s0;
     s0.p_NB_N = s.p_N;
     s0.v_NB_N = s.v_N;
@@ -178,7 +178,7 @@ class PlantNode final : public Node {
       // Ideal attitude (docs/plant.md): the body takes the commanded attitude and rate from the step the
       // command was written at; without a command it keeps the initial attitude.
       for (const auto& a : attitude_->samples()) {
-        const plant::Quat q(a.q_NB()[0], a.q_NB()[1], a.q_NB()[2], a.q_NB()[3]);
+        const astro::Quat q(a.q_NB()[0], a.q_NB()[1], a.q_NB()[2], a.q_NB()[3]);
         if (!std::isfinite(q.norm()) || std::abs(q.norm() - 1.0) > 1e-6) {
           throw std::invalid_argument("attitude command from '" + a.header().source_node().to_string() +
                                       "': q_NB is not a unit quaternion (|q| = " + std::to_string(q.norm()) + ")");
@@ -191,8 +191,8 @@ class PlantNode final : public Node {
     const plant::SpacecraftState& s = plant_->state();
     for (const auto& ev : plant_->TakeEvents()) {
       msg::OrbitEvent oe;
-      oe.kind(ev.kind == plant::OrbitEventKind::kAscendingNode ? msg::EVENT_ASCENDING_NODE
-              : ev.kind == plant::OrbitEventKind::kEclipseEntry ? msg::EVENT_ECLIPSE_ENTRY
+      oe.kind(ev.kind == astro::OrbitEventKind::kAscendingNode ? msg::EVENT_ASCENDING_NODE
+              : ev.kind == astro::OrbitEventKind::kEclipseEntry ? msg::EVENT_ECLIPSE_ENTRY
                                                                  : msg::EVENT_ECLIPSE_EXIT);
       oe.event_time_ns(static_cast<int64_t>(std::llround(ev.t * 1e9)));
       for (int i = 0; i < 3; ++i) {
@@ -210,7 +210,7 @@ class PlantNode final : public Node {
       t.v_NB_N()[i] = s.v_NB_N[i];
       t.w_NB_B()[i] = s.w_NB_B[i];
     }
-    plant::QuatToArray(s.q_NB, t.q_NB().data());
+    astro::QuatToArray(s.q_NB, t.q_NB().data());
     t.mass(s.mass);
     t.panel_angle(s.panel_angle);
     t.panel_rate(inputs_.panel_rate);
@@ -266,10 +266,10 @@ class PlantNode final : public Node {
  private:
   // q_NB from the configured q and its reference: inertial N; orbital O (paper 000: o2 radial, o3 = -n);
   // sun_target S (paper 000, eq. 3: s2 to the Sun, s3 = s x n / |s x n|) at the epoch.
-  plant::Quat InitialAttitude(const Vec3& p_N, const Vec3& v_N) const {
+  astro::Quat InitialAttitude(const Vec3& p_N, const Vec3& v_N) const {
     if (attitude_reference_ == "inertial") return q_NB0_;
     const Vec3 n = p_N.cross(v_N).normalized();
-    plant::Mat3 R;
+    astro::Mat3 R;
     if (attitude_reference_ == "lvlh") {   // paper 001's L: z radial, y orbit normal, x = y x z
       const Vec3 z = p_N.normalized();
       R.col(0) = n.cross(z);
@@ -281,22 +281,22 @@ class PlantNode final : public Node {
       R.col(1) = o2;
       R.col(2) = o3;
     } else {
-      const Vec3 s2 = plant::SunPositionN(epoch_, 0).normalized();
+      const Vec3 s2 = astro::SunPositionN(epoch_, 0).normalized();
       const Vec3 s3 = s2.cross(n).normalized();
       R.col(0) = s2.cross(s3);
       R.col(1) = s2;
       R.col(2) = s3;
     }
-    return (plant::Quat(R) * q_NB0_).normalized();
+    return (astro::Quat(R) * q_NB0_).normalized();
   }
 
-  plant::Epoch epoch_;
+  astro::Epoch epoch_;
   std::string attitude_reference_ = "inertial";
   plant::SpacecraftPlantConfig config_;
   plant::SpacecraftInputs inputs_;
   double mass_ = 1000;
-  plant::OrbitalElements elements_{};
-  plant::Quat q_NB0_;
+  astro::OrbitalElements elements_{};
+  astro::Quat q_NB0_;
   Vec3 w_NB_B0_;
   int64_t max_step_ns_;
   bool write_truth_ = true;

@@ -12,7 +12,7 @@
 #include "safe_mode_nodes.h"
 #include "satsim/nodes/registry.h"
 #include "satsim/runtime/files.h"
-#include "satsim/plant/constants.h"
+#include "satsim/astro/constants.h"
 #include "satsim/runtime/topics.h"
 
 namespace satsim::nodes {
@@ -22,7 +22,7 @@ using Eigen::Vector3d;
 
 namespace {
 
-constexpr double kDeg = constants::kDegToRad;
+using constants::kDeg;
 
 class SafeModeEvaluatorNode final : public Node {
  public:

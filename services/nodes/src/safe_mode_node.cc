@@ -7,7 +7,7 @@
 #include "safe_mode_nodes.h"
 #include "satsim/fsw/safe_mode.h"
 #include "satsim/nodes/registry.h"
-#include "satsim/plant/constants.h"
+#include "satsim/astro/constants.h"
 #include "satsim/runtime/topics.h"
 
 namespace satsim::nodes {
@@ -17,7 +17,7 @@ using Eigen::Vector3d;
 
 namespace {
 
-constexpr double kDeg = constants::kDegToRad;
+using constants::kDeg;
 
 msg::FswMode ModeOf(fsw::SafeStage s) {
   switch (s) {

@@ -33,6 +33,7 @@
 #include <thread>
 #include <vector>
 
+#include "dds_tap.h"
 #include "satsim/runtime/message_traits.h"
 #include "satsim/runtime/topics.h"
 
@@ -154,19 +155,18 @@ std::string PrefixHex(const uint8_t* p) {
   return buf;
 }
 
-DataWriterQos WriterQos(QosKind kind, bool paced) {
-  DataWriterQos q = DATAWRITER_QOS_DEFAULT;
+// The QoS of every topic by its kind (docs/runtime.md "QoS"), one rule for writers and readers: reliable,
+// volatile, keep-all; paced data best effort, keep-last 4; state transient-local, keep-last 1.
+template <class Qos>
+void ApplyKind(Qos& q, QosKind kind, bool paced) {
   if (DataSharingOff()) q.data_sharing().off();
   q.reliability().kind = RELIABLE_RELIABILITY_QOS;
-  q.reliability().max_blocking_time = eprosima::fastrtps::Duration_t(30, 0);
   q.durability().kind = VOLATILE_DURABILITY_QOS;
   q.history().kind = KEEP_ALL_HISTORY_QOS;
   q.resource_limits().max_samples = 200000;
   q.resource_limits().allocated_samples = 64;
   q.resource_limits().max_instances = 4;
   q.resource_limits().max_samples_per_instance = 50000;
-  // Synchronous publication: the sample is on the wire when write() returns (lowest latency).
-  q.publish_mode().kind = SYNCHRONOUS_PUBLISH_MODE;
   if (kind == QosKind::kData && paced) {
     q.reliability().kind = BEST_EFFORT_RELIABILITY_QOS;
     q.history().kind = KEEP_LAST_HISTORY_QOS;
@@ -177,174 +177,24 @@ DataWriterQos WriterQos(QosKind kind, bool paced) {
     q.history().kind = KEEP_LAST_HISTORY_QOS;
     q.history().depth = 1;
   }
+}
+
+DataWriterQos WriterQos(QosKind kind, bool paced) {
+  DataWriterQos q = DATAWRITER_QOS_DEFAULT;
+  ApplyKind(q, kind, paced);
+  q.reliability().max_blocking_time = eprosima::fastrtps::Duration_t(30, 0);
+  // Synchronous publication: the sample is on the wire when write() returns (lowest latency).
+  q.publish_mode().kind = SYNCHRONOUS_PUBLISH_MODE;
   return q;
 }
 
 DataReaderQos ReaderQos(QosKind kind, bool paced) {
   DataReaderQos q = DATAREADER_QOS_DEFAULT;
-  if (DataSharingOff()) q.data_sharing().off();
-  q.reliability().kind = RELIABLE_RELIABILITY_QOS;
-  q.durability().kind = VOLATILE_DURABILITY_QOS;
-  q.history().kind = KEEP_ALL_HISTORY_QOS;
-  q.resource_limits().max_samples = 200000;
-  q.resource_limits().allocated_samples = 64;
-  q.resource_limits().max_instances = 4;
-  q.resource_limits().max_samples_per_instance = 50000;
-  if (kind == QosKind::kData && paced) {
-    q.reliability().kind = BEST_EFFORT_RELIABILITY_QOS;
-    q.history().kind = KEEP_LAST_HISTORY_QOS;
-    q.history().depth = 4;
-  }
-  if (kind == QosKind::kState) {
-    q.durability().kind = TRANSIENT_LOCAL_DURABILITY_QOS;
-    q.history().kind = KEEP_LAST_HISTORY_QOS;
-    q.history().depth = 1;
-  }
+  ApplyKind(q, kind, paced);
   return q;
 }
 
 }  // namespace
-
-// The recording tap of a node process (DdsOptions::tap_process): the writers hand it a copy of each sample
-// as serialized; a thread of its own writes what has gathered as one TapBatch every period.
-class DdsBus::Tap {
- public:
-  Tap(std::unique_ptr<BusWriter> writer, std::string process, double period_s)
-      : writer_(std::move(writer)), process_(std::move(process)),
-        period_(std::chrono::duration_cast<std::chrono::steady_clock::duration>(std::chrono::duration<double>(period_s))),
-        thread_([this] { Loop(); }) {}
-  ~Tap() { Finish(1.0); }
-
-  // A tapped writer's topic: its index in the batches' topic lists (a topic two writers share is listed once).
-  uint16_t AddTopic(const std::string& topic, const char* type_name, QosKind qos) {
-    std::lock_guard<std::mutex> lock(mutex_);
-    auto it = std::find_if(topics_.begin(), topics_.end(), [&](const msg::TapTopic& t) { return t.topic() == topic; });
-    const auto index = static_cast<uint16_t>(it - topics_.begin());
-    if (it == topics_.end()) {
-      msg::TapTopic t;
-      t.topic(topic);
-      t.type_name(type_name);
-      t.qos(QosKindName(qos));
-      topics_.push_back(t);
-    }
-    return index;
-  }
-
-  // On the writer's thread, right after its write: the copy waits in memory for the next batch.
-  void Add(uint16_t topic_index, const uint8_t* cdr, uint32_t length) {
-    Captured c{topic_index, std::chrono::duration_cast<std::chrono::nanoseconds>(
-                           std::chrono::system_clock::now().time_since_epoch()).count(),
-               std::vector<uint8_t>(cdr, cdr + length)};
-    // As the readers get it: the RTPS layer pads a payload with zeros to a multiple of 4 bytes.
-    c.cdr.resize((length + 3u) & ~3u, 0);
-    std::lock_guard<std::mutex> lock(mutex_);
-    pending_.push_back(std::move(c));
-  }
-
-  // The final batch, then the recorder's acknowledgement of every batch.
-  bool Finish(double timeout_s) {
-    // A recorder still being discovered: give it the time to match, or the final batch reaches nobody.
-    const auto match_deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
-    const bool ever_matched = [this] {
-      std::lock_guard<std::mutex> lock(mutex_);
-      return matched_once_;
-    }();
-    // (Once matched, a recorder that has gone is not waited for.)
-    while (!ever_matched && writer_->matched() == 0 && std::chrono::steady_clock::now() < match_deadline) {
-      std::this_thread::sleep_for(std::chrono::milliseconds(10));
-    }
-    {
-      std::lock_guard<std::mutex> lock(mutex_);
-      if (finished_) return acknowledged_;
-      finished_ = true;
-    }
-    cv_.notify_all();
-    if (thread_.joinable()) thread_.join();
-    acknowledged_ = writer_->matched() == 0 || writer_->Flush(timeout_s);   // no recorder left: nothing to wait for
-    if (!acknowledged_) {
-      spdlog::warn("recording tap: the recorder has not acknowledged every batch of process '{}' within {:.0f} s "
-                   "(is satsim-record running?)", process_, timeout_s);
-    }
-    return acknowledged_;
-  }
-
- private:
-  struct Captured {
-    uint16_t topic;
-    int64_t wall_ns;
-    std::vector<uint8_t> cdr;
-  };
-
-  void Loop() {
-    std::unique_lock<std::mutex> lock(mutex_);
-    // (Not `while (!finished_)`: Finish may come while a batch is being shipped, and the final batch must
-    // still go out. The wait returns at once when it already has.)
-    while (true) {
-      cv_.wait_for(lock, period_, [this] { return finished_; });
-      const bool last = finished_;
-      // Samples written before the recorder has matched the tap (start-up) wait for it: a batch written
-      // to nobody would be lost.
-      // (Only until the first match: a recorder that ends later leaves the batches to nobody, and no
-      // process keeps a run's samples in memory.)
-      if (!last && !matched_once_) {
-        if (writer_->matched() == 0) continue;
-        matched_once_ = true;
-      }
-      std::vector<Captured> batch;
-      batch.swap(pending_);
-      lock.unlock();
-      if (!batch.empty() || last) Ship(batch, last);
-      lock.lock();
-      if (last) return;
-    }
-  }
-
-  void Ship(std::vector<Captured>& captured, bool last) {
-    msg::TapBatch b;
-    b.spacecraft_id(0);
-    b.header().source_node(process_);
-    b.batch_seq(batches_++);
-    b.first_sample(samples_);
-    b.last(last);
-    {
-      std::lock_guard<std::mutex> lock(mutex_);
-      b.topics(topics_);
-    }
-    b.samples().reserve(captured.size());
-    for (auto& c : captured) {
-      msg::TappedSample t;
-      t.topic(c.topic);
-      t.wall_ns(c.wall_ns);
-      t.cdr(std::move(c.cdr));
-      b.samples().push_back(std::move(t));
-    }
-    if (!b.samples().empty()) {
-      RawSample last_raw{b.samples().back().cdr()};
-      const SampleHeader h = RawHeader(last_raw);
-      b.header().sim_time_ns(h.sim_time_ns);
-      b.header().step(h.step);
-    }
-    samples_ += captured.size();
-    try {
-      writer_->Write(&b);
-    } catch (const std::exception& e) {
-      spdlog::error("recording tap of process '{}': {} ({} samples not recorded)", process_, e.what(), captured.size());
-    }
-  }
-
-  std::unique_ptr<BusWriter> writer_;
-  const std::string process_;
-  const std::chrono::steady_clock::duration period_;
-  std::mutex mutex_;
-  std::condition_variable cv_;
-  std::vector<Captured> pending_;
-  std::vector<msg::TapTopic> topics_;
-  bool finished_ = false;
-  bool matched_once_ = false;
-  bool acknowledged_ = true;
-  uint64_t batches_ = 0, samples_ = 0;
-  std::thread thread_;   // last: starts once the rest is built
-};
 
 // Participant discovery: what every other participant on the domain says of itself (USER_DATA).
 class DdsBus::Watcher final : public DomainParticipantListener {

@@ -9,7 +9,7 @@
 #include <map>
 #include <set>
 
-#include "satsim/plant/epoch.h"
+#include "satsim/astro/epoch.h"
 
 namespace satsim::runtime {
 namespace {
@@ -104,7 +104,7 @@ Scenario LoadScenario(const std::string& path) {
   s.description = sc.String("description", "");
   s.epoch_utc = sc.String("epoch_utc");
   try {
-    plant::Epoch::FromIsoUtc(s.epoch_utc);
+    astro::Epoch::FromIsoUtc(s.epoch_utc);
   } catch (const std::invalid_argument& e) {
     sc.Fail("epoch_utc", std::string("is not valid: ") + e.what());
   }

@@ -11,11 +11,12 @@
 
 #include <algorithm>
 
+#include "satsim/astro/constants.h"
 #include "satsim/devices/health.h"
 
 namespace satsim::devices {
 
-inline constexpr double kStandardGravity = 9.80665;   // [m/s^2] for specific impulse
+using constants::kStandardGravity;   // [m/s^2] g0, for specific impulse
 
 struct ThrusterConfig {
   double thrust = 0.1;                 // [N]

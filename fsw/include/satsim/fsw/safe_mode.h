@@ -12,7 +12,7 @@
 
 #include "satsim/fsw/attitude_math.h"
 #include "satsim/fsw/magnetic_control.h"
-#include "satsim/plant/epoch.h"
+#include "satsim/astro/epoch.h"
 
 namespace satsim::fsw {
 
@@ -106,7 +106,7 @@ class SafeMode {
   Quat TargetNow(const Eigen::Vector3d& s_N) const;
 
   SafeModeConfig c_;
-  plant::Epoch epoch_;
+  astro::Epoch epoch_;
   DigitalLaw law_;
   SafeModeStatus status_;
   // navigation

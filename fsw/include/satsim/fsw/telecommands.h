@@ -28,23 +28,15 @@
 #include <string>
 #include <vector>
 
+#include "satsim/link/telecommand_frame.h"
+
 namespace satsim::fsw {
 
-enum class TcCommand : int32_t {
-  kNoop = 0, kSetMode = 1, kSetAttitude = 2, kBurnAttitude = 3, kThrusterOn = 4, kThrusterOff = 5, kDeviceFailure = 6
-};
-
-struct TcFrame {
-  uint32_t sequence_number = 0;
-  int32_t command = 0;
-  int64_t exec_time_ns = 0;
-  std::vector<double> args;
-  uint32_t crc32 = 0;
-};
-
-// The CRC-32 a frame must carry.
-uint32_t TelecommandCrc32(const TcFrame& f);
-const char* TcName(int32_t command);   // "THRUSTER_ON", ... or "UNKNOWN"
+// The frame and the dictionary's ids: the wire format shared with the ground (link/).
+using link::TcCommand;
+using link::TcFrame;
+using link::TcName;
+using link::TelecommandCrc32;
 
 struct TcVerdict {
   bool accepted = false;

@@ -9,9 +9,9 @@
 #include <vector>
 
 #include "satsim/ground/sun_arcs.h"
-#include "satsim/plant/epoch.h"
-#include "satsim/plant/kepler.h"
-#include "satsim/plant/orbit_propagator.h"
+#include "satsim/astro/epoch.h"
+#include "satsim/astro/kepler.h"
+#include "satsim/astro/orbit_propagator.h"
 
 namespace satsim::ground {
 
@@ -24,7 +24,7 @@ struct AllowedSeriesOptions {
   double years = 7.0;
   SunLimits limits;
   CorrectionWindows windows;
-  plant::OrbitForces forces{6, true, true};   // J2..J6 + Sun + Moon
+  astro::OrbitForces forces{6, true, true};   // J2..J6 + Sun + Moon
   double mass = 1500.0;                       // [kg] (gravity only: no effect on the orbit)
 };
 
@@ -50,10 +50,10 @@ struct AllowedSeries {
 };
 
 // [rad/s] the first-order J2 drift of the ascending node: -3/2 n J2 (R/p)^2 cos i.
-double J2NodeRate(const plant::OrbitalElements& el);
+double J2NodeRate(const astro::OrbitalElements& el);
 
 // progress(done_fraction) is called now and then.
-AllowedSeries AllowedOrbitSeries(const plant::Epoch& epoch, const plant::OrbitalElements& initial,
+AllowedSeries AllowedOrbitSeries(const astro::Epoch& epoch, const astro::OrbitalElements& initial,
                                  const AllowedSeriesOptions& options,
                                  const std::function<void(double)>& progress = nullptr);
 

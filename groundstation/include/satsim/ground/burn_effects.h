@@ -12,7 +12,7 @@
 // paper corrects h_pi near the apogee and compensates the period near the perigee.
 #pragma once
 
-#include "satsim/plant/kepler.h"
+#include "satsim/astro/kepler.h"
 
 namespace satsim::ground {
 
@@ -23,7 +23,7 @@ struct ImpulseEffect {
   double dperiod = 0;   // [s]
 };
 
-ImpulseEffect TransversalImpulseEffect(const plant::OrbitalElements& el, double true_anomaly, double dv_T, double mu);
+ImpulseEffect TransversalImpulseEffect(const astro::OrbitalElements& el, double true_anomaly, double dv_T, double mu);
 
 struct BurnCost {
   double duration = 0;     // [s] at constant thrust

@@ -1,5 +1,5 @@
 // The plan file of `satsim-ground plan` / `uplink` (docs/ground.md), read as untrusted input: every field
-// of every telecommand has the exact JSON type and range of the on-board frame (fsw/telecommands.h,
+// of every telecommand has the exact JSON type and range of the on-board frame (link/telecommand_frame.h,
 // idl/satsim.idl), or the whole plan is refused with the telecommand's index and the field named:
 //   telecommands[1].sequence_number = -1: must be an integer in 1..4294967295
 // Nothing is converted silently (no -1 -> 4294967295, 1.9 -> 1, 2^32 -> 0).
@@ -9,7 +9,7 @@
 #include <string>
 #include <vector>
 
-#include "satsim/fsw/telecommands.h"
+#include "satsim/link/telecommand_frame.h"
 
 namespace satsim::ground {
 
@@ -25,7 +25,7 @@ constexpr size_t kMaxPlanTelecommands = 10000;
 
 struct PlanFile {
   std::string scenario_file;   // "" if the plan names none
-  std::vector<fsw::TcFrame> telecommands;
+  std::vector<link::TcFrame> telecommands;
 };
 
 // Parses and checks a plan's text (`what` names it in errors: the file's path). Throws PlanError.

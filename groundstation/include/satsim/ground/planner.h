@@ -20,8 +20,8 @@
 
 #include "satsim/ground/sun_arcs.h"
 #include "satsim/ground/allowed_orbits.h"
-#include "satsim/plant/epoch.h"
-#include "satsim/plant/orbit_propagator.h"
+#include "satsim/astro/epoch.h"
+#include "satsim/astro/orbit_propagator.h"
 
 namespace satsim::ground {
 
@@ -40,7 +40,7 @@ struct MaintenanceConfig {
   double limit_margin = 0.5 * M_PI / 180;         // [rad] the planner keeps this far inside the Sun limits
                                                    // (the geometry moves during a burn of hours)
   CorrectionWindows windows;
-  plant::OrbitForces forces{6, true, true};
+  astro::OrbitForces forces{6, true, true};
 };
 
 struct PlannedBurn {
@@ -55,7 +55,7 @@ struct PlannedBurn {
 
 struct OrbitSample {
   double t = 0;              // [s] ascending node
-  plant::OrbitalElements el;
+  astro::OrbitalElements el;
   double hp_km = 0, raan_dev_deg = 0;
   std::string apogee_attitudes, perigee_attitudes;
   double t_apogee = 0, t_next_perigee = 0;   // [s] of this revolution
@@ -77,10 +77,10 @@ struct MaintenanceReference {
   double t_ref = 0;      // [s]
   double rate = 0;       // [rad/s]
 };
-MaintenanceReference ReferenceOf(const plant::Epoch& epoch, const plant::OrbitState& start, const MaintenanceConfig& cfg);
+MaintenanceReference ReferenceOf(const astro::Epoch& epoch, const astro::OrbitState& start, const MaintenanceConfig& cfg);
 
 // A revolution's sample at its ascending node: osculating elements, h_pi, RAAN-drift deviation.
-OrbitSample NodeSample(const plant::OrbitEventRecord& node, const MaintenanceReference& ref);
+OrbitSample NodeSample(const astro::OrbitEventRecord& node, const MaintenanceReference& ref);
 
 // The bounds over a series of revolutions.
 struct BoundsSummary {
@@ -90,21 +90,21 @@ struct BoundsSummary {
 BoundsSummary SummarizeBounds(const std::vector<OrbitSample>& orbits, const MaintenanceConfig& cfg);
 
 // The per-revolution prediction from a state at t0 (burns already in `burns` are executed on the way).
-std::vector<OrbitSample> PredictOrbits(const plant::Epoch& epoch, const plant::OrbitState& state, double t0, double t1,
+std::vector<OrbitSample> PredictOrbits(const astro::Epoch& epoch, const astro::OrbitState& state, double t0, double t1,
                                        const MaintenanceConfig& cfg, double nominal_raan_rate, double raan_ref,
                                        double t_ref, const std::vector<PlannedBurn>& burns = {});
 
 // Executes a burn on a propagator: thrust along +-t re-aimed every `aim_step`, with the mass flow.
-void ExecuteBurn(plant::OrbitPropagator& prop, const PlannedBurn& b, double thrust, double isp, double aim_step = 60);
+void ExecuteBurn(astro::OrbitPropagator& prop, const PlannedBurn& b, double thrust, double isp, double aim_step = 60);
 
 // Plans the burns of one cycle [t0, t0 + horizon] from the state at t0. raan_ref/t_ref: the RAAN and time
 // the deviation is counted from (the start of the maintenance).
-std::vector<PlannedBurn> PlanCorrections(const plant::Epoch& epoch, const plant::OrbitState& state, double t0,
+std::vector<PlannedBurn> PlanCorrections(const astro::Epoch& epoch, const astro::OrbitState& state, double t0,
                                          const MaintenanceConfig& cfg, double nominal_raan_rate, double raan_ref,
                                          double t_ref, bool naive = false);
 
 // [s] time from true anomaly nu0 forward to nu1 on the Keplerian orbit el.
-double TimeBetweenTrueAnomalies(const plant::OrbitalElements& el, double nu0, double nu1, double mu);
+double TimeBetweenTrueAnomalies(const astro::OrbitalElements& el, double nu0, double nu1, double mu);
 
 }  // namespace satsim::ground
 
@@ -124,7 +124,7 @@ struct MaintenanceResult {
   double propellant = 0;               // [kg]
   double nominal_raan_rate = 0;        // [rad/s]
 };
-MaintenanceResult SimulateMaintenance(const plant::Epoch& epoch, const plant::OrbitalElements& initial, double mass,
+MaintenanceResult SimulateMaintenance(const astro::Epoch& epoch, const astro::OrbitalElements& initial, double mass,
                                       const MaintenanceConfig& cfg, double years, double cycle, bool plan, bool naive,
                                       const std::function<void(double)>& progress = nullptr);
 

@@ -1,4 +1,4 @@
-// A plan's burns as time-tagged telecommands (fsw/telecommands.h): for each burn BURN_ATTITUDE `settle`
+// A plan's burns as time-tagged telecommands (link/telecommand_frame.h): for each burn BURN_ATTITUDE `settle`
 // seconds before it, THRUSTER_ON [duration, sign] at its start, THRUSTER_OFF at its end; sequence numbers
 // from `first_sequence`, each frame with its CRC-32. No DDS.
 #pragma once
@@ -6,12 +6,12 @@
 #include <cstdint>
 #include <vector>
 
-#include "satsim/fsw/telecommands.h"
+#include "satsim/link/telecommand_frame.h"
 #include "satsim/ground/planner.h"
 
 namespace satsim::ground {
 
-std::vector<fsw::TcFrame> BurnsToTelecommands(const std::vector<PlannedBurn>& burns, uint32_t first_sequence,
+std::vector<link::TcFrame> BurnsToTelecommands(const std::vector<PlannedBurn>& burns, uint32_t first_sequence,
                                               double settle = 600);
 // 1 = +Y, 2 = -Y, 3 = +Z, 4 = -Z (the TC's axis code) from the attitude's name; 0 if unknown.
 int AxisCode(const std::string& attitude);

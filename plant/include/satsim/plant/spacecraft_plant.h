@@ -22,13 +22,16 @@
 #include <cstdint>
 #include <vector>
 
-#include "satsim/plant/dipole_field.h"
-#include "satsim/plant/epoch.h"
-#include "satsim/plant/frames.h"
-#include "satsim/plant/ode.h"
-#include "satsim/plant/orbit_propagator.h"
+#include "satsim/astro/dipole_field.h"
+#include "satsim/astro/epoch.h"
+#include "satsim/astro/frames.h"
+#include "satsim/astro/ode.h"
+#include "satsim/astro/orbit_propagator.h"
 
 namespace satsim::plant {
+
+// The truth model is built on the shared models (frames, epoch, ephemerides, fields, the integrator).
+using namespace satsim::astro;
 
 struct PanelConfig {
   bool present = false;

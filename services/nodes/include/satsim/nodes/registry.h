@@ -5,7 +5,7 @@
 #include <string>
 #include <vector>
 
-#include "satsim/plant/kepler.h"
+#include "satsim/astro/kepler.h"
 #include "satsim/runtime/config.h"
 #include "satsim/runtime/node.h"
 #include "satsim/runtime/scenario.h"
@@ -28,7 +28,7 @@ runtime::ConfigReader NodeConfig(const runtime::NodeSpec& spec, const runtime::S
 // The initial orbit of a plant's `orbit:` mapping (docs/scenario.md): altitude_km or semi_major_axis_km,
 // eccentricity, inclination_deg, raan_deg, arg_perigee_deg, true_anomaly_deg. (The plant node and the
 // ground station's commands read it the same way.)
-plant::OrbitalElements ReadOrbitElements(const runtime::ConfigReader& orbit);
+astro::OrbitalElements ReadOrbitElements(const runtime::ConfigReader& orbit);
 
 }  // namespace satsim::nodes
 
@@ -47,7 +47,7 @@ struct MaintenanceSetup {
   double settle = 600;             // [s] BURN_ATTITUDE this long before each burn
   double mass = 1000;              // [kg] at the start (the plant's mass_kg)
   double propellant = 0;           // [kg] at the start (the thruster's propellant_kg)
-  plant::OrbitalElements initial{};   // the plant's initial orbit
+  astro::OrbitalElements initial{};   // the plant's initial orbit
 };
 MaintenanceSetup ReadMaintenanceSetup(const runtime::Scenario& scenario);
 

@@ -1,0 +1,196 @@
+// The host's private parts, shared by its sources (host.cc: the node runner and the run; host_startup.cc:
+// construction, endpoints, discovery and readiness; host_clock.cc: the lockstep clock's step; host_control.cc:
+// the control plane's sinks and who may speak in a run). Not a public header.
+#pragma once
+
+#include "satsim/runtime/host.h"
+
+#include <spdlog/spdlog.h>
+
+#include <algorithm>
+#include <atomic>
+#include <cstdlib>
+#include <cstring>
+#include <deque>
+#include <filesystem>
+#include <fstream>
+#include <thread>
+
+#include "satsim/runtime/files.h"
+#include "satsim/runtime/log.h"
+#include "satsim/runtime/topics.h"
+
+namespace satsim::runtime {
+namespace host_detail {
+
+// A wait of the step protocol in slices, so that a stop request (SIGTERM) is seen within 100 ms.
+template <class Lock, class TimePoint>
+void WaitSlice(std::condition_variable& cv, Lock& lock, TimePoint deadline) {
+  const auto slice_end = std::chrono::steady_clock::now() + std::chrono::milliseconds(100);
+  if (deadline < slice_end) cv.wait_until(lock, deadline);
+  else cv.wait_until(lock, slice_end);
+}
+
+// Logs a message from a node that the scenario does not know, once per name and place.
+void ReportUnknownSource(const std::string& source, const std::string& where, const std::string& file);
+
+}  // namespace host_detail
+
+struct Host::Entry {
+  std::string name;
+  std::string process;
+  int order = 0;
+  bool lookahead = false;
+  LossPolicy on_loss = LossPolicy::kHalt;
+  bool local = false;
+  Node* node = nullptr;
+};
+
+struct Host::DoneState {
+  int64_t last_step = -1;                 // latest StepDone received (steps arrive in order)
+  std::map<std::string, uint64_t> counts; // its cumulative per-topic counts
+  int64_t next_time_ns = 0;
+  bool ready = false;
+  bool failed = false;
+  bool lost = false;
+  std::string detail;
+  int64_t last_active = -1;               // the two latest steps at which the node was active
+  int64_t prev_active = -1;
+  uint64_t active_count = 0;              // steps at which it was active so far (incl. last_active)
+  Clock::time_point last_heard = Clock::now();
+};
+
+// Received clock messages, shared with the bus's delivery threads (guarded by the bus mutex).
+class Host::BeginSink final : public SampleSink {
+ public:
+  BeginSink(Bus& bus, Host& host) : bus_(bus), host_(host) {}
+  void OnSample(const void* s) override { OnSampleFrom(s, WriterId{}); }
+  void OnSampleFrom(const void* s, const WriterId& writer) override;
+  std::deque<msg::StepBegin> queue;
+
+ private:
+  uint64_t next_step_ = 0;
+  bool ended_ = false;
+  Bus& bus_;
+  Host& host_;
+};
+
+class Host::DoneSink final : public SampleSink {
+ public:
+  DoneSink(Bus& bus, Host& host) : bus_(bus), host_(host) {}
+  void OnSample(const void* s) override { OnSampleFrom(s, WriterId{}); }
+  void OnSampleFrom(const void* s, const WriterId& writer) override {
+    const auto& d = *static_cast<const msg::StepDone*>(s);
+    std::lock_guard<std::mutex> lock(bus_.mutex());
+    const std::string source = d.header().source_node().to_string();
+    auto it = states.find(source);
+    if (it == states.end()) {
+      host_.RefuseForeign(topics::kStepDone, writer, "a StepDone of '" + source + "', a node the scenario does not have");
+      return;
+    }
+    DoneState& st = it->second;
+    // Only the node's own process speaks for it; the clock too when it declares the node lost.
+    const std::string& process = host_.entries_[host_.IndexOf(source)].process;
+    std::string why;
+    if (!host_.WriterIsProcess(writer, process, &why) &&
+        !(d.state() == msg::NODE_LOST && host_.WriterIsProcess(writer, host_.clock_process_, nullptr))) {
+      host_.RefuseForeign(topics::kStepDone, writer, "a StepDone of node '" + source + "' from " + why);
+      return;
+    }
+    if ((d.state() == msg::NODE_OK || d.state() == msg::NODE_FAILED) && st.last_step >= 0 &&
+        static_cast<int64_t>(d.header().step()) <= st.last_step) {
+      host_.RefuseForeign(topics::kStepDone, writer, "a StepDone of node '" + source + "' for step " +
+                                                         std::to_string(d.header().step()) + ", already done");
+      return;
+    }
+    st.last_heard = Clock::now();
+    switch (d.state()) {
+      case msg::NODE_READY:
+        st.ready = true;
+        return;
+      case msg::NODE_LOST:
+        st.lost = true;
+        st.detail = d.detail();
+        return;
+      case msg::NODE_FAILED:
+        st.failed = true;
+        st.detail = d.detail();
+        break;
+      case msg::NODE_OK:
+        break;
+    }
+    st.last_step = static_cast<int64_t>(d.header().step());
+    st.next_time_ns = d.next_time_ns();
+    for (const auto& c : d.written()) st.counts[c.topic().to_string()] = c.count();
+  }
+  std::map<std::string, DoneState> states;
+
+ private:
+  Bus& bus_;
+  Host& host_;
+};
+
+
+// The recorders' READY: the clock starts the run only when every recorder has matched all its readers
+// (they are volatile: what is written before they match is lost to them).
+class Host::RecorderReadySink final : public SampleSink {
+ public:
+  explicit RecorderReadySink(Bus& bus) : bus_(bus) {}
+  void OnSample(const void* s) override {
+    const auto& d = *static_cast<const msg::StepDone*>(s);
+    std::lock_guard<std::mutex> lock(bus_.mutex());
+    if (d.state() == msg::NODE_READY) ready.insert(d.header().source_node().to_string() + "#" + d.detail().to_string());
+  }
+  std::set<std::string> ready;   // caller holds the bus mutex
+
+ private:
+  Bus& bus_;
+};
+
+// One reader per topic and process; fans samples out to every local input of that topic. A sample signed
+// with a node of the scenario must come from that node's process (a replay or another run's process in this
+// run's partition writes with the same node names): otherwise it is refused and counted.
+class Host::FanOut final : public SampleSink {
+ public:
+  FanOut(Host& host, std::string topic) : host_(host), topic_(std::move(topic)) {}
+  void OnSample(const void* s) override {
+    for (InputBase* in : inputs) in->OnSample(s);
+  }
+  void OnSampleFrom(const void* s, const WriterId& writer) override {
+    if (writer.known() && !Admitted(s, writer)) return;
+    OnSample(s);
+  }
+  std::vector<InputBase*> inputs;
+
+ private:
+  // Whether the writer may write for the sample's source node. The answer per writer and source is kept
+  // (a writer's participant does not change): one look-up per writer, not per sample.
+  bool Admitted(const void* s, const WriterId& writer) {
+    const SampleHeader h = inputs.front()->ops().header(s);
+    auto it = cache_.find(writer.guid);
+    if (it != cache_.end() && it->second.first == h.source_node) {
+      if (!it->second.second) {
+        std::lock_guard<std::mutex> lock(host_.bus_.mutex());
+        host_.RefuseForeign(topic_, writer, "");   // counted; logged the first time
+      }
+      return it->second.second;
+    }
+    const int p = host_.IndexOf(h.source_node);
+    bool ok = true;
+    std::string why;
+    // (A source the scenario does not know is the inputs' to judge: dropped and logged, or an external input.)
+    if (p >= 0) ok = host_.WriterIsProcess(writer, host_.entries_[p].process, &why);
+    if (!ok) {
+      std::lock_guard<std::mutex> lock(host_.bus_.mutex());
+      host_.RefuseForeign(topic_, writer, "a sample of node '" + h.source_node + "' from " + why);
+    }
+    cache_[writer.guid] = {h.source_node, ok};
+    return ok;
+  }
+  Host& host_;
+  std::string topic_;
+  std::map<std::array<uint8_t, 16>, std::pair<std::string, bool>> cache_;   // (DDS delivers one sample at a time per reader)
+};
+
+
+}  // namespace satsim::runtime

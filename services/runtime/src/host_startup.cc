@@ -1,0 +1,172 @@
+#include "host_internal.h"
+
+namespace satsim::runtime {
+
+using namespace host_detail;
+
+Host::Host(const Scenario& scenario, std::vector<std::unique_ptr<Node>> nodes, const std::set<std::string>& local,
+           Bus& bus, const HostOptions& options)
+    : scenario_(scenario), bus_(bus), options_(options), nodes_(std::move(nodes)) {
+  paced_ = scenario.mode == TimeMode::kPaced;
+  begin_sink_ = std::make_unique<BeginSink>(bus_, *this);
+  clock_name_ = scenario.ClockNode().name;
+  clock_process_ = scenario.ClockNode().process;
+  done_sink_ = std::make_unique<DoneSink>(bus_, *this);
+  for (size_t i = 0; i < nodes_.size(); ++i) {
+    const NodeSpec* spec = scenario.FindNode(nodes_[i]->name());
+    if (!spec) throw std::invalid_argument("node '" + nodes_[i]->name() + "' is not in the scenario");
+    Entry e;
+    e.name = spec->name;
+    e.process = spec->process;
+    e.order = static_cast<int>(i);
+    e.lookahead = spec->lookahead;
+    e.on_loss = spec->on_loss;
+    e.local = local.count(e.name) > 0;
+    e.node = nodes_[i].get();
+    if (e.local && spec->name == clock_name_) is_clock_ = true;
+    index_[e.name] = e.order;
+    entries_.push_back(e);
+    done_sink_->states[e.name];
+    reports_[e.name];
+    for (const auto& out : nodes_[i]->outputs()) {
+      producers_[out->topic()].push_back(e.order);
+      if (out->rate() == OutputRate::kEveryStep) every_step_.insert({e.order, out->topic()});
+    }
+    for (const auto& in : nodes_[i]->inputs()) consumer_processes_[in->topic()].insert(e.process);
+  }
+  for (const auto& e : entries_) {
+    for (const auto& in : e.node->inputs()) {
+      for (int p : producers_[in->topic()]) {
+        if (p == e.order) throw std::invalid_argument("node '" + e.name + "' reads its own output " + in->topic());
+      }
+    }
+  }
+  CreateEndpoints();
+}
+
+Host::~Host() = default;
+
+
+void Host::CreateEndpoints() {
+  const std::vector<std::string> processes = scenario_.Processes();
+  std::set<std::string> local_processes;
+  for (const auto& e : entries_) {
+    if (e.local) local_processes.insert(e.process);
+  }
+  // Clock topics: the clock writes step_begin, every process reads it; each process writes its own
+  // step_done topic, read by the processes that need it (NeedsDonesOf).
+  readers_.push_back({bus_.CreateReader(topics::kStepBegin, MessageTraits<msg::StepBegin>::Ops(), QosKind::kClock,
+                                       begin_sink_.get()),
+                      1, topics::kStepBegin});
+  if (is_clock_) {
+    auto w = bus_.CreateWriter(topics::kStepBegin, MessageTraits<msg::StepBegin>::Ops(), QosKind::kClock);
+    begin_writer_ = w.get();
+    expected_writers_.push_back({std::move(w), static_cast<int>(processes.size()), topics::kStepBegin});
+  }
+  if (is_clock_ && options_.recorders > 0) {
+    recorder_ready_sink_ = std::make_unique<RecorderReadySink>(bus_);
+    readers_.push_back({bus_.CreateReader(topics::kRecorderReady, MessageTraits<msg::StepDone>::Ops(), QosKind::kClock,
+                                         recorder_ready_sink_.get()),
+                        options_.recorders, topics::kRecorderReady});
+  }
+  std::set<std::string> done_topics_read;
+  for (const auto& mine : local_processes) {
+    int readers = 0;
+    for (const auto& other : processes) readers += NeedsDonesOf(other, mine) ? 1 : 0;
+    auto w = bus_.CreateWriter(DoneTopic(mine), MessageTraits<msg::StepDone>::Ops(), QosKind::kClock);
+    done_writers_[mine] = w.get();
+    expected_writers_.push_back({std::move(w), readers, DoneTopic(mine)});
+    for (const auto& other : processes) {
+      if (!NeedsDonesOf(mine, other) || !done_topics_read.insert(other).second) continue;
+      readers_.push_back({bus_.CreateReader(DoneTopic(other), MessageTraits<msg::StepDone>::Ops(), QosKind::kClock,
+                                           done_sink_.get()),
+                          1, DoneTopic(other)});
+    }
+  }
+  std::map<std::string, FanOut*> fan_by_topic;
+  for (auto& e : entries_) {
+    if (!e.local) continue;
+    for (const auto& out : e.node->outputs()) {
+      auto w = bus_.CreateWriter(out->topic(), out->ops(), out->qos());
+      out->Attach(w.get());
+      expected_writers_.push_back({std::move(w), static_cast<int>(consumer_processes_[out->topic()].size()), out->topic()});
+    }
+    for (const auto& in : e.node->inputs()) {
+      FanOut*& fan = fan_by_topic[in->topic()];
+      if (!fan) {
+        fanouts_.push_back(std::make_unique<FanOut>(*this, in->topic()));
+        fan = fanouts_.back().get();
+        auto r = bus_.CreateReader(in->topic(), in->ops(), in->qos(), fan);
+        readers_.push_back({std::move(r), static_cast<int>(producers_[in->topic()].size()), in->topic()});
+      }
+      fan->inputs.push_back(in.get());
+    }
+  }
+}
+
+bool Host::WaitMatched() {
+  // A recorder (satsim-record) reads every topic: wait for it too, so that it misses nothing. (A tapped
+  // bus's recorder reads the tap instead; its READY says it has matched every process's tap.)
+  if (options_.recorders > 0 && !recorders_added_ && !bus_.tapped()) {
+    for (auto& s : expected_writers_) s.expected += options_.recorders;
+    recorders_added_ = true;
+  }
+  const auto deadline = Clock::now() + std::chrono::duration<double>(std::max(20.0, 4 * scenario_.node_timeout_s));
+  auto next_report = Clock::now() + std::chrono::seconds(5);
+  // Matched counts come from DDS: never ask for them while holding the bus mutex, which DDS
+  // listener threads take inside their callbacks (lock-order inversion otherwise). Poll instead.
+  while (true) {
+    std::string missing;
+    for (const auto& s : expected_writers_) {
+      if (s.w->matched() < s.expected) {
+        missing += " writer " + s.topic + " (" + std::to_string(s.w->matched()) + "/" + std::to_string(s.expected) + ")";
+      }
+    }
+    for (const auto& s : readers_) {
+      if (s.r->matched() < s.expected) {
+        missing += " reader " + s.topic + " (" + std::to_string(s.r->matched()) + "/" + std::to_string(s.expected) + ")";
+      }
+    }
+    if (missing.empty()) return true;
+    if (StopRequested()) {
+      abort_reason_ = StopReason() + ", during discovery";
+      return false;
+    }
+    if (Clock::now() > next_report) {
+      spdlog::info("still waiting for discovery:{}", missing);
+      next_report = Clock::now() + std::chrono::seconds(5);
+    }
+    if (Clock::now() > deadline) {
+      abort_reason_ = Blame("DDS discovery did not complete: unmatched endpoints" + missing +
+                            " (is every process of the scenario running, on the same domain and run?)");
+      return false;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+}
+
+bool Host::WaitReady() {
+  const auto deadline = Clock::now() + std::chrono::duration<double>(std::max(20.0, 4 * scenario_.node_timeout_s));
+  std::unique_lock<std::mutex> lock(bus_.mutex());
+  while (true) {
+    std::string missing;
+    for (const auto& e : entries_) {
+      if (!done_sink_->states[e.name].ready) missing += (missing.empty() ? "" : ", ") + Describe(e.name);
+    }
+    if (recorder_ready_sink_ && static_cast<int>(recorder_ready_sink_->ready.size()) < options_.recorders) {
+      missing += std::string(missing.empty() ? "" : ", ") + "the recorder (satsim-record: its readers are not all matched)";
+    }
+    if (missing.empty()) return true;
+    if (StopRequested()) {
+      abort_reason_ = StopReason() + ", before the run started";
+      return false;
+    }
+    if (Clock::now() > deadline) {
+      abort_reason_ = BlameLocked("start-up: no ready signal from " + missing);
+      return false;
+    }
+    bus_.cv().wait_for(lock, std::chrono::milliseconds(50));
+  }
+}
+
+}  // namespace satsim::runtime
