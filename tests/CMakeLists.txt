@@ -6,7 +6,8 @@ add_executable(integration_test integration/harness.cc integration/tumble_test.c
   integration/recorder_test.cc
   integration/ground_cli_test.cc
   integration/maintenance_test.cc
-  integration/trust_test.cc)
+  integration/trust_test.cc
+  integration/wiring_test.cc)
 target_link_libraries(integration_test PRIVATE satsim_recording satsim_idl yaml-cpp nlohmann_json::nlohmann_json
   GTest::gtest GTest::gtest_main)
 target_compile_definitions(integration_test PRIVATE

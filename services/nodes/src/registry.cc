@@ -1,5 +1,7 @@
 #include "satsim/nodes/registry.h"
 
+#include <cctype>
+
 #include <functional>
 #include <map>
 
@@ -61,9 +63,47 @@ const std::map<std::string, Kind>& Kinds() {
 
 ConfigReader NodeConfig(const NodeSpec& spec, const Scenario& scenario) {
   ConfigReader r(spec.config, "nodes." + spec.name, scenario.file);
-  for (const char* k : {"name", "kind", "process", "lookahead", "on_loss"}) r.Has(k);
+  for (const char* k : {"name", "kind", "process", "lookahead", "on_loss", "wiring"}) r.Has(k);
   return r;
 }
+
+namespace {
+// A topic name a port may be bound to: 1..127 characters of [A-Za-z0-9_/], not starting or ending with '/'.
+bool ValidTopic(const std::string& t) {
+  if (t.empty() || t.size() > 127 || t.front() == '/' || t.back() == '/') return false;
+  for (char c : t) {
+    if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '/')) return false;
+  }
+  return true;
+}
+
+// The scenario's wiring of a node (`wiring: {port: topic, ...}`): each named port is bound to its topic
+// instead of its default. An unknown port, a repeated one or a malformed topic is refused, naming the field.
+void ApplyWiring(runtime::Node& node, const NodeSpec& spec, const Scenario& scenario) {
+  const YAML::Node topics = spec.config["wiring"];
+  if (!topics) return;
+  ConfigReader r(spec.config, "nodes." + spec.name, scenario.file);
+  if (!topics.IsMap()) r.Fail("wiring", "must be a mapping of port names to topics, e.g. {meas: satsim/dev/mag_b/meas}");
+  ConfigReader t(topics, "nodes." + spec.name + ".wiring", scenario.file);
+  std::string ports;
+  for (const auto& in : node.inputs()) ports += (ports.empty() ? "" : ", ") + in->port();
+  for (const auto& out : node.outputs()) ports += (ports.empty() ? "" : ", ") + out->port();
+  for (const auto& kv : topics) {
+    const std::string port = kv.first.as<std::string>();
+    const std::string topic = t.String(port);
+    if (!ValidTopic(topic)) t.Fail(port, "= '" + topic + "' is not a topic name (1..127 of [A-Za-z0-9_/])");
+    bool bound = false;
+    for (const auto& in : node.inputs()) {
+      if (in->port() == port) in->BindTopic(topic), bound = true;
+    }
+    for (const auto& out : node.outputs()) {
+      if (out->port() == port) out->BindTopic(topic), bound = true;
+    }
+    if (!bound) t.Fail(port, "is not a port of kind '" + spec.kind + "' (its ports: " + ports + ")");
+  }
+  t.Finish();
+}
+}  // namespace
 
 std::unique_ptr<runtime::Node> MakeNode(const NodeSpec& spec, const Scenario& scenario) {
   auto it = Kinds().find(spec.kind);
@@ -74,7 +114,9 @@ std::unique_ptr<runtime::Node> MakeNode(const NodeSpec& spec, const Scenario& sc
                                                                                     "' is not a known node kind (" +
                                                                                     known + ")");
   }
-  return it->second.make(spec, scenario);
+  auto node = it->second.make(spec, scenario);
+  ApplyWiring(*node, spec, scenario);
+  return node;
 }
 
 std::vector<std::unique_ptr<runtime::Node>> MakeAllNodes(const Scenario& scenario) {
@@ -96,8 +138,20 @@ std::vector<std::string> KnownKinds() {
 
 void ValidateScenario(const Scenario& scenario) {
   std::map<std::string, std::string> exe_of_process;
+  std::map<std::string, std::pair<std::string, std::string>> type_of_topic;   // topic -> (type, "node.port")
   for (const auto& spec : scenario.nodes) {
-    MakeNode(spec, scenario);
+    const auto node = MakeNode(spec, scenario);
+    // One type per topic, whatever the wiring.
+    const auto check = [&](const std::string& topic, const std::string& type, const std::string& port) {
+      auto [at, fresh] = type_of_topic.emplace(topic, std::make_pair(type, spec.name + "." + port));
+      if (!fresh && at->second.first != type) {
+        ConfigReader(spec.config, "nodes." + spec.name, scenario.file)
+            .Fail("wiring", "port '" + port + "' (" + type + ") is on topic " + topic + ", which port '" +
+                                at->second.second + "' uses with type " + at->second.first + ": one type per topic");
+      }
+    };
+    for (const auto& in : node->inputs()) check(in->topic(), in->ops().type_name, in->port());
+    for (const auto& out : node->outputs()) check(out->topic(), out->ops().type_name, out->port());
     const std::string exe = ExecutableForKind(spec.kind);
     auto [it, inserted] = exe_of_process.emplace(spec.process, exe);
     if (!inserted && it->second != exe) {

@@ -60,6 +60,8 @@ class InputBase : public SampleSink {
       : port_(std::move(port)), topic_(std::move(topic)), ops_(ops), qos_(qos) {}
   const std::string& port() const { return port_; }
   const std::string& topic() const { return topic_; }
+  // Wiring (the scenario's `wiring: {port: topic}`, applied before the host creates any endpoint).
+  void BindTopic(std::string topic) { topic_ = std::move(topic); }
   const TypeOps& ops() const { return ops_; }
   QosKind qos() const { return qos_; }
   // An external input also takes samples from writers outside the scenario (an operator's console:
@@ -154,6 +156,7 @@ class OutputBase {
   virtual ~OutputBase() = default;
   const std::string& port() const { return port_; }
   const std::string& topic() const { return topic_; }
+  void BindTopic(std::string topic) { topic_ = std::move(topic); }   // (wiring: see InputBase)
   const TypeOps& ops() const { return ops_; }
   QosKind qos() const { return qos_; }
   OutputRate rate() const { return rate_; }
