@@ -191,6 +191,12 @@ int main(int argc, char** argv) {
                  "atomically, once the file is closed: what `satsim verdict` waits for");
   CLI11_PARSE(app, argc, argv);
   runtime::InitLogging("satsim-record");
+  try {
+    runtime::LingerRequested();   // (a bad SATSIM_LINGER is refused now, not after the recording)
+  } catch (const std::exception& e) {
+    spdlog::error("{}", e.what());
+    return 2;
+  }
   // The end, as `satsim verdict` reads it (DIR/status/recorder.json in docker-compose); then, with
   // SATSIM_LINGER=1, wait to be stopped. Returns rc.
   uint64_t messages_recorded = 0, samples_lost = 0;

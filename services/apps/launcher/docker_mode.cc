@@ -33,7 +33,7 @@ std::vector<std::string> Docker::RunArgs(const std::string& process, const std::
 }
 
 std::string Docker::CleanUpCommand() const {
-  // (run_id and network are "satsim-" + 16 hex digits: nothing to quote.)
+  // (run_id and network are "satsim-" + a run id of [0-9A-Za-z_-] only, CheckRunId: nothing to quote.)
   // Stopped first (SIGTERM, 10 s: the processes write their status, the recorder closes its file), then
   // removed (a --rm container may be gone by then).
   return "ids=$(docker ps -aq --filter label=satsim.run=" + run_id + "); [ -z \"$ids\" ] || " +

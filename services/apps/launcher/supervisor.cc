@@ -171,7 +171,6 @@ bool IsStopped(pid_t pid) {
 void StopAll(std::vector<Child>& children, double wait_s) {
   for (auto& c : children) {
     if (!c.exited && c.pid > 0) {
-      c.was_stopped = IsStopped(c.pid);
       kill(-c.pid, SIGCONT);   // a stopped (hung) process handles SIGTERM only once continued
       kill(-c.pid, SIGTERM);   // (its process group: what it started goes too)
     }

@@ -20,7 +20,7 @@ struct Child {
   bool exited = false;
   int exit_code = -1;     // exit status, or 128 + signal
   std::string how;        // "exit 0", "signal 9 (Killed)"
-  bool was_stopped = false;   // it was stopped (SIGSTOP, state T) when the launcher came to stop it
+  bool was_stopped = false;   // the recorder was stopped (SIGSTOP, state T) when StopRecorder came to it
 };
 
 // The process's state letter in /proc/PID/stat ('R', 'S', 'T' stopped, 'Z' zombie, ...; 0 if gone).
