@@ -326,7 +326,7 @@ int RunDistributed(const runtime::Scenario& sc, const std::string& dir_arg, cons
           c.exited = true;
           c.how = Describe(status, &c.exit_code);
         }
-        all_done &= c.exited;
+        all_done &= c.exited || IsStopped(c.pid);   // (a hung process will not report: it is stopped below)
       }
       if (all_done) break;
       std::this_thread::sleep_for(std::chrono::milliseconds(20));

@@ -185,6 +185,12 @@ DataWriterQos WriterQos(QosKind kind, bool paced) {
   q.reliability().max_blocking_time = eprosima::fastrtps::Duration_t(30, 0);
   // Synchronous publication: the sample is on the wire when write() returns (lowest latency).
   q.publish_mode().kind = SYNCHRONOUS_PUBLISH_MODE;
+  if (kind == QosKind::kClock || kind == QosKind::kCommand) {
+    // A writer that is flushed at the end (the step protocol's StepDone, the recording tap) learns that its
+    // last samples arrived from the reader's answer to a heartbeat: Fast DDS's default period (3 s) made a
+    // stopped-then-continued process wait 3 s per repair round before it could exit (CI: 10 s, killed).
+    q.reliable_writer_qos().times.heartbeatPeriod = eprosima::fastrtps::Duration_t(0, 100000000);
+  }
   return q;
 }
 
