@@ -17,9 +17,15 @@ option(SATSIM_BUILD_BENCH "Build the benchmarks" ON)
 # The libFuzzer targets (tests/fuzz/, scripts/fuzz.sh): a build of its own with clang, every library
 # instrumented for coverage and built with AddressSanitizer and UndefinedBehaviorSanitizer.
 option(SATSIM_FUZZ "Build the libFuzzer targets (clang only; scripts/fuzz.sh)" OFF)
+# The middleware (docs/layering.md): OFF builds the libraries, the nodes, the in-process runner
+# (`satsim run --inprocess`) and their tests without linking Fast DDS; the message types then need only
+# Fast CDR. ON adds the DDS adapter, the node processes, the DDS tools and the integration tests.
+option(SATSIM_WITH_DDS "Build the DDS adapter, the node processes and the DDS tools" ON)
 
 find_package(fastcdr REQUIRED)
-find_package(fastrtps REQUIRED)
+if(SATSIM_WITH_DDS)
+  find_package(fastrtps REQUIRED)
+endif()
 find_package(Eigen3 REQUIRED NO_MODULE)
 find_package(SUNDIALS REQUIRED)
 find_package(spdlog REQUIRED)
@@ -70,6 +76,6 @@ endif()
 if(SATSIM_BUILD_TESTS)
   add_subdirectory(tests)
 endif()
-if(SATSIM_FUZZ)
+if(SATSIM_FUZZ AND SATSIM_WITH_DDS)
   add_subdirectory(tests/fuzz)
 endif()

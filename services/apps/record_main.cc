@@ -2,7 +2,7 @@
 //   satsim-record --scenario S.yaml --out DIR/record.db [--commit-period-s 0.2] [--best-effort | --taps]
 //                 [--until-done] [--status FILE] [--run-id ID]
 // The topics and their types come from the scenario's nodes (their declared outputs) and the step
-// protocol. Each sample is read in its raw form (runtime/raw_type.h: the CDR bytes as sent, never
+// protocol. Each sample is read in its raw form (runtime/raw_sample.h: the CDR bytes as sent, never
 // deserialized) and stored with its header fields. With --taps (the launcher's lockstep runs) the samples
 // come instead from every node process's recording tap (satsim/record/tap/<process>: batches of the
 // samples each process wrote, as serialized on the bus). The main loop
@@ -32,6 +32,7 @@
 #include "satsim/runtime/message_traits.h"
 #include "satsim/runtime/topics.h"
 #include "satsim_idl_text.h"
+#include "satsimPubSubTypes.h"
 
 using namespace satsim;
 using Clock = std::chrono::steady_clock;

@@ -30,7 +30,7 @@
 #include "launcher/supervisor.h"
 #include "launcher/verdict.h"
 #include "satsim/nodes/registry.h"
-#include "satsim/runtime/dds_bus.h"
+#include "satsim/runtime/run_id.h"
 #include "satsim/runtime/files.h"
 #include "satsim/runtime/host.h"
 #include "satsim/runtime/inprocess_bus.h"
@@ -456,6 +456,11 @@ int main(int argc, char** argv) {
     std::printf("%s: valid (%zu nodes, %zu processes, %.1f s)\n", scenario_path.c_str(), sc.nodes.size(),
                 sc.Processes().size(), sc.duration_ns * 1e-9);
     return 0;
+  }
+  if (!SATSIM_WITH_DDS && !inprocess) {
+    std::fprintf(stderr, "satsim: this build has no middleware (configured with -DSATSIM_WITH_DDS=OFF): it runs a "
+                         "scenario in one process only; add --inprocess\n");
+    return 2;
   }
   for (char c : out_dir) {
     if (static_cast<unsigned char>(c) < 0x20) {

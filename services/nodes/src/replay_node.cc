@@ -12,8 +12,6 @@
 //     to_s: 600
 #include "replay_node.h"
 
-#include <fastdds/dds/topic/TopicDataType.hpp>
-#include <fastdds/rtps/common/SerializedPayload.h>
 #include <spdlog/spdlog.h>
 
 #include <cmath>
@@ -63,7 +61,6 @@ class ReplayNode final : public Node {
         if (!ops) r.Fail("file", "records topic " + t.name + " of type " + t.type_name + ", unknown to this build");
         Stream s;
         s.out = &DeclareAnyOutput(t.name, t.name, *ops, QosKindFromName(t.qos));
-        s.type.reset(ops->make_dds_type());
         streams_[t.id] = std::move(s);
       }
       for (const auto& n : nodes) {
@@ -93,11 +90,8 @@ class ReplayNode final : public Node {
     while (next_ < messages_.size() && messages_[next_].t_ns <= ctx.t_ns) {
       const Message& m = messages_[next_++];
       Stream& s = streams_.at(m.topic_id);
-      eprosima::fastrtps::rtps::SerializedPayload_t payload(static_cast<uint32_t>(m.payload.size()));
-      std::memcpy(payload.data, m.payload.data(), m.payload.size());
-      payload.length = static_cast<uint32_t>(m.payload.size());
       void* sample = s.out->ops().create();
-      const bool ok = s.type->deserialize(&payload, sample);
+      const bool ok = s.out->ops().from_cdr(m.payload.data(), m.payload.size(), sample);
       if (ok) s.out->Write(sample);
       s.out->ops().destroy(sample);
       if (!ok) {
@@ -114,7 +108,6 @@ class ReplayNode final : public Node {
  private:
   struct Stream {
     AnyOutput* out = nullptr;
-    std::unique_ptr<eprosima::fastdds::dds::TopicDataType> type;
   };
   struct Message {
     int64_t topic_id, t_ns;

@@ -1,8 +1,9 @@
-// The IDL reader and CDR decoder behind satsim-export, checked against Fast DDS's own serialization
-// of the generated types.
+// The IDL reader and CDR decoder behind satsim-export, checked against the generated types' own
+// serialization (Fast CDR, as Fast DDS writes them on the wire).
 #include <gtest/gtest.h>
 
-#include <fastdds/rtps/common/SerializedPayload.h>
+#include <fastcdr/Cdr.h>
+#include <fastcdr/FastBuffer.h>
 
 #include <cmath>
 #include <cstring>
@@ -20,12 +21,13 @@ namespace {
 
 template <class T>
 std::vector<uint8_t> Serialize(T& sample) {
-  auto* type = runtime::MessageTraits<T>::Ops().make_dds_type();
-  eprosima::fastrtps::rtps::SerializedPayload_t payload(type->getSerializedSizeProvider(&sample)());
-  EXPECT_TRUE(type->serialize(&sample, &payload));
-  std::vector<uint8_t> out(payload.data, payload.data + payload.length);
-  delete type;
-  return out;
+  std::vector<char> buf(T::getCdrSerializedSize(sample) + 4);
+  eprosima::fastcdr::FastBuffer fb(buf.data(), buf.size());
+  eprosima::fastcdr::Cdr out(fb, eprosima::fastcdr::Cdr::DEFAULT_ENDIAN, eprosima::fastcdr::Cdr::DDS_CDR);
+  out.serialize_encapsulation();
+  sample.serialize(out);
+  const auto* p = reinterpret_cast<const uint8_t*>(buf.data());
+  return std::vector<uint8_t>(p, p + out.getSerializedDataLength());
 }
 
 std::map<std::string, FlatValue> ByColumn(const std::vector<FlatValue>& v) {

@@ -9,8 +9,6 @@
 #include <mutex>
 #include <string>
 
-namespace eprosima::fastdds::dds { class TopicDataType; }
-
 namespace satsim::runtime {
 
 // Operations on one message type, without templates at the bus interface.
@@ -20,16 +18,20 @@ struct SampleHeader {
   std::string source_node;
 };
 
+// No middleware type here: the DDS adapter finds a type's DDS type support from type_name and raw
+// (dds_types.h), so nodes and the in-process bus build without Fast DDS (SATSIM_WITH_DDS=OFF).
 struct TypeOps {
   const char* type_name;
-  eprosima::fastdds::dds::TopicDataType* (*make_dds_type)();
   void* (*create)();
   void (*destroy)(void*);
   SampleHeader (*header)(const void*);   // every type carries MsgHeader
-  const TypeOps& (*raw_ops)();           // the verbatim-payload form of this type (raw_type.h)
+  const TypeOps& (*raw_ops)();           // the verbatim-payload form of this type (raw_sample.h)
   bool raw;                              // this is a raw form: samples are RawSample
   // Sets the key and header (spacecraft id, sim time, step, source node); nullptr for raw forms.
   void (*stamp)(void*, uint16_t spacecraft_id, const SampleHeader&) = nullptr;
+  // Reads a sample from its CDR bytes (encapsulation header + payload, as on the wire and in a
+  // recording); false if they do not decode (too short). A raw form copies the bytes.
+  bool (*from_cdr)(const uint8_t* cdr, size_t size, void* sample) = nullptr;
 };
 
 // QoS by kind (docs/runtime.md):

@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "satsim/runtime/bus.h"
+#include "satsim/runtime/run_id.h"
 
 namespace eprosima::fastdds::dds {
 class DomainParticipant;
@@ -46,13 +47,6 @@ struct DdsOptions {
   std::string tap_process;
   double tap_period_s = 0.05;
 };
-
-// A run id is 1..64 characters of [0-9a-zA-Z_-]; throws std::invalid_argument naming `what` otherwise.
-void CheckRunId(const std::string& run_id, const std::string& what);
-// A fresh random run id (16 hex digits from the kernel's random source).
-std::string NewRunId();
-// The partition of a run's endpoints.
-std::string RunPartition(const std::string& run_id);
 
 // The profile file in force: $SATSIM_DDS_PROFILE, else the one installed beside the binaries,
 // else the source tree's.

@@ -1,23 +1,15 @@
-// A DDS type support that carries a topic's serialized payload verbatim (DDS-NOTES: raw recording).
-// It takes the real type's name, maximum size and keyedness, so that it matches the real writers; its
-// samples are the CDR bytes (with the encapsulation header), so a recorder stores what was on the wire
-// without deserializing and serializing again, and a replayer writes recorded bytes unchanged.
+// The DDS type support of a raw form (raw_sample.h): it takes the real type's name, maximum size and
+// keyedness, so that it matches the real writers; its samples are the CDR bytes. Part of the DDS adapter.
 #pragma once
 
 #include <fastdds/dds/topic/TopicDataType.hpp>
 
 #include <cstdint>
 #include <string>
-#include <string_view>
-#include <vector>
 
-#include "satsim/runtime/bus.h"
+#include "satsim/runtime/raw_sample.h"
 
 namespace satsim::runtime {
-
-struct RawSample {
-  std::vector<uint8_t> cdr;   // encapsulation header + payload
-};
 
 class RawTopicType final : public eprosima::fastdds::dds::TopicDataType {
  public:
@@ -36,30 +28,5 @@ class RawTopicType final : public eprosima::fastdds::dds::TopicDataType {
  private:
   bool bounded_ = false;
 };
-
-// The header fields of a satsim sample from its CDR bytes (little- or big-endian encapsulation).
-SampleHeader RawHeader(const RawSample& s);
-// The same read in place: source_node points into cdr (empty when the bytes are too short for a header).
-struct RawHeaderView {
-  int64_t sim_time_ns = 0;
-  uint64_t step = 0;
-  std::string_view source_node;
-};
-RawHeaderView ReadRawHeader(const uint8_t* cdr, size_t size);
-
-// TypeOps for the raw form of a generated type (used by satsim-record and satsim-replay).
-const TypeOps& RawSelf();   // raw_ops of a raw form: itself is not needed, this placeholder is never called
-
-template <class PubSub>
-TypeOps MakeRawOps(const char* type_name) {
-  return TypeOps{type_name,
-                 // the name, maximum size and keyedness of the real type
-                 []() -> eprosima::fastdds::dds::TopicDataType* {
-                   PubSub r;
-                   return new RawTopicType(r.getName(), r.m_typeSize, r.m_isGetKeyDefined, r.is_bounded());
-                 },
-                 []() -> void* { return new RawSample(); }, [](void* p) { delete static_cast<RawSample*>(p); },
-                 [](const void* p) { return RawHeader(*static_cast<const RawSample*>(p)); }, &RawSelf, true};
-}
 
 }  // namespace satsim::runtime
