@@ -11,6 +11,7 @@ add_library(satsim_runtime
   runtime/src/config.cc
   runtime/src/scenario.cc
   runtime/src/run_id.cc
+  runtime/src/topic_table.cc
   runtime/src/message_types.cc
   runtime/src/raw_sample.cc
   runtime/src/inprocess_bus.cc
@@ -85,9 +86,10 @@ target_compile_definitions(satsim PRIVATE SATSIM_SOURCE_DIR="${CMAKE_SOURCE_DIR}
 
 if(SATSIM_BUILD_TESTS)
   satsim_add_test(runtime_test
-    SOURCES runtime/test/scenario_test.cc runtime/test/host_test.cc
+    SOURCES runtime/test/scenario_test.cc runtime/test/host_test.cc runtime/test/topic_table_test.cc
     LIBS satsim_nodes)
-  satsim_add_test(nodes_test SOURCES nodes/test/plant_node_test.cc nodes/test/device_nodes_test.cc LIBS satsim_nodes)
+  satsim_add_test(nodes_test SOURCES nodes/test/plant_node_test.cc nodes/test/device_nodes_test.cc nodes/test/ports_test.cc
+    LIBS satsim_nodes)
 endif()
 
 if(SATSIM_WITH_DDS)

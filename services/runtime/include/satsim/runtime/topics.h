@@ -1,40 +1,46 @@
-// Topic names (docs/icd.md is the contract; keep both in step).
+// The topics: one table (name in code, topic, type, QoS kind, whether the name is a prefix followed by
+// "/<process>"), from which the constants below and topic_table.h's rows come. docs/icd.md is the contract
+// for people; the test TopicTable.* checks it, the IDL and the type registry against this table.
 #pragma once
+
+// X(constant, topic, type in satsim::msg, QoS kind, per-process prefix)
+#define SATSIM_TOPICS(X) \
+  X(kStepBegin, "satsim/clock/step_begin", StepBegin, clock, false)                          \
+  X(kStepDone, "satsim/clock/step_done", StepDone, clock, true)                              \
+  X(kRecorderReady, "satsim/clock/recorder_ready", StepDone, clock, false)                   \
+  X(kRecordTap, "satsim/record/tap", TapBatch, command, true)                                \
+  X(kPlantTruth, "satsim/plant/truth", PlantTruth, data, false)                              \
+  X(kEnvironment, "satsim/plant/environment", Environment, data, false)                      \
+  X(kOrbitEvent, "satsim/plant/event", OrbitEvent, data, false)                              \
+  X(kDeviceFailure, "satsim/dev/failure", DeviceFailureCommand, command, false)              \
+  X(kDeviceFailureStatus, "satsim/dev/failure/status", DeviceFailureStatus, command, false)  \
+  X(kMagnetometerMeas, "satsim/dev/magnetometer/meas", MagnetometerMeasurement, data, false) \
+  X(kAttitudeMeas, "satsim/dev/attitude/meas", AttitudeMeasurement, data, false)             \
+  X(kGnssMeas, "satsim/dev/gnss/meas", GnssMeasurement, data, false)                         \
+  X(kMtbCommand, "satsim/dev/mtb/cmd", MagnetorquerCommand, command, false)                  \
+  X(kMtbStatus, "satsim/dev/mtb/status", MagnetorquerStatus, data, false)                    \
+  X(kMtbActuation, "satsim/act/mtb", MagnetorquerActuation, data, false)                     \
+  X(kCmgCommand, "satsim/dev/cmg/cmd", CmgCommand, command, false)                           \
+  X(kCmgStatus, "satsim/dev/cmg/status", CmgStatus, data, false)                             \
+  X(kCmgActuation, "satsim/act/cmg", CmgActuation, data, false)                              \
+  X(kSadCommand, "satsim/dev/sad/cmd", SolarArrayCommand, command, false)                    \
+  X(kSadStatus, "satsim/dev/sad/status", SolarArrayStatus, data, false)                      \
+  X(kSadActuation, "satsim/act/sad", SolarArrayActuation, data, false)                       \
+  X(kThrusterCommand, "satsim/dev/thruster/cmd", ThrusterCommand, command, false)            \
+  X(kThrusterStatus, "satsim/dev/thruster/status", ThrusterStatus, data, false)              \
+  X(kThrusterActuation, "satsim/act/thruster", ThrusterActuation, data, false)               \
+  X(kAttitudeCommand, "satsim/act/attitude", AttitudeCommand, data, false)                   \
+  X(kGroundUplink, "satsim/ground/uplink", Telecommand, command, false)                      \
+  X(kFswStatus, "satsim/fsw/status", FswStatus, data, false)                                 \
+  X(kFswTelemetry, "satsim/fsw/telemetry", FswTelemetry, data, false)                        \
+  X(kTelecommand, "satsim/tc", Telecommand, command, false)                                  \
+  X(kTelecommandAck, "satsim/tc/ack", TelecommandAck, command, false)                        \
+  X(kCorrectionPlan, "satsim/ground/plan", CorrectionPlan, state, false)
 
 namespace satsim::topics {
 
-inline constexpr const char* kStepBegin = "satsim/clock/step_begin";
-inline constexpr const char* kStepDone = "satsim/clock/step_done";
-// A recorder's READY (StepDone, state NODE_READY): all of its readers are matched (docs/recording.md).
-inline constexpr const char* kRecorderReady = "satsim/clock/recorder_ready";
-// A node process's recording tap (TapBatch), + "/" + the process name (docs/recording.md).
-inline constexpr const char* kRecordTap = "satsim/record/tap";
-inline constexpr const char* kPlantTruth = "satsim/plant/truth";
-inline constexpr const char* kEnvironment = "satsim/plant/environment";
-inline constexpr const char* kOrbitEvent = "satsim/plant/event";
-inline constexpr const char* kDeviceFailure = "satsim/dev/failure";
-inline constexpr const char* kDeviceFailureStatus = "satsim/dev/failure/status";
-inline constexpr const char* kMagnetometerMeas = "satsim/dev/magnetometer/meas";
-inline constexpr const char* kAttitudeMeas = "satsim/dev/attitude/meas";
-inline constexpr const char* kGnssMeas = "satsim/dev/gnss/meas";
-inline constexpr const char* kMtbCommand = "satsim/dev/mtb/cmd";
-inline constexpr const char* kMtbStatus = "satsim/dev/mtb/status";
-inline constexpr const char* kMtbActuation = "satsim/act/mtb";
-inline constexpr const char* kCmgCommand = "satsim/dev/cmg/cmd";
-inline constexpr const char* kCmgStatus = "satsim/dev/cmg/status";
-inline constexpr const char* kCmgActuation = "satsim/act/cmg";
-inline constexpr const char* kSadCommand = "satsim/dev/sad/cmd";
-inline constexpr const char* kSadStatus = "satsim/dev/sad/status";
-inline constexpr const char* kSadActuation = "satsim/act/sad";
-inline constexpr const char* kThrusterCommand = "satsim/dev/thruster/cmd";
-inline constexpr const char* kThrusterStatus = "satsim/dev/thruster/status";
-inline constexpr const char* kThrusterActuation = "satsim/act/thruster";
-inline constexpr const char* kAttitudeCommand = "satsim/act/attitude";
-inline constexpr const char* kGroundUplink = "satsim/ground/uplink";
-inline constexpr const char* kFswStatus = "satsim/fsw/status";
-inline constexpr const char* kFswTelemetry = "satsim/fsw/telemetry";
-inline constexpr const char* kTelecommand = "satsim/tc";
-inline constexpr const char* kTelecommandAck = "satsim/tc/ack";
-inline constexpr const char* kCorrectionPlan = "satsim/ground/plan";
+#define SATSIM_TOPIC_CONSTANT(k, topic, type, qos, prefix) inline constexpr const char* k = topic;
+SATSIM_TOPICS(SATSIM_TOPIC_CONSTANT)
+#undef SATSIM_TOPIC_CONSTANT
 
 }  // namespace satsim::topics

@@ -1,0 +1,29 @@
+#include "satsim/runtime/topic_table.h"
+
+#include "satsim/runtime/topics.h"
+
+namespace satsim::runtime {
+
+const std::vector<TopicRow>& TopicTable() {
+  static const std::vector<TopicRow> rows = {
+#define SATSIM_TOPIC_ROW(k, topic, type, qos, prefix) \
+  {#k, topic, "satsim::msg::" #type, QosKindFromName(#qos), prefix},
+      SATSIM_TOPICS(SATSIM_TOPIC_ROW)
+#undef SATSIM_TOPIC_ROW
+  };
+  return rows;
+}
+
+const TopicRow* FindTopicRow(const std::string& topic) {
+  for (const auto& r : TopicTable()) {
+    const std::string t = r.topic;
+    if (!r.per_process && topic == t) return &r;
+    if (r.per_process && topic.size() > t.size() + 1 && topic.compare(0, t.size() + 1, t + "/") == 0 &&
+        topic.find('/', t.size() + 1) == std::string::npos) {
+      return &r;
+    }
+  }
+  return nullptr;
+}
+
+}  // namespace satsim::runtime
