@@ -5,15 +5,6 @@
 
 namespace satsim::fsw {
 
-namespace {
-bool IsInteger(double v) { return std::isfinite(v) && v == std::floor(v); }
-std::string Num(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%g", v);
-  return buf;
-}
-}  // namespace
-
 
 std::string TelecommandQueue::Check(const TcFrame& f, int64_t now_ns) const {
   const uint32_t crc = TelecommandCrc32(f);
@@ -27,53 +18,12 @@ std::string TelecommandQueue::Check(const TcFrame& f, int64_t now_ns) const {
     return "sequence_number = " + std::to_string(f.sequence_number) + " runs ahead of the last accepted " +
            std::to_string(last_sequence_) + " by more than the window of " + std::to_string(limits_.sequence_window);
   }
-  if (std::string(TcName(f.command)) == "UNKNOWN") return "command = " + std::to_string(f.command) + " is not a known telecommand (0..6)";
-  auto count = [&](size_t n) -> std::string {
-    if (f.args.size() != n) {
-      return std::string("args of ") + TcName(f.command) + ": " + std::to_string(f.args.size()) + " given, " +
-             std::to_string(n) + " expected";
-    }
-    for (size_t i = 0; i < n; ++i) {
-      if (!std::isfinite(f.args[i])) return "args[" + std::to_string(i) + "] is not finite";
-    }
-    return "";
-  };
-  std::string e;
-  switch (static_cast<TcCommand>(f.command)) {
-    case TcCommand::kNoop:
-    case TcCommand::kThrusterOff: e = count(0); break;
-    case TcCommand::kSetMode:
-      if ((e = count(1)).empty() && !(IsInteger(f.args[0]) && f.args[0] >= 0 && f.args[0] <= limits_.max_mode)) {
-        e = "args[0] (mode) = " + Num(f.args[0]) + " is not an integer in [0, " + std::to_string(limits_.max_mode) + "]";
-      }
-      break;
-    case TcCommand::kSetAttitude:
-      if ((e = count(5)).empty()) {
-        const double n = std::sqrt(f.args[0] * f.args[0] + f.args[1] * f.args[1] + f.args[2] * f.args[2] + f.args[3] * f.args[3]);
-        if (std::abs(n - 1) > 1e-6) e = "args[0..3] (q_NB) has norm " + Num(n) + ", not 1 within 1e-6";
-        else if (f.args[4] < 0 || f.args[4] > 3600) e = "args[4] (slew time) = " + Num(f.args[4]) + " s is out of [0, 3600]";
-      }
-      break;
-    case TcCommand::kBurnAttitude:
-      if ((e = count(1)).empty() && !(IsInteger(f.args[0]) && f.args[0] >= 1 && f.args[0] <= 4)) {
-        e = "args[0] (axis) = " + Num(f.args[0]) + " is not 1 (+Y), 2 (-Y), 3 (+Z) or 4 (-Z)";
-      }
-      break;
-    case TcCommand::kThrusterOn:
-      if ((e = count(2)).empty()) {
-        if (!(f.args[0] > 0 && f.args[0] <= limits_.max_burn_s)) {
-          e = "args[0] (duration) = " + Num(f.args[0]) + " s is out of (0, " + Num(limits_.max_burn_s) + "]";
-        } else if (f.args[1] != 1 && f.args[1] != -1) {
-          e = "args[1] (sign) = " + Num(f.args[1]) + " is not +1 or -1";
-        }
-      }
-      break;
-    case TcCommand::kDeviceFailure:
-      if ((e = count(2)).empty()) {
-        if (!(IsInteger(f.args[0]) && f.args[0] >= 0 && f.args[0] <= 15)) e = "args[0] (device) = " + Num(f.args[0]) + " is not an integer in [0, 15]";
-        else if (!(IsInteger(f.args[1]) && f.args[1] >= 0 && f.args[1] <= 5)) e = "args[1] (health) = " + Num(f.args[1]) + " is not an integer in [0, 5]";
-      }
-      break;
+  std::string e = link::CheckArguments(f);
+  if (e.empty() && f.command == static_cast<int32_t>(TcCommand::kSetMode) && f.args[0] > limits_.max_mode) {
+    e = link::OutOfRange(f, 0, 0, limits_.max_mode);
+  }
+  if (e.empty() && f.command == static_cast<int32_t>(TcCommand::kThrusterOn) && f.args[0] > limits_.max_burn_s) {
+    e = link::OutOfRange(f, 0, 0, limits_.max_burn_s);
   }
   if (!e.empty()) return e;
   if (f.exec_time_ns <= now_ns + limits_.min_lead_ns) {

@@ -6,6 +6,8 @@
 #include <cstdint>
 #include <limits>
 
+#include "satsim/link/telecommand_dictionary.h"
+
 namespace satsim::ground {
 
 namespace {
@@ -71,7 +73,7 @@ PlanFile ReadPlan(const std::string& text, const std::string& what) {
     if (!t.is_object()) throw PlanError(at + " = " + Shown(t) + ": must be an object");
     link::TcFrame f;
     f.sequence_number = Integer<uint32_t>(t, at, "sequence_number", 1, std::numeric_limits<uint32_t>::max());
-    f.command = Integer<int32_t>(t, at, "command_id", 0, static_cast<int32_t>(link::TcCommand::kDeviceFailure));
+    f.command = Integer<int32_t>(t, at, "command_id", 0, static_cast<int32_t>(link::TelecommandDictionary().size()) - 1);
     f.exec_time_ns = Integer<int64_t>(t, at, "exec_time_ns", 0, std::numeric_limits<int64_t>::max());
     f.crc32 = Integer<uint32_t>(t, at, "crc32", 0, std::numeric_limits<uint32_t>::max());
     if (!t.contains("args")) throw PlanError(at + ".args is missing");

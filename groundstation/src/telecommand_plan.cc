@@ -4,15 +4,11 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "satsim/link/telecommand_dictionary.h"
+
 namespace satsim::ground {
 
-int AxisCode(const std::string& a) {
-  if (a == "+Y") return 1;
-  if (a == "-Y") return 2;
-  if (a == "+Z") return 3;
-  if (a == "-Z") return 4;
-  return 0;
-}
+int AxisCode(const std::string& a) { return link::BurnAxisCode(a); }
 
 std::vector<link::TcFrame> BurnsToTelecommands(const std::vector<PlannedBurn>& burns, uint32_t first_sequence,
                                               double settle) {

@@ -2,6 +2,8 @@
 
 #include <zlib.h>
 
+#include "satsim/link/telecommand_dictionary.h"
+
 namespace satsim::link {
 
 namespace {
@@ -22,16 +24,8 @@ uint32_t TelecommandCrc32(const TcFrame& f) {
 }
 
 const char* TcName(int32_t c) {
-  switch (static_cast<TcCommand>(c)) {
-    case TcCommand::kNoop: return "NOOP";
-    case TcCommand::kSetMode: return "SET_MODE";
-    case TcCommand::kSetAttitude: return "SET_ATTITUDE";
-    case TcCommand::kBurnAttitude: return "BURN_ATTITUDE";
-    case TcCommand::kThrusterOn: return "THRUSTER_ON";
-    case TcCommand::kThrusterOff: return "THRUSTER_OFF";
-    case TcCommand::kDeviceFailure: return "DEVICE_FAILURE";
-  }
-  return "UNKNOWN";
+  const TcDefinition* d = FindTelecommand(c);
+  return d ? d->name : "UNKNOWN";
 }
 
 }  // namespace satsim::link

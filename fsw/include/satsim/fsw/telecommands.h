@@ -9,18 +9,11 @@
 //                    most the window (Limits::sequence_window, default 1,024): no single telecommand, a
 //                    4294967295 say, can leave every later number "not above the last accepted";
 //   command          a known TelecommandId;
-//   args             the count and ranges of that command (below);
+//   args             the count, kinds and ranges of the link's telecommand dictionary
+//                    (link/telecommand_dictionary.h, the one source), then the FSW's own tighter limits:
+//                    SET_MODE's mode <= max_mode, THRUSTER_ON's duration <= max_burn_s;
 //   exec_time_ns     after now + min_lead, and at most max_lead ahead;
 //   queue            at most max_queue pending commands.
-// Commands and their arguments (ids as in the IDL's TelecommandId):
-//   0 NOOP            none
-//   1 SET_MODE        [mode]: an integer FswMode, 0..max_mode
-//   2 SET_ATTITUDE    [q0, q1, q2, q3, slew_time_s]: a unit quaternion q_NB (|q| within 1e-6 of 1), slew 0..3600 s
-//   3 BURN_ATTITUDE   [axis]: 1 = +Y, 2 = -Y, 3 = +Z, 4 = -Z along the transversal (ground/sun_arcs.h)
-//   4 THRUSTER_ON     [duration_s, sign]: 0 < duration <= max_burn_s (the thruster also stops by itself then);
-//                     sign +1 / -1: thrust along / against the burn axis (thrusters on both sides of Y and Z)
-//   5 THRUSTER_OFF    none
-//   6 DEVICE_FAILURE  [device, health]: integers, device 0..15, health 0..5 (DeviceHealth)
 #pragma once
 
 #include <cstdint>
@@ -28,6 +21,7 @@
 #include <string>
 #include <vector>
 
+#include "satsim/link/telecommand_dictionary.h"
 #include "satsim/link/telecommand_frame.h"
 
 namespace satsim::fsw {
