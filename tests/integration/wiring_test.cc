@@ -28,13 +28,14 @@ std::string TwoMagnetometers(const std::string& dir) {
   });
 }
 
-// node -> its metrics, from every status file of the run.
+// node -> its metrics, from every status file of the run; summary.json's nodes.<name>.metrics says the same.
 nlohmann::json NodeMetrics(const std::string& dir) {
   const auto s = ReadJson(dir + "/summary.json");
   nlohmann::json out = nlohmann::json::object();
   for (auto& [name, n] : s["nodes"].items()) {
     const auto st = ReadJson(dir + "/status/" + n["process"].get<std::string>() + ".json");
     out[name] = st["nodes"][name]["metrics"];
+    EXPECT_EQ(n["metrics"], out[name]) << name;
   }
   return out;
 }
@@ -57,6 +58,14 @@ TEST(Wiring, TwoMagnetometersOnTheirOwnTopicsGiveTheSameResultDistributedAndInOn
   EXPECT_EQ(md["fsw_b"]["fsw_measurements_received"], 601);
   EXPECT_EQ(md["magnetometer_b"]["magnetometer_samples"], 601);
   EXPECT_NE(md["fsw"]["fsw_final_w_perp_degps"], md["fsw_b"]["fsw_final_w_perp_degps"]);
+  // summary.json's flat metrics: a key two nodes give is there once per node, never one over the other.
+  const auto flat = ReadJson(dir + "/dist/summary.json")["metrics"];
+  EXPECT_FALSE(flat.contains("fsw_final_w_perp_degps")) << flat.dump(2);
+  EXPECT_EQ(flat["fsw.fsw_final_w_perp_degps"], md["fsw"]["fsw_final_w_perp_degps"]) << flat.dump(2);
+  EXPECT_EQ(flat["fsw_b.fsw_final_w_perp_degps"], md["fsw_b"]["fsw_final_w_perp_degps"]) << flat.dump(2);
+  EXPECT_EQ(flat["magnetometer_b.magnetometer_samples"], 601) << flat.dump(2);
+  EXPECT_EQ(flat["plant_rhs_evaluations"], md["plant"]["plant_rhs_evaluations"]) << flat.dump(2);   // given once
+  EXPECT_EQ(flat, ReadJson(dir + "/inproc/summary.json")["metrics"]);
   // The recording has the wired topics.
   const Result info = RunSatsim({"info", dir + "/dist/record.db"}, 57, dir + "/info.txt");
   EXPECT_NE(info.output.find("satsim/dev/magnetometer_b/meas"), std::string::npos) << info.output;

@@ -33,7 +33,23 @@ void MergeStatus(const nlohmann::json& st, const std::string& process, const std
     for (auto& [name, n] : st["nodes"].items()) {
       out.nodes[name] = {{"process", process}, {"steps", n.value("steps", 0)}, {"status", n.value("status", "")},
                          {"detail", n.value("detail", "")}, {"exit_status", how}, {"exit_code", exit_code}};
-      for (auto& [k, v] : n["metrics"].items()) out.metrics[k] = v;
+      if (!n.contains("metrics") || !n["metrics"].is_object()) continue;
+      out.nodes[name]["metrics"] = n["metrics"];
+      for (auto& [k, v] : n["metrics"].items()) {
+        auto owner = out.metric_owner.find(k);
+        if (owner == out.metric_owner.end()) {
+          out.metric_owner[k] = name;
+          out.metrics[k] = v;
+          continue;
+        }
+        if (!owner->second.empty() && owner->second != name) {   // a second node gives this key
+          out.metrics[owner->second + "." + k] = out.metrics[k];
+          out.metrics.erase(k);
+          owner->second.clear();
+        }
+        if (owner->second.empty()) out.metrics[name + "." + k] = v;
+        else out.metrics[k] = v;
+      }
     }
   }
   out.steps = std::max<uint64_t>(out.steps, st.value("steps", 0));
