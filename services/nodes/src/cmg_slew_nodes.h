@@ -1,4 +1,14 @@
 // Paper 001: the CMG slew FSW node and the truth-side evaluator of the slew.
+//
+// Ports of kind `cmg_slew_evaluator` (port, direction, default topic, type; the topic's rate, docs/icd.md):
+//   truth  in  satsim/plant/truth  PlantTruth  every step
+//
+// Ports of kind `fsw_cmg_slew` (port, direction, default topic, type; the topic's rate, docs/icd.md):
+//   attitude  in   satsim/dev/attitude/meas  AttitudeMeasurement  `rate_hz` (20 Hz in cmg_roll30)
+//   cmg       in   satsim/dev/cmg/status     CmgStatus            device `rate_hz` (10 Hz default)
+//   cmg_cmd   out  satsim/dev/cmg/cmd        CmgCommand           control rate
+//   gnss      in   satsim/dev/gnss/meas      GnssMeasurement      1/T_p
+//   status    out  satsim/fsw/status         FswStatus            FSW period (1 s in tumble)
 #pragma once
 
 #include <memory>

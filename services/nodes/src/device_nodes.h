@@ -1,4 +1,50 @@
 // Emulated device nodes (docs/hardware.md gives each one's topics, rates, units and frames).
+//
+// Ports of kind `attitude_sensor` (port, direction, default topic, type; the topic's rate, docs/icd.md):
+//   failure         in   satsim/dev/failure         DeviceFailureCommand  on command
+//   failure_status  out  satsim/dev/failure/status  DeviceFailureStatus   on each health change
+//   meas            out  satsim/dev/attitude/meas   AttitudeMeasurement   `rate_hz` (20 Hz in cmg_roll30)
+//   truth           in   satsim/plant/truth         PlantTruth            every step
+//
+// Ports of kind `cmg` (port, direction, default topic, type; the topic's rate, docs/icd.md):
+//   actuation       out  satsim/act/cmg             CmgActuation          device `rate_hz`
+//   cmd             in   satsim/dev/cmg/cmd         CmgCommand            control rate
+//   failure         in   satsim/dev/failure         DeviceFailureCommand  on command
+//   failure_status  out  satsim/dev/failure/status  DeviceFailureStatus   on each health change
+//   status          out  satsim/dev/cmg/status      CmgStatus             device `rate_hz` (10 Hz default)
+//   truth           in   satsim/plant/truth         PlantTruth            every step
+//
+// Ports of kind `gnss` (port, direction, default topic, type; the topic's rate, docs/icd.md):
+//   environment     in   satsim/plant/environment   Environment           every step
+//   failure         in   satsim/dev/failure         DeviceFailureCommand  on command
+//   failure_status  out  satsim/dev/failure/status  DeviceFailureStatus   on each health change
+//   meas            out  satsim/dev/gnss/meas       GnssMeasurement       1/T_p
+//   truth           in   satsim/plant/truth         PlantTruth            every step
+//
+// Ports of kind `magnetorquer` (port, direction, default topic, type; the topic's rate, docs/icd.md):
+//   actuation       out  satsim/act/mtb             MagnetorquerActuation  device `rate_hz` (mean dipole of the interval)
+//   cmd             in   satsim/dev/mtb/cmd         MagnetorquerCommand    1/T_u
+//   failure         in   satsim/dev/failure         DeviceFailureCommand   on command
+//   failure_status  out  satsim/dev/failure/status  DeviceFailureStatus    on each health change
+//   status          out  satsim/dev/mtb/status      MagnetorquerStatus     device `rate_hz`
+//
+// Ports of kind `solar_array_drive` (port, direction, default topic, type; the topic's rate, docs/icd.md):
+//   actuation       out  satsim/act/sad             SolarArrayActuation   device `rate_hz`
+//   cmd             in   satsim/dev/sad/cmd         SolarArrayCommand     on command
+//   failure         in   satsim/dev/failure         DeviceFailureCommand  on command
+//   failure_status  out  satsim/dev/failure/status  DeviceFailureStatus   on each health change
+//   status          out  satsim/dev/sad/status      SolarArrayStatus      device `rate_hz`
+//
+// Ports of kind `thruster` (port, direction, default topic, type; the topic's rate, docs/icd.md):
+//   actuation       out  satsim/act/thruster         ThrusterActuation     as the status
+//   cmd             in   satsim/dev/thruster/cmd     ThrusterCommand       on command
+//   failure         in   satsim/dev/failure          DeviceFailureCommand  on command
+//   failure_status  out  satsim/dev/failure/status   DeviceFailureStatus   on each health change
+//   status          out  satsim/dev/thruster/status  ThrusterStatus        device `rate_hz`, and when the valve changes by itself
+//
+// Ports of kind `magnetometer_bridge` (port, direction, default topic, type; the topic's rate, docs/icd.md):
+//   environment  in   satsim/plant/environment      Environment              every step
+//   meas         out  satsim/dev/magnetometer/meas  MagnetometerMeasurement  as the hardware answers, at rate_hz
 #pragma once
 
 #include <memory>

@@ -1,6 +1,8 @@
 // The monitoring flight software node: wraps fsw::FieldMonitor.
-//   inputs : satsim/dev/magnetometer/meas (MagnetometerMeasurement)
-//   outputs: satsim/fsw/status (FswStatus), every period_s
+//
+// Ports of kind `fsw_monitor` (port, direction, default topic, type; the topic's rate, docs/icd.md):
+//   magnetometer  in   satsim/dev/magnetometer/meas  MagnetometerMeasurement  `rate_hz` (1 Hz in paper 000)
+//   status        out  satsim/fsw/status             FswStatus                FSW period (1 s in tumble)
 #pragma once
 
 #include <memory>

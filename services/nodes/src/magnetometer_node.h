@@ -1,6 +1,10 @@
 // The magnetometer emulator node: wraps devices::Magnetometer.
-//   inputs : satsim/plant/environment (Environment: b_B, the true field in body axes)
-//   outputs: satsim/dev/magnetometer/meas (MagnetometerMeasurement), at rate_hz
+//
+// Ports of kind `magnetometer` (port, direction, default topic, type; the topic's rate, docs/icd.md):
+//   environment     in   satsim/plant/environment      Environment              every step
+//   failure         in   satsim/dev/failure            DeviceFailureCommand     on command
+//   failure_status  out  satsim/dev/failure/status     DeviceFailureStatus      on each health change
+//   meas            out  satsim/dev/magnetometer/meas  MagnetometerMeasurement  `rate_hz` (1 Hz in paper 000)
 #pragma once
 
 #include <memory>

@@ -1,5 +1,28 @@
 // Paper 002's orbit maintenance in the loop: the orbit FSW (telecommands, burns), the ground station
 // (planner, uplink, relay of an operator's telecommands) and the truth-side evaluator.
+//
+// Ports of kind `fsw_orbit` (port, direction, default topic, type; the topic's rate, docs/icd.md):
+//   ack           out  satsim/tc/ack               TelecommandAck   one per telecommand (ACK/NACK), then one at its execution
+//   attitude      out  satsim/act/attitude         AttitudeCommand  on change (every `aim_step_s` during burns)
+//   gnss          in   satsim/dev/gnss/meas        GnssMeasurement  1/T_p
+//   status        out  satsim/fsw/status           FswStatus        FSW period (1 s in tumble)
+//   tc            in   satsim/tc                   Telecommand      on uplink
+//   telemetry     out  satsim/fsw/telemetry        FswTelemetry     downlink rate
+//   thruster      in   satsim/dev/thruster/status  ThrusterStatus   device `rate_hz`, and when the valve changes by itself
+//   thruster_cmd  out  satsim/dev/thruster/cmd     ThrusterCommand  on command
+//
+// Ports of kind `ground_station` (port, direction, default topic, type; the topic's rate, docs/icd.md):
+//   acks       in   satsim/tc/ack         TelecommandAck  one per telecommand (ACK/NACK), then one at its execution
+//   plan       out  satsim/ground/plan    CorrectionPlan  per planning cycle
+//   tc         out  satsim/tc             Telecommand     on uplink
+//   telemetry  in   satsim/fsw/telemetry  FswTelemetry    downlink rate
+//   uplink     in   satsim/ground/uplink  Telecommand     on an operator's uplink
+//
+// Ports of kind `maintenance_evaluator` (port, direction, default topic, type; the topic's rate, docs/icd.md):
+//   environment  in  satsim/plant/environment    Environment     every step
+//   events       in  satsim/plant/event          OrbitEvent      on event (root-found inside the last step)
+//   thruster     in  satsim/dev/thruster/status  ThrusterStatus  device `rate_hz`, and when the valve changes by itself
+//   truth        in  satsim/plant/truth          PlantTruth      every step
 #pragma once
 
 #include <memory>

@@ -1,4 +1,7 @@
 // Node kind `replay`: a recording standing in for recorded nodes (replay_node.cc, docs/recording.md).
+//
+// Ports of kind `replay`: one output per recorded topic it stands in for (the port is named as the topic,
+// with the recording's type and QoS kind); none is fixed by the kind.
 #pragma once
 
 #include <memory>
