@@ -34,10 +34,10 @@ OrbitRun Molniya(double years, double rel_tol) {
   const OrbitalElements el{26554e3, 0.72, 63.4 * kDegToRad, 0.0, 270 * kDegToRad, 0.0};
   const CartesianState c = ElementsToCartesian(el, kEgm96_Mu);
   const auto start = Clock::now();
-  OrbitPropagator prop({6, true, true}, Epoch::FromIsoUtc("2026-01-01T00:00:00Z"), {c.p_N, c.v_N, 1500.0},
+  OrbitPropagator prop({6, true, true}, Epoch::FromIsoUtc("2026-01-01T00:00:00Z"), {c.p_NB_N, c.v_NB_N, 1500.0},
                        {rel_tol, 1e-3 * rel_tol / 1e-11, 1e-6 * rel_tol / 1e-11}, 0.0, /*find_events=*/false);
   prop.PropagateTo(years * 365.25 * 86400.0);
-  return {prop.state().p_N, prop.state().v_N, std::chrono::duration<double>(Clock::now() - start).count(),
+  return {prop.state().p_NB_N, prop.state().v_NB_N, std::chrono::duration<double>(Clock::now() - start).count(),
           prop.rhs_evaluations()};
 }
 
@@ -71,8 +71,8 @@ int main(int argc, char** argv) {
   cfg.magnetic_torque = true;
   const CartesianState c = ElementsToCartesian({kWgs84_Re + 720e3, 0.0, 98.26 * kDegToRad, 0, 0, 0}, kEgm96_Mu);
   SpacecraftState s0;
-  s0.p_NB_N = c.p_N;
-  s0.v_NB_N = c.v_N;
+  s0.p_NB_N = c.p_NB_N;
+  s0.v_NB_N = c.v_NB_N;
   s0.mass = 1000;
   s0.w_NB_B = Vec3(0.001, 0.002, -0.001);
   SpacecraftPlant plant(cfg, Epoch::FromIsoUtc("2026-03-20T12:00:00Z"), s0);

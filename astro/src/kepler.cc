@@ -23,12 +23,12 @@ CartesianState ElementsToCartesian(const OrbitalElements& el, double mu) {
 }
 
 OrbitalElements CartesianToElements(const CartesianState& s, double mu) {
-  const Vec3 h = s.p_N.cross(s.v_N);
-  const double r = s.p_N.norm();
-  const Vec3 e_vec = s.v_N.cross(h) / mu - s.p_N / r;
+  const Vec3 h = s.p_NB_N.cross(s.v_NB_N);
+  const double r = s.p_NB_N.norm();
+  const Vec3 e_vec = s.v_NB_N.cross(h) / mu - s.p_NB_N / r;
   const Vec3 n = Vec3::UnitZ().cross(h);
   OrbitalElements el{};
-  const double energy = 0.5 * s.v_N.squaredNorm() - mu / r;
+  const double energy = 0.5 * s.v_NB_N.squaredNorm() - mu / r;
   el.semi_major_axis = -mu / (2.0 * energy);
   el.eccentricity = e_vec.norm();
   el.inclination = std::acos(std::clamp(h.z() / h.norm(), -1.0, 1.0));
@@ -37,11 +37,11 @@ OrbitalElements CartesianToElements(const CartesianState& s, double mu) {
   const double nn = n.norm();
   if (el.eccentricity > 1e-12 && nn > 1e-12) {
     el.arg_perigee = std::atan2(h.normalized().dot(n.cross(e_vec)) / nn, n.dot(e_vec) / nn);
-    el.true_anomaly = std::atan2(h.normalized().dot(e_vec.cross(s.p_N)), e_vec.dot(s.p_N));
+    el.true_anomaly = std::atan2(h.normalized().dot(e_vec.cross(s.p_NB_N)), e_vec.dot(s.p_NB_N));
   } else {
     el.arg_perigee = 0.0;   // circular: true anomaly is the argument of latitude
     const Vec3 ref = nn > 1e-12 ? Vec3(n / nn) : Vec3::UnitX();
-    el.true_anomaly = std::atan2(h.normalized().dot(ref.cross(s.p_N)), ref.dot(s.p_N));
+    el.true_anomaly = std::atan2(h.normalized().dot(ref.cross(s.p_NB_N)), ref.dot(s.p_NB_N));
   }
   if (el.arg_perigee < 0) el.arg_perigee += 2 * M_PI;
   if (el.true_anomaly < 0) el.true_anomaly += 2 * M_PI;

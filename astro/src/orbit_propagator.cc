@@ -33,8 +33,8 @@ OrbitPropagator::OrbitPropagator(const OrbitForces& forces, const Epoch& epoch, 
   }
   if (!(initial.mass > 0)) throw std::invalid_argument("OrbitPropagator: mass must be positive");
   if (find_events) solver_.SetRoots(2, [this](double t, const double* y, double* g) { Events(t, y, g); }, {+1, 0});
-  const double y[7] = {initial.p_N.x(), initial.p_N.y(), initial.p_N.z(), initial.v_N.x(),
-                       initial.v_N.y(), initial.v_N.z(), initial.mass};
+  const double y[7] = {initial.p_NB_N.x(), initial.p_NB_N.y(), initial.p_NB_N.z(), initial.v_NB_N.x(),
+                       initial.v_NB_N.y(), initial.v_NB_N.z(), initial.mass};
   solver_.Reset(t0, y);
 }
 
@@ -64,7 +64,7 @@ void OrbitPropagator::Rhs(double t, const double* y, double* yd) const {
   const Vec3 p(y[0], y[1], y[2]);
   const Vec3 v(y[3], y[4], y[5]);
   Vec3 a = ForceModelAcceleration(forces_, ephemeris_, t, p, v, y[6]);
-  if (mass_flow_ != 0.0 || thrust_N_.squaredNorm() > 0) a += thrust_N_ / y[6];
+  if (mass_flow_ != 0.0 || F_thrust_N_.squaredNorm() > 0) a += F_thrust_N_ / y[6];
   for (int i = 0; i < 3; ++i) {
     yd[i] = y[3 + i];
     yd[3 + i] = a[i];
@@ -78,12 +78,12 @@ void OrbitPropagator::Events(double t, const double* y, double* g) const {
   g[1] = ShadowBoundary(p, ephemeris_.Sun(t), forces_.shadow);
 }
 
-void OrbitPropagator::SetThrust(const Vec3& thrust_N, double mass_flow) {
-  if (!thrust_N.allFinite() || !(mass_flow >= 0)) throw std::invalid_argument("SetThrust: bad thrust or mass flow");
-  thrust_N_ = thrust_N;
+void OrbitPropagator::SetThrust(const Vec3& F_thrust_N, double mass_flow) {
+  if (!F_thrust_N.allFinite() || !(mass_flow >= 0)) throw std::invalid_argument("SetThrust: bad thrust or mass flow");
+  F_thrust_N_ = F_thrust_N;
   mass_flow_ = mass_flow;
-  const double y[7] = {state_.p_N.x(), state_.p_N.y(), state_.p_N.z(), state_.v_N.x(),
-                       state_.v_N.y(), state_.v_N.z(), state_.mass};
+  const double y[7] = {state_.p_NB_N.x(), state_.p_NB_N.y(), state_.p_NB_N.z(), state_.v_NB_N.x(),
+                       state_.v_NB_N.y(), state_.v_NB_N.z(), state_.mass};
   solver_.Reset(solver_.time(), y);
 }
 
@@ -101,8 +101,8 @@ void OrbitPropagator::PropagateTo(double t, std::vector<OrbitEventRecord>* event
         // Entering the shadow: the boundary function is falling. Compare with its value a moment later.
         const Vec3 s = ephemeris_.Sun(solver_.time());
         const double dt = 1.0;
-        const double g_later = ShadowBoundary(state_.p_N + dt * state_.v_N, s, forces_.shadow);
-        const double g_now = ShadowBoundary(state_.p_N, s, forces_.shadow);
+        const double g_later = ShadowBoundary(state_.p_NB_N + dt * state_.v_NB_N, s, forces_.shadow);
+        const double g_now = ShadowBoundary(state_.p_NB_N, s, forces_.shadow);
         events->push_back({g_later < g_now ? OrbitEventKind::kEclipseEntry : OrbitEventKind::kEclipseExit,
                            solver_.time(), state_});
       }

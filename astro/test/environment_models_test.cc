@@ -36,10 +36,10 @@ TEST(OrbitPropagator, DragDecayOfACircularOrbitMatchesTheAnalyticRate) {
   f.drag_area = 2.0;
   f.drag_coefficient = 2.2;
   const double mass = 100.0;
-  OrbitPropagator prop(f, Epoch::FromIsoUtc("2026-03-20T12:00:00Z"), {c.p_N, c.v_N, mass}, {1e-12, 1e-5, 1e-8});
+  OrbitPropagator prop(f, Epoch::FromIsoUtc("2026-03-20T12:00:00Z"), {c.p_NB_N, c.v_NB_N, mass}, {1e-12, 1e-5, 1e-8});
   const double t = 86400.0;
   prop.PropagateTo(t);
-  const double a1 = CartesianToElements({prop.state().p_N, prop.state().v_N}, kEgm96_Mu).semi_major_axis;
+  const double a1 = CartesianToElements({prop.state().p_NB_N, prop.state().v_NB_N}, kEgm96_Mu).semi_major_axis;
   const double rate = -ExponentialDensity(400e3) * f.drag_coefficient * f.drag_area / mass * std::sqrt(kEgm96_Mu * a0);
   EXPECT_NEAR((a1 - a0) / (rate * t), 1.0, 0.03) << "decay " << a1 - a0 << " m, expected " << rate * t;
 }
@@ -63,7 +63,7 @@ TEST(OrbitPropagator, SolarRadiationPressureAcceleration) {
   b.PropagateTo(t);
   const double d = (s - p).norm();
   const double expected = kIers2010_SolarPressure1Au * 1.5 * 100.0 * std::pow(kIau2012_AstronomicalUnit / d, 2);
-  const Vec3 accel = 2.0 * (b.state().p_N - a.state().p_N) / (t * t);
+  const Vec3 accel = 2.0 * (b.state().p_NB_N - a.state().p_NB_N) / (t * t);
   EXPECT_NEAR(accel.norm() / expected, 1.0, 0.01);
   EXPECT_GT(accel.normalized().dot(-(s - p).normalized()), 0.9999);
 }
@@ -101,8 +101,8 @@ TEST(OrbitPropagator, ConicalEclipseIsLongerThanCylindricalByThePenumbra) {
     f.zonal_degree = 0;
     f.shadow = m;
     OrbitPropagator prop(f, Epoch::FromIsoUtc("2026-03-20T14:46:00Z"),
-                         {ElementsToCartesian({a, 0, 0, 0, 0, 0}, kEgm96_Mu).p_N,
-                          ElementsToCartesian({a, 0, 0, 0, 0, 0}, kEgm96_Mu).v_N, 100.0});
+                         {ElementsToCartesian({a, 0, 0, 0, 0, 0}, kEgm96_Mu).p_NB_N,
+                          ElementsToCartesian({a, 0, 0, 0, 0, 0}, kEgm96_Mu).v_NB_N, 100.0});
     std::vector<OrbitEventRecord> ev;
     prop.PropagateTo(2.5 * 2 * M_PI / n, &ev);
     double entry = -1;

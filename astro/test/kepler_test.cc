@@ -23,9 +23,9 @@ TEST(Kepler, ElementsRoundTrip) {
 TEST(Kepler, CircularOrbitSpeedAndRadius) {
   const double a = 7098137.0;
   const CartesianState s = ElementsToCartesian({a, 0.0, 1.715, 0.3, 0.0, 0.2}, kEgm96_Mu);
-  EXPECT_NEAR(s.p_N.norm(), a, 1e-6);
-  EXPECT_NEAR(s.v_N.norm(), std::sqrt(kEgm96_Mu / a), 1e-9);
-  EXPECT_NEAR(s.p_N.dot(s.v_N), 0.0, 1e-3);
+  EXPECT_NEAR(s.p_NB_N.norm(), a, 1e-6);
+  EXPECT_NEAR(s.v_NB_N.norm(), std::sqrt(kEgm96_Mu / a), 1e-9);
+  EXPECT_NEAR(s.p_NB_N.dot(s.v_NB_N), 0.0, 1e-3);
 }
 
 TEST(Kepler, FullPeriodReturnsToStart) {
@@ -33,5 +33,5 @@ TEST(Kepler, FullPeriodReturnsToStart) {
   const CartesianState s0 = ElementsToCartesian(el, kEgm96_Mu);
   const double period = 2 * M_PI * std::sqrt(std::pow(el.semi_major_axis, 3) / kEgm96_Mu);
   const CartesianState s1 = KeplerPropagate(s0, period, kEgm96_Mu);
-  EXPECT_LT((s1.p_N - s0.p_N).norm(), 1e-3);
+  EXPECT_LT((s1.p_NB_N - s0.p_NB_N).norm(), 1e-3);
 }

@@ -14,7 +14,7 @@ namespace {
 
 OrbitState StateFrom(const OrbitalElements& el) {
   const CartesianState c = ElementsToCartesian(el, kEgm96_Mu);
-  return {c.p_N, c.v_N, 1000.0};
+  return {c.p_NB_N, c.v_NB_N, 1000.0};
 }
 
 // Least-squares slope of y(x).
@@ -47,7 +47,7 @@ SecularRates MeasuredRates(const OrbitalElements& el, double days) {
   double last_r = 0, last_w = 0;
   for (const auto& e : events) {
     if (e.kind != OrbitEventKind::kAscendingNode) continue;
-    const OrbitalElements o = CartesianToElements({e.state.p_N, e.state.v_N}, kEgm96_Mu);
+    const OrbitalElements o = CartesianToElements({e.state.p_NB_N, e.state.v_NB_N}, kEgm96_Mu);
     const double r = t.empty() ? o.raan : raan.back() + std::remainder(o.raan - last_r, 2 * M_PI);
     const double w = t.empty() ? o.arg_perigee : argp.back() + std::remainder(o.arg_perigee - last_w, 2 * M_PI);
     last_r = o.raan;
@@ -95,11 +95,11 @@ TEST(OrbitPropagator, TwoBodyThousandOrbitsAgainstKepler) {
   OrbitPropagator prop({0, false, false}, Epoch::FromIsoUtc("2026-03-20T12:00:00Z"), s0, {1e-14, 1e-7, 1e-10});
   const double period = 2 * M_PI * std::sqrt(std::pow(el.semi_major_axis, 3) / kEgm96_Mu);
   prop.PropagateTo(1000 * period);
-  const CartesianState kepler = KeplerPropagate({s0.p_N, s0.v_N}, prop.time(), kEgm96_Mu);
-  EXPECT_LT((prop.state().p_N - kepler.p_N).norm(), 1.0);
-  auto energy = [](const OrbitState& s) { return 0.5 * s.v_N.squaredNorm() - kEgm96_Mu / s.p_N.norm(); };
+  const CartesianState kepler = KeplerPropagate({s0.p_NB_N, s0.v_NB_N}, prop.time(), kEgm96_Mu);
+  EXPECT_LT((prop.state().p_NB_N - kepler.p_NB_N).norm(), 1.0);
+  auto energy = [](const OrbitState& s) { return 0.5 * s.v_NB_N.squaredNorm() - kEgm96_Mu / s.p_NB_N.norm(); };
   EXPECT_LT(std::abs(energy(prop.state()) / energy(s0) - 1), 1e-10);
-  EXPECT_LT((prop.state().p_N.cross(prop.state().v_N) - s0.p_N.cross(s0.v_N)).norm() / s0.p_N.cross(s0.v_N).norm(),
+  EXPECT_LT((prop.state().p_NB_N.cross(prop.state().v_NB_N) - s0.p_NB_N.cross(s0.v_NB_N)).norm() / s0.p_NB_N.cross(s0.v_NB_N).norm(),
             1e-10);
 }
 

@@ -7,7 +7,7 @@
 namespace satsim::devices {
 
 Magnetorquers::Magnetorquers(const MagnetorquerConfig& config) : config_(config), rng_(config.seed) {
-  if (!(config.max_dipole > 0)) throw std::invalid_argument("magnetorquer max_dipole must be > 0");
+  if (!(config.m_max > 0)) throw std::invalid_argument("magnetorquer m_max must be > 0");
   if (!(config.time_constant >= 0)) throw std::invalid_argument("magnetorquer time_constant must be >= 0");
 }
 
@@ -17,7 +17,7 @@ CommandResult Magnetorquers::Command(double t, const Eigen::Vector3d& m_cmd_B, d
   if (config_.health == Health::kOff || config_.health == Health::kFailed) {
     return CommandResult::Reject(std::string("device is ") + HealthName(config_.health));
   }
-  target_ = m_cmd_B.cwiseMax(-config_.max_dipole).cwiseMin(config_.max_dipole);
+  target_ = m_cmd_B.cwiseMax(-config_.m_max).cwiseMin(config_.m_max);
   hold_until_ = hold > 0 ? t + hold : -1;
   return CommandResult::Ok();
 }
@@ -60,11 +60,11 @@ Eigen::Vector3d Magnetorquers::Output(double t, double dt) {
       if (config_.health == Health::kNoisy) sigma *= config_.failure_noise_factor;
       mean += sigma * n;
       if (config_.health == Health::kBiased) mean += config_.failure_bias_B;
-      mean = mean.cwiseMax(-config_.max_dipole).cwiseMin(config_.max_dipole);
+      mean = mean.cwiseMax(-config_.m_max).cwiseMin(config_.m_max);
     }
   }
   applied_ = mean;
-  power_ = config_.power_at_max * (mean / config_.max_dipole).squaredNorm();
+  power_ = config_.power_at_max * (mean / config_.m_max).squaredNorm();
   energy_ += power_ * dt;
   impulse_ += mean.norm() * dt;
   return mean;

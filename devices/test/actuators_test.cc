@@ -12,7 +12,7 @@ using namespace satsim::devices;
 
 TEST(Magnetorquers, SaturatesPerAxisAndHolds) {
   MagnetorquerConfig c;
-  c.max_dipole = 50;
+  c.m_max = 50;
   Magnetorquers m(c);
   ASSERT_TRUE(m.Command(0, Eigen::Vector3d(80, -20, -300), 16).accepted);
   EXPECT_EQ(m.Output(0, 1), Eigen::Vector3d(50, -20, -50));
@@ -22,7 +22,7 @@ TEST(Magnetorquers, SaturatesPerAxisAndHolds) {
 
 TEST(Magnetorquers, PowerAndEnergy) {
   MagnetorquerConfig c;
-  c.max_dipole = 50;
+  c.m_max = 50;
   c.power_at_max = 4;
   Magnetorquers m(c);
   m.Command(0, Eigen::Vector3d(50, 25, 0), 0);

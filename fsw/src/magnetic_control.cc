@@ -47,7 +47,7 @@ Eigen::Vector3d DigitalLaw::Update(const Eigen::Vector3d& eps, const Eigen::Matr
   return M;
 }
 
-MtbDecision EconomicalDipole(const Eigen::Vector3d& M_B, const Eigen::Vector3d& b_meas_B, double T_u, double l_max,
+MtbDecision EconomicalDipole(const Eigen::Vector3d& M_B, const Eigen::Vector3d& b_meas_B, double T_u, double m_max,
                              double c_s) {
   MtbDecision d;
   const double B = b_meas_B.norm();
@@ -62,12 +62,12 @@ MtbDecision EconomicalDipole(const Eigen::Vector3d& M_B, const Eigen::Vector3d& 
   const Eigen::Vector3d i = dI_mb / mag;
   Eigen::Vector3d L = (mag / T_u) * b.cross(i) / B;
   const double peak = L.cwiseAbs().maxCoeff();
-  if (peak > l_max) {
-    L *= l_max / peak;   // keep the direction: the torque direction is what the law asks for
+  if (peak > m_max) {
+    L *= m_max / peak;   // keep the direction: the torque direction is what the law asks for
     d.limited = true;
   }
   d.on = true;
-  d.dipole_B = L;
+  d.m_cmd_B = L;
   return d;
 }
 

@@ -23,7 +23,7 @@ int64_t ToNs(double t) { return static_cast<int64_t>(std::llround(t * 1e9)); }
 
 SafeMode::SafeMode(const SafeModeConfig& config)
     : c_(config), epoch_(astro::Epoch::FromIsoUtc(config.epoch_utc)), law_(DesignDigitalLaw(config.T_u, config.prototype)) {
-  if (!(c_.T_u > 0 && c_.l_max > 0)) throw std::invalid_argument("safe mode: T_u and l_max must be > 0");
+  if (!(c_.T_u > 0 && c_.m_max > 0)) throw std::invalid_argument("safe mode: T_u and m_max must be > 0");
   if (c_.magnetometer_filter_samples < 1) throw std::invalid_argument("safe mode: magnetometer_filter_samples >= 1");
 }
 
@@ -174,17 +174,17 @@ SafeModeCommands SafeMode::Control(const SafeModeTick& tick) {
   if (sunlit_only && !status_.sunlit) {
     ++status_.mtb_skipped_eclipse;
   } else if (M.norm() > 0 && status_.b_est_B.norm() > 0) {
-    const MtbDecision d = EconomicalDipole(M, status_.b_est_B, c_.T_u, c_.l_max, c_.c_s);
+    const MtbDecision d = EconomicalDipole(M, status_.b_est_B, c_.T_u, c_.m_max, c_.c_s);
     if (d.on) {
-      dipole = d.dipole_B;
+      dipole = d.m_cmd_B;
       ++status_.mtb_on_periods;
     } else {
       ++status_.mtb_skipped_alignment;
     }
   }
-  status_.dipole_B = dipole;
+  status_.m_cmd_B = dipole;
   cmd.send_mtb = true;
-  cmd.dipole_B = dipole;
+  cmd.m_cmd_B = dipole;
   cmd.hold = c_.T_u;
   return cmd;
 }
@@ -204,7 +204,7 @@ SafeModeCommands SafeMode::Step(const SafeModeTick& tick) {
   if (tick.t >= next_control_t_ - 1e-6 && have_nav_ && !b_window_.empty()) {
     const SafeModeCommands c = Control(tick);
     cmd.send_mtb = c.send_mtb;
-    cmd.dipole_B = c.dipole_B;
+    cmd.m_cmd_B = c.m_cmd_B;
     cmd.hold = c.hold;
     if (c.send_sad) {
       cmd.send_sad = true;

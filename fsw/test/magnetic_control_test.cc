@@ -53,8 +53,8 @@ TEST(EconomicalDipole, TorqueIsTheNormalPartOfTheRequest) {
   ASSERT_TRUE(d.on);
   const Eigen::Vector3d b = B.normalized();
   const Eigen::Vector3d M_normal = M - b * b.dot(M);
-  EXPECT_LT((d.dipole_B.cross(B) - M_normal).norm(), 1e-15);   // tau = L x B
-  EXPECT_NEAR(d.dipole_B.dot(B), 0.0, 1e-15);                  // no dipole wasted along B
+  EXPECT_LT((d.m_cmd_B.cross(B) - M_normal).norm(), 1e-15);   // tau = L x B
+  EXPECT_NEAR(d.m_cmd_B.dot(B), 0.0, 1e-15);                  // no dipole wasted along B
 }
 
 TEST(EconomicalDipole, SkipsWhenTheRequestLiesAlongTheField) {
@@ -72,7 +72,7 @@ TEST(EconomicalDipole, PerAxisLimitKeepsTheDirection) {
   const MtbDecision d = EconomicalDipole(M, B, 16, 50);
   ASSERT_TRUE(d.on);
   EXPECT_TRUE(d.limited);
-  EXPECT_NEAR(d.dipole_B.cwiseAbs().maxCoeff(), 50.0, 1e-9);
-  const Eigen::Vector3d tau = d.dipole_B.cross(B);
+  EXPECT_NEAR(d.m_cmd_B.cwiseAbs().maxCoeff(), 50.0, 1e-9);
+  const Eigen::Vector3d tau = d.m_cmd_B.cross(B);
   EXPECT_LT((tau.normalized() - M.normalized()).norm(), 1e-12);
 }

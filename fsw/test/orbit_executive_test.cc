@@ -43,8 +43,8 @@ TEST(BurnAttitude, TheChosenThrusterPushesAlongSignTimesTheTransversal) {
   const Vector3d thruster_B[] = {Vector3d::UnitY(), -Vector3d::UnitY(), Vector3d::UnitZ(), -Vector3d::UnitZ()};
   for (int axis = 1; axis <= 4; ++axis) {
     for (int sign : {+1, -1}) {
-      const Vector3d thrust_N = BurnAttitudeNB(axis, kP, kV) * thruster_B[BurnThruster(axis, sign)];
-      EXPECT_NEAR((thrust_N - sign * t).norm(), 0, 1e-12) << "axis " << axis << " sign " << sign;
+      const Vector3d thrust_dir_N = BurnAttitudeNB(axis, kP, kV) * thruster_B[BurnThruster(axis, sign)];
+      EXPECT_NEAR((thrust_dir_N - sign * t).norm(), 0, 1e-12) << "axis " << axis << " sign " << sign;
     }
   }
 }

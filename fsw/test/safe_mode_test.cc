@@ -47,17 +47,17 @@ Trace Fly(SafeModeConfig c, double orbits, PanelReference ref) {
     const int64_t t_ns = static_cast<int64_t>(k) * 1'000'000'000LL;
     const astro::CartesianState s = astro::KeplerPropagate(s0, t, constants::kEgm96_Mu);
     const Eigen::Vector3d sun = astro::SunPositionN(epoch, t_ns);
-    const Quat q_NB = SunTargetAttitude(sun.normalized(), s.p_N.cross(s.v_N).normalized()) * offset;
+    const Quat q_NB = SunTargetAttitude(sun.normalized(), s.p_NB_N.cross(s.v_NB_N).normalized()) * offset;
     const double gmst = epoch.Gmst(t_ns);
     const Quat q_NE(Eigen::AngleAxisd(gmst, Eigen::Vector3d::UnitZ()));
     SafeModeTick tick;
     tick.t = t;
     tick.gnss_valid = true;
-    tick.p_EB_E = q_NE.conjugate() * s.p_N;
-    tick.v_EB_E = q_NE.conjugate() * (s.v_N - Eigen::Vector3d(0, 0, constants::kIers2010_EarthRate).cross(s.p_N));
+    tick.p_EB_E = q_NE.conjugate() * s.p_NB_N;
+    tick.v_EB_E = q_NE.conjugate() * (s.v_NB_N - Eigen::Vector3d(0, 0, constants::kIers2010_EarthRate).cross(s.p_NB_N));
     tick.q_EB = q_NE.conjugate() * q_NB;
     tick.mag_valid = true;
-    tick.b_meas_B = q_NB.conjugate() * field.FieldN(s.p_N, gmst);
+    tick.b_meas_B = q_NB.conjugate() * field.FieldN(s.p_NB_N, gmst);
     tick.panel_angle_meas = tr.gamma;
     const SafeModeCommands cmd = fsw.Step(tick);
     const SafeModeStatus& st = fsw.status();
@@ -70,18 +70,18 @@ Trace Fly(SafeModeConfig c, double orbits, PanelReference ref) {
       if (!cmd.sad_park) tr.gamma = cmd.panel_angle;   // an ideal drive
     }
     if (cmd.send_mtb) {
-      tr.max_abs_dipole = std::max(tr.max_abs_dipole, cmd.dipole_B.cwiseAbs().maxCoeff());
+      tr.max_abs_dipole = std::max(tr.max_abs_dipole, cmd.m_cmd_B.cwiseAbs().maxCoeff());
       // Sunlit over the whole hold interval, by the truth model?
       bool sunlit = true;
       for (double dt = 0; dt <= cmd.hold; dt += 1.0) {
         const astro::CartesianState sf = astro::KeplerPropagate(s0, t + dt, constants::kEgm96_Mu);
         const int64_t ns = t_ns + static_cast<int64_t>(dt * 1e9);
-        if (astro::SunlitFraction(sf.p_N, astro::SunPositionN(epoch, ns), astro::ShadowModel::kConical) < 1) sunlit = false;
+        if (astro::SunlitFraction(sf.p_NB_N, astro::SunPositionN(epoch, ns), astro::ShadowModel::kConical) < 1) sunlit = false;
       }
       if (st.stage != SafeStage::kRateDamping) {
-        if (!sunlit && cmd.dipole_B.norm() > 0) ++tr.eclipse_dipoles;
+        if (!sunlit && cmd.m_cmd_B.norm() > 0) ++tr.eclipse_dipoles;
         if (sunlit) ++tr.sunlit_commands;
-        if (sunlit && cmd.dipole_B.norm() > 0) ++tr.sunlit_on;
+        if (sunlit && cmd.m_cmd_B.norm() > 0) ++tr.sunlit_on;
       }
     }
   }

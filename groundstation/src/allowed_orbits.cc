@@ -21,7 +21,7 @@ AllowedSeries AllowedOrbitSeries(const astro::Epoch& epoch, const astro::Orbital
   const astro::CartesianState c0 = astro::ElementsToCartesian(initial, kEgm96_Mu);
   // One sample per revolution, at its ascending node (root-found): osculating elements taken at the same
   // place of every revolution, so that the series shows the secular and long-period motion.
-  astro::OrbitPropagator prop(options.forces, epoch, {c0.p_N, c0.v_N, options.mass}, {}, 0.0, /*find_events=*/true);
+  astro::OrbitPropagator prop(options.forces, epoch, {c0.p_NB_N, c0.v_NB_N, options.mass}, {}, 0.0, /*find_events=*/true);
   const double t_end = options.years * 365.25 * 86400.0;
   AllowedSeries out;
   // The nominal drift: first-order J2 at the first revolution's elements (taken at its node, like every
@@ -37,7 +37,7 @@ AllowedSeries AllowedOrbitSeries(const astro::Epoch& epoch, const astro::Orbital
     prop.PropagateTo(t, &events);
     for (const auto& ev : events) {
       if (ev.kind != astro::OrbitEventKind::kAscendingNode) continue;
-      const astro::OrbitalElements el = astro::CartesianToElements({ev.state.p_N, ev.state.v_N}, kEgm96_Mu);
+      const astro::OrbitalElements el = astro::CartesianToElements({ev.state.p_NB_N, ev.state.v_NB_N}, kEgm96_Mu);
       if (!(el.eccentricity < 1.0) || el.semi_major_axis <= 0) throw std::runtime_error("the orbit is no longer elliptic");
       const Vec3 u_sun_N = astro::SunPositionN(epoch, static_cast<int64_t>(std::llround(ev.t * 1e9))).normalized();
       const SunAngles sun = SunAnglesOf(SunInOrbitPlaneFrame(u_sun_N, el.raan, el.inclination, el.arg_perigee));

@@ -52,7 +52,7 @@ double HpKm(const astro::OrbitalElements& el) {
 OrbitSample NodeSample(const astro::OrbitEventRecord& ev, double raan_ref, double rate, double t_ref) {
   OrbitSample s;
   s.t = ev.t;
-  s.el = astro::CartesianToElements({ev.state.p_N, ev.state.v_N}, kMu);
+  s.el = astro::CartesianToElements({ev.state.p_NB_N, ev.state.v_NB_N}, kMu);
   s.hp_km = HpKm(s.el);
   s.raan_dev_deg = std::remainder(s.el.raan - raan_ref - rate * (ev.t - t_ref), kTwoPi) * 180 / M_PI;
   return s;
@@ -122,7 +122,7 @@ void ExecuteBurn(astro::OrbitPropagator& prop, const PlannedBurn& b, double thru
   for (double t = b.t_start; t < t_end - 1e-9;) {
     const double t_next = std::min(t + aim_step, t_end);
     const auto& s = prop.state();
-    const astro::Vec3 t_hat = s.p_N.cross(s.v_N).cross(s.p_N).normalized();
+    const astro::Vec3 t_hat = s.p_NB_N.cross(s.v_NB_N).cross(s.p_NB_N).normalized();
     prop.SetThrust(sign * thrust * t_hat, thrust / ve);
     prop.PropagateTo(t_next);
     t = t_next;
@@ -271,7 +271,7 @@ MaintenanceResult SimulateMaintenance(const astro::Epoch& epoch, const astro::Or
                                       const MaintenanceConfig& cfg, double years, double cycle, bool plan, bool naive,
                                       const std::function<void(double)>& progress) {
   const astro::CartesianState c0 = astro::ElementsToCartesian(initial, kMu);
-  const astro::OrbitState s0{c0.p_N, c0.v_N, mass};
+  const astro::OrbitState s0{c0.p_NB_N, c0.v_NB_N, mass};
   const MaintenanceReference ref = ReferenceOf(epoch, s0, cfg);
   const double raan_ref = ref.raan_ref, t_ref = ref.t_ref, rate = ref.rate;
   MaintenanceResult r;
@@ -287,7 +287,7 @@ MaintenanceResult SimulateMaintenance(const astro::Epoch& epoch, const astro::Or
   };
   auto check_sun = [&](const PlannedBurn& b) {
     const auto& st = truth.state();
-    const astro::OrbitalElements el = astro::CartesianToElements({st.p_N, st.v_N}, kMu);
+    const astro::OrbitalElements el = astro::CartesianToElements({st.p_NB_N, st.v_NB_N}, kMu);
     const Vec3 u = astro::SunPositionN(epoch, static_cast<int64_t>(std::llround(truth.time() * 1e9))).normalized();
     const Vec3 u_A = SunInOrbitPlaneFrame(u, el.raan, el.inclination, el.arg_perigee);
     CorrectionAttitude a = CorrectionAttitude::kYAlongTransversal;

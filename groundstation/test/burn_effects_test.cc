@@ -29,19 +29,19 @@ BurnResult FiniteBurn(double nu_c, double thrust, double duration) {
   const astro::CartesianState start = astro::KeplerPropagate(c, -duration / 2, kMu);
   const double mass = 1500;
   astro::OrbitPropagator prop({0, false, false}, astro::Epoch::FromIsoUtc("2026-01-01T00:00:00Z"),
-                              {start.p_N, start.v_N, mass}, {1e-12, 1e-5, 1e-8}, 0.0, false);
+                              {start.p_NB_N, start.v_NB_N, mass}, {1e-12, 1e-5, 1e-8}, 0.0, false);
   BurnResult r;
-  r.before = astro::CartesianToElements({start.p_N, start.v_N}, kMu);
+  r.before = astro::CartesianToElements({start.p_NB_N, start.v_NB_N}, kMu);
   const double dt = 10;
   for (double t = 0; t < duration - 1e-9; t += dt) {
     const auto& s = prop.state();
-    const astro::Vec3 h = s.p_N.cross(s.v_N);
-    const astro::Vec3 t_hat = h.cross(s.p_N).normalized();   // in the plane, normal to r, along the motion
+    const astro::Vec3 h = s.p_NB_N.cross(s.v_NB_N);
+    const astro::Vec3 t_hat = h.cross(s.p_NB_N).normalized();   // in the plane, normal to r, along the motion
     prop.SetThrust(thrust * t_hat, 0.0);
     prop.PropagateTo(std::min(t + dt, duration));
   }
   prop.SetThrust(astro::Vec3::Zero(), 0.0);
-  r.after = astro::CartesianToElements({prop.state().p_N, prop.state().v_N}, kMu);
+  r.after = astro::CartesianToElements({prop.state().p_NB_N, prop.state().v_NB_N}, kMu);
   r.dv = thrust / mass * duration;
   return r;
 }

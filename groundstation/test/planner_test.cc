@@ -65,9 +65,9 @@ TEST(Planner, PlanBecomesTelecommandsTheFswAccepts) {
   MaintenanceConfig cfg;
   cfg.horizon = 240 * 86400;
   const astro::CartesianState c = astro::ElementsToCartesian(kMolniya, constants::kEgm96_Mu);
-  const auto first = PredictOrbits(kEpoch, {c.p_N, c.v_N, 1500}, 0, 86400, cfg, 0, 0, 0);
+  const auto first = PredictOrbits(kEpoch, {c.p_NB_N, c.v_NB_N, 1500}, 0, 86400, cfg, 0, 0, 0);
   ASSERT_FALSE(first.empty());
-  const auto burns = PlanCorrections(kEpoch, {c.p_N, c.v_N, 1500}, 0, cfg, J2NodeRate(first.front().el),
+  const auto burns = PlanCorrections(kEpoch, {c.p_NB_N, c.v_NB_N, 1500}, 0, cfg, J2NodeRate(first.front().el),
                                      first.front().el.raan, first.front().t);
   ASSERT_GE(burns.size(), 1u);
   const auto tcs = BurnsToTelecommands(burns, 100);

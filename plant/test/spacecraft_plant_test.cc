@@ -26,8 +26,8 @@ CmgConfig FourCmgs(double h0) {
 SpacecraftState Circular(double altitude, const Quat& q, const Vec3& w, int n_cmg) {
   const CartesianState c = ElementsToCartesian({kWgs84_Re + altitude, 0, 98.26 * kDegToRad, 0, 0, 0}, kEgm96_Mu);
   SpacecraftState s;
-  s.p_NB_N = c.p_N;
-  s.v_NB_N = c.v_N;
+  s.p_NB_N = c.p_NB_N;
+  s.v_NB_N = c.v_NB_N;
   s.mass = 1000;
   s.q_NB = q;
   s.w_NB_B = w;
@@ -188,7 +188,7 @@ TEST(SpacecraftPlant, TwoBodyOrbitMatchesKepler) {
   const double t_end = 10 * 5965.0;
   for (int k = 1; k <= 100; ++k) plant.AdvanceTo(static_cast<int64_t>(k * t_end / 100 * 1e9), {});
   const CartesianState kepler = KeplerPropagate({s0.p_NB_N, s0.v_NB_N}, t_end, kEgm96_Mu);
-  EXPECT_LT((plant.state().p_NB_N - kepler.p_N).norm(), 0.1);   // 10 orbits within 10 cm
+  EXPECT_LT((plant.state().p_NB_N - kepler.p_NB_N).norm(), 0.1);   // 10 orbits within 10 cm
 }
 
 // tau = m x B: a perpendicular dipole spins the body up about m x B at |m||B|/J (short interval).
@@ -210,8 +210,8 @@ TEST(SpacecraftPlant, AscendingNodesAreRootFoundOnePeriodApart) {
   const double period = 2 * M_PI * std::sqrt(a * a * a / kEgm96_Mu);
   SpacecraftState s = Circular(720e3, Quat::Identity(), Vec3::Zero(), 0);
   const CartesianState c = ElementsToCartesian({a, 0, 98.26 * kDegToRad, 0, 0, 0.5}, kEgm96_Mu);
-  s.p_NB_N = c.p_N;
-  s.v_NB_N = c.v_N;
+  s.p_NB_N = c.p_NB_N;
+  s.v_NB_N = c.v_NB_N;
   SpacecraftPlant plant(TorqueFree(), kEpoch, s);
   std::vector<double> nodes;
   for (int k = 1; k <= 4 * 6000 / 10; ++k) {

@@ -160,8 +160,8 @@ int Plan(const std::string& scenario_path, double t0, double t1, const std::stri
   const astro::Epoch epoch = astro::Epoch::FromIsoUtc(o.sc.epoch_utc);
   const astro::CartesianState c = astro::ElementsToCartesian(o.el, constants::kEgm96_Mu);
   // The RAAN reference and nominal drift as SimulateMaintenance takes them.
-  const ground::MaintenanceReference ref = ground::ReferenceOf(epoch, {c.p_N, c.v_N, o.mass}, cfg);
-  astro::OrbitPropagator prop(cfg.forces, epoch, {c.p_N, c.v_N, o.mass}, {}, 0.0, false);
+  const ground::MaintenanceReference ref = ground::ReferenceOf(epoch, {c.p_NB_N, c.v_NB_N, o.mass}, cfg);
+  astro::OrbitPropagator prop(cfg.forces, epoch, {c.p_NB_N, c.v_NB_N, o.mass}, {}, 0.0, false);
   prop.PropagateTo(t0);
   cfg.horizon = t1 - t0;
   cfg.lead_time = 0;

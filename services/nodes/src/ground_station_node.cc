@@ -44,7 +44,7 @@ class GroundStationNode final : public Node {
 
   void Initialize(const InitContext&) override {
     const astro::CartesianState c = astro::ElementsToCartesian(setup_.initial, constants::kEgm96_Mu);
-    ref_ = ground::ReferenceOf(epoch_, {c.p_N, c.v_N, setup_.mass}, setup_.config);
+    ref_ = ground::ReferenceOf(epoch_, {c.p_NB_N, c.v_NB_N, setup_.mass}, setup_.config);
     spdlog::info("ground: planner '{}', cycle {:.1f} days, h_pi band [{:.0f}, {:.0f}] km, |RAAN-drift deviation| <= {:.2f} deg, "
                  "nominal drift {:.5f} deg/day",
                  setup_.planner, setup_.cycle / 86400, setup_.config.hp_min_km, setup_.config.hp_max_km,
@@ -104,8 +104,8 @@ class GroundStationNode final : public Node {
       if (!v.count(n)) return;   // a telemetry frame without the orbit: nothing to plan from
     }
     if (v["fix_valid"] == 0) return;
-    orbit_.p_N = {v["p_NB_N[0]"], v["p_NB_N[1]"], v["p_NB_N[2]"]};
-    orbit_.v_N = {v["v_NB_N[0]"], v["v_NB_N[1]"], v["v_NB_N[2]"]};
+    orbit_.p_NB_N = {v["p_NB_N[0]"], v["p_NB_N[1]"], v["p_NB_N[2]"]};
+    orbit_.v_NB_N = {v["v_NB_N[0]"], v["v_NB_N[1]"], v["v_NB_N[2]"]};
     // Mass: the start mass less the propellant used (the thruster's tank as the FSW reports it).
     orbit_.mass = setup_.mass - (v.count("propellant_mass") ? setup_.propellant - v["propellant_mass"] : 0.0);
     orbit_t_ns_ = t.header().sim_time_ns();

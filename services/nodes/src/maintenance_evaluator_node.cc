@@ -61,7 +61,7 @@ class MaintenanceEvaluatorNode final : public Node {
   void Initialize(const InitContext& init) override {
     out_dir_ = init.out_dir;
     const astro::CartesianState c = astro::ElementsToCartesian(setup_.initial, constants::kEgm96_Mu);
-    start_ = {c.p_N, c.v_N, setup_.mass};
+    start_ = {c.p_NB_N, c.v_NB_N, setup_.mass};
     ref_ = ground::ReferenceOf(epoch_, start_, setup_.config);
     if (out_dir_.empty()) return;
     const std::string path = out_dir_ + "/maintenance_orbits.csv";

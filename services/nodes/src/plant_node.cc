@@ -134,10 +134,10 @@ class PlantNode final : public Node {
   void Initialize(const InitContext& init) override {
     const astro::CartesianState s = astro::ElementsToCartesian(elements_, constants::kEgm96_Mu);
     plant::SpacecraftState s0;
-    s0.p_NB_N = s.p_N;
-    s0.v_NB_N = s.v_N;
+    s0.p_NB_N = s.p_NB_N;
+    s0.v_NB_N = s.v_NB_N;
     s0.mass = mass_;
-    s0.q_NB = InitialAttitude(s.p_N, s.v_N);
+    s0.q_NB = InitialAttitude(s.p_NB_N, s.v_NB_N);
     s0.w_NB_B = w_NB_B0_;
     s0.panel_angle = panel_angle0_;
     s0.gimbal_angle = gimbal_angles0_;
@@ -196,8 +196,8 @@ class PlantNode final : public Node {
                                                                  : msg::EVENT_ECLIPSE_EXIT);
       oe.event_time_ns(static_cast<int64_t>(std::llround(ev.t * 1e9)));
       for (int i = 0; i < 3; ++i) {
-        oe.p_NB_N()[i] = ev.state.p_N[i];
-        oe.v_NB_N()[i] = ev.state.v_N[i];
+        oe.p_NB_N()[i] = ev.state.p_NB_N[i];
+        oe.v_NB_N()[i] = ev.state.v_NB_N[i];
       }
       oe.mass(ev.state.mass);
       events_out_->Write(oe);

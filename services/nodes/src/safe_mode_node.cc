@@ -37,7 +37,7 @@ class SafeModeNode final : public Node {
     period_ns_ = static_cast<int64_t>(std::llround(r.Number("period_s", 1e-3, 60.0, 1.0) * 1e9));
     c.T_u = r.Number("T_u_s", 1.0, 600.0, 16.0);
     if (std::fmod(c.T_u * 1e9, static_cast<double>(period_ns_)) > 1.0) r.Fail("T_u_s", "must be a whole number of periods");
-    c.l_max = r.Number("l_max_Am2", 1e-3, 1e4, 50.0);
+    c.m_max = r.Number("l_max_Am2", 1e-3, 1e4, 50.0);
     c.c_s = r.Number("c_s", 0.0, 1.0, 0.7);
     c.prototype.natural_frequency = r.Number("natural_frequency_radps", 1e-5, 1.0, c.prototype.natural_frequency);
     c.prototype.damping = r.Number("damping", 0.05, 0.99, c.prototype.damping);
@@ -106,7 +106,7 @@ class SafeModeNode final : public Node {
     }
     if (cmd.send_mtb) {
       msg::MagnetorquerCommand m;
-      for (int i = 0; i < 3; ++i) m.m_cmd_B()[i] = cmd.dipole_B[i];
+      for (int i = 0; i < 3; ++i) m.m_cmd_B()[i] = cmd.m_cmd_B[i];
       m.hold(cmd.hold);
       mtb_cmd_->Write(m);
     }
@@ -125,7 +125,7 @@ class SafeModeNode final : public Node {
     for (int i = 0; i < 3; ++i) {
       s.b_est_B()[i] = st.b_est_B[i];
       s.w_est_B()[i] = st.w_est_B[i];
-      s.m_cmd_B()[i] = st.dipole_B[i];
+      s.m_cmd_B()[i] = st.m_cmd_B[i];
     }
     s.e0(st.e0);
     s.e0_orbit_mean(st.e0_orbit_mean);

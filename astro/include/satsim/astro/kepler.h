@@ -15,8 +15,8 @@ struct OrbitalElements {
 };
 
 struct CartesianState {
-  Vec3 p_N;                 // [m] position, inertial N
-  Vec3 v_N;                 // [m/s] velocity, inertial N
+  Vec3 p_NB_N;                 // [m] position, inertial N
+  Vec3 v_NB_N;                 // [m/s] velocity, inertial N
 };
 
 CartesianState ElementsToCartesian(const OrbitalElements& el, double mu);

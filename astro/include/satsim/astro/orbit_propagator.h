@@ -44,8 +44,8 @@ struct OrbitIntegratorTolerances {
 };
 
 struct OrbitState {
-  Vec3 p_N;        // [m]
-  Vec3 v_N;        // [m/s]
+  Vec3 p_NB_N;        // [m]
+  Vec3 v_NB_N;        // [m/s]
   double mass;     // [kg]
 };
 
@@ -70,7 +70,7 @@ class OrbitPropagator {
 
   // Thrust force [N] in N and propellant mass flow [kg/s], held from now on (a discontinuity: the
   // integrator restarts). Zero by default.
-  void SetThrust(const Vec3& thrust_N, double mass_flow);
+  void SetThrust(const Vec3& F_thrust_N, double mass_flow);
   // Integrates to t [s]; appends the events passed on the way (in time order) when events != nullptr.
   void PropagateTo(double t, std::vector<OrbitEventRecord>* events = nullptr);
 
@@ -86,7 +86,7 @@ class OrbitPropagator {
   mutable EphemerisCache ephemeris_;
   OdeSolver solver_;
   OrbitState state_;
-  Vec3 thrust_N_ = Vec3::Zero();
+  Vec3 F_thrust_N_ = Vec3::Zero();
   double mass_flow_ = 0.0;
 };
 

@@ -1,9 +1,9 @@
 // Three magnetorquer rods along the body axes. A command sets the target dipole m_cmd_B; each axis
-// saturates at max_dipole (paper 000: l^m = 50 A m^2). The target holds for `hold` seconds (0: until the
+// saturates at m_max (paper 000: l^m = 50 A m^2). The target holds for `hold` seconds (0: until the
 // next command), then drops to zero. With a current lag time_constant > 0 the dipole follows
 //   dm/dt = (m_target - m) / time_constant,
 // and the dipole handed to the plant for an interval is that response's exact mean over the interval.
-// Power per rod is power_at_max (m_i / max_dipole)^2 (resistive rods: P = I^2 R, m proportional to I);
+// Power per rod is power_at_max (m_i / m_max)^2 (resistive rods: P = I^2 R, m proportional to I);
 // energy is its integral. Commands with a non-finite dipole or hold, or a negative hold, are rejected and
 // change nothing.
 #pragma once
@@ -17,9 +17,9 @@
 namespace satsim::devices {
 
 struct MagnetorquerConfig {
-  double max_dipole = 50.0;            // [A m^2] per axis
+  double m_max = 50.0;            // [A m^2] per axis
   double time_constant = 0.0;          // [s] current lag; 0 = instantaneous
-  double power_at_max = 5.0;           // [W] per rod at max_dipole
+  double power_at_max = 5.0;           // [W] per rod at m_max
   double noise_sigma = 0.0;            // [A m^2] dipole noise per axis (drawn once per interval)
   uint64_t seed = 1;
   Health health = Health::kNominal;

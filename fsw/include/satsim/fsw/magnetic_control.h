@@ -48,14 +48,14 @@ class DigitalLaw {
 // Law (5): from the required torque M_r, the unit field b_r and its magnitude B_r [T], the dipole held
 // over T_u. Only the part of the impulse dI = T_u M normal to b is produced; if the requested impulse
 // lies within acos(c_s) of the field line (|<b, dI/|dI|>| > c_s) the magnetorquers stay off. Each axis
-// is limited to l_max. The torque the dipole gives, L x B, equals the normal part of M (before the limit).
+// is limited to m_max. The torque the dipole gives, L x B, equals the normal part of M (before the limit).
 struct MtbDecision {
   bool on = false;
-  Eigen::Vector3d dipole_B = Eigen::Vector3d::Zero();   // [A m^2]
+  Eigen::Vector3d m_cmd_B = Eigen::Vector3d::Zero();   // [A m^2]
   double alignment = 0;                                 // [-] |<b, dI/|dI|>|
-  bool limited = false;                                 // an axis hit l_max (all axes scaled alike)
+  bool limited = false;                                 // an axis hit m_max (all axes scaled alike)
 };
-MtbDecision EconomicalDipole(const Eigen::Vector3d& M_B, const Eigen::Vector3d& b_meas_B, double T_u, double l_max,
+MtbDecision EconomicalDipole(const Eigen::Vector3d& M_B, const Eigen::Vector3d& b_meas_B, double T_u, double m_max,
                              double c_s = 0.7);
 
 }  // namespace satsim::fsw

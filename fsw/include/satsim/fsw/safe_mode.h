@@ -33,7 +33,7 @@ enum class PanelReference {
 struct SafeModeConfig {
   std::string epoch_utc;                    // the on-board clock's epoch (sim time 0)
   double T_u = 16.0;                        // [s] control period
-  double l_max = 50.0;                      // [A m^2] per-axis dipole limit
+  double m_max = 50.0;                      // [A m^2] per-axis dipole limit (the paper's l^m; scenario l_max_Am2)
   double c_s = 0.7;                         // [-] skip threshold of law (5)
   DigitalLawPrototype prototype;
   Eigen::Matrix3d J_parked = Eigen::Vector3d(812, 587, 910).asDiagonal();   // [kg m^2] with the panels parked
@@ -65,7 +65,7 @@ struct SafeModeTick {
 
 struct SafeModeCommands {
   bool send_mtb = false;                    // a magnetorquer command this tick
-  Eigen::Vector3d dipole_B = Eigen::Vector3d::Zero();
+  Eigen::Vector3d m_cmd_B = Eigen::Vector3d::Zero();
   double hold = 0;                          // [s]
   bool send_sad = false;
   bool sad_park = false;                    // PARK (true) or GOTO panel_angle (false)
@@ -78,7 +78,7 @@ struct SafeModeStatus {
   double e0 = 0, e0_orbit_mean = 0;         // present and the last completed orbit's
   double phi_sp = 0;                        // [rad] on-board estimate of angle(n^p, s)
   double gamma_cmd = 0;                     // [rad]
-  Eigen::Vector3d dipole_B = Eigen::Vector3d::Zero();
+  Eigen::Vector3d m_cmd_B = Eigen::Vector3d::Zero();
   Eigen::Vector3d w_est_B = Eigen::Vector3d::Zero();
   Eigen::Vector3d b_est_B = Eigen::Vector3d::Zero();
   bool rate_valid = false;
