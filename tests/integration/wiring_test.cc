@@ -4,6 +4,8 @@
 // the field.
 #include <gtest/gtest.h>
 
+#include <sstream>
+
 #include "harness.h"
 
 using namespace satsim::test;
@@ -15,11 +17,13 @@ std::string TwoMagnetometers(const std::string& dir) {
     r["scenario"]["duration_s"] = 600;
     YAML::Node b = YAML::Clone(NodeNamed(r, "magnetometer"));
     b["name"] = "magnetometer_b";
+    b["instance"] = 2;
     b["noise_sigma_nT"] = 2000;
     b["seed"] = 7;
     b["wiring"]["meas"] = "satsim/dev/magnetometer_b/meas";
     YAML::Node f = YAML::Clone(NodeNamed(r, "fsw"));
     f["name"] = "fsw_b";
+    f["instance"] = 2;
     f["process"] = "fsw";
     f["wiring"]["magnetometer"] = "satsim/dev/magnetometer_b/meas";
     f["wiring"]["status"] = "satsim/fsw_b/status";
@@ -70,6 +74,43 @@ TEST(Wiring, TwoMagnetometersOnTheirOwnTopicsGiveTheSameResultDistributedAndInOn
   const Result info = RunSatsim({"info", dir + "/dist/record.db"}, 57, dir + "/info.txt");
   EXPECT_NE(info.output.find("satsim/dev/magnetometer_b/meas"), std::string::npos) << info.output;
   EXPECT_NE(info.output.find("satsim/fsw_b/status"), std::string::npos) << info.output;
+  // Every sample carries its unit's instance id: 1 for the first magnetometer, 2 for the second.
+  for (const auto& [topic, instance] : {std::make_pair(std::string("satsim/dev/magnetometer/meas"), 1),
+                                        std::make_pair(std::string("satsim/dev/magnetometer_b/meas"), 2)}) {
+    const std::string csv = dir + "/" + std::to_string(instance) + ".csv";
+    const Result e = Launcher({dir + "/dist/record.db", "--topic", topic, "--csv", csv}, 57, csv + ".txt", "satsim-export").Wait(60);
+    ASSERT_EQ(e.exit_code, 0) << e.output;
+    std::istringstream lines(ReadFile(csv));
+    std::string header, row;
+    std::getline(lines, header);
+    size_t column = 0, at = 0;
+    for (size_t p = 0; (p = header.find(',', at)) != std::string::npos && header.substr(at, p - at).find("instance_id") == std::string::npos; at = p + 1) ++column;
+    ASSERT_NE(header.find("instance_id"), std::string::npos) << header;
+    int rows = 0;
+    while (std::getline(lines, row)) {
+      std::vector<std::string> cells;
+      std::stringstream cs(row);
+      for (std::string c; std::getline(cs, c, ',');) cells.push_back(c);
+      ASSERT_GT(cells.size(), column) << row;
+      EXPECT_EQ(std::stoi(cells[column]), instance) << topic << ": " << row;
+      ++rows;
+    }
+    EXPECT_EQ(rows, 601) << topic;
+  }
+}
+
+TEST(Wiring, TwoUnitsOfOneKindWithOneInstanceIdAreRefused) {
+  const std::string dir = TestDir("wiring_instance");
+  const std::string scenario = ScenarioVariant("scenarios/tumble.yaml", dir + "/same.yaml", [](YAML::Node& r) {
+    YAML::Node b = YAML::Clone(NodeNamed(r, "magnetometer"));
+    b["name"] = "magnetometer_b";
+    b["wiring"]["meas"] = "satsim/dev/magnetometer_b/meas";
+    r["nodes"].push_back(b);
+  });
+  const Result v = RunSatsim({"validate", scenario}, 57, dir + "/v.txt");
+  EXPECT_EQ(v.exit_code, 2);
+  EXPECT_NE(v.output.find("nodes[3].instance = 1: node 'magnetometer' is instance 1 of kind 'magnetometer' already"),
+            std::string::npos) << v.output;
 }
 
 TEST(Wiring, AnUnknownPortOrATypeClashIsRefusedNamingTheField) {

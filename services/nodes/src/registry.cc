@@ -63,7 +63,7 @@ const std::map<std::string, Kind>& Kinds() {
 
 ConfigReader NodeConfig(const NodeSpec& spec, const Scenario& scenario) {
   ConfigReader r(spec.config, "nodes." + spec.name, scenario.file);
-  for (const char* k : {"name", "kind", "process", "lookahead", "on_loss", "wiring"}) r.Has(k);
+  for (const char* k : {"name", "kind", "process", "lookahead", "on_loss", "wiring", "instance"}) r.Has(k);
   return r;
 }
 
@@ -116,6 +116,7 @@ std::unique_ptr<runtime::Node> MakeNode(const NodeSpec& spec, const Scenario& sc
   }
   auto node = it->second.make(spec, scenario);
   ApplyWiring(*node, spec, scenario);
+  node->SetInstance(spec.instance);
   return node;
 }
 

@@ -9,7 +9,8 @@ const TypeOps& RawSelf() { throw std::logic_error("a raw type has no raw form of
 RawHeaderView ReadRawHeader(const uint8_t* cdr, size_t size) {
   RawHeaderView h;
   // CDR offsets after the 4-byte encapsulation: spacecraft_id @0, MsgHeader{sim_time_ns @8, step @16,
-  // source_node: uint32 length @24, chars @28 (length counts the terminating NUL)}.
+  // source_node: uint32 length @24, chars @28 (length counts the terminating NUL), instance_id: uint16 at
+  // the next even offset}.
   if (size < 4 + 28) return h;
   const bool le = cdr[1] == 0x01;
   auto u = [&](size_t at, int n) {
@@ -25,6 +26,8 @@ RawHeaderView ReadRawHeader(const uint8_t* cdr, size_t size) {
   const uint32_t len = static_cast<uint32_t>(u(24, 4));
   if (len > 0 && 4 + 28 + static_cast<size_t>(len) <= size) {
     h.source_node = std::string_view(reinterpret_cast<const char*>(cdr + 4 + 28), len - 1);
+    const size_t instance_at = (28 + static_cast<size_t>(len) + 1) & ~size_t{1};
+    if (4 + instance_at + 2 <= size) h.instance_id = static_cast<uint16_t>(u(instance_at, 2));
   }
   return h;
 }
@@ -35,6 +38,7 @@ SampleHeader RawHeader(const RawSample& s) {
   h.sim_time_ns = v.sim_time_ns;
   h.step = v.step;
   h.source_node = std::string(v.source_node);
+  h.instance_id = v.instance_id;
   return h;
 }
 

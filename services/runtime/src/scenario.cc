@@ -147,8 +147,10 @@ Scenario LoadScenario(const std::string& path) {
   dds.Finish();
 
   std::set<std::string> names;
+  std::map<std::pair<std::string, int64_t>, std::string> unit_of;   // (kind, instance) -> node
   int plants = 0;
-  for (const ConfigReader& n : top.Sequence("nodes")) {
+  const std::vector<ConfigReader> node_readers = top.Sequence("nodes");
+  for (const ConfigReader& n : node_readers) {
     NodeSpec spec;
     spec.config = n.node();
     spec.name = n.String("name");
@@ -160,6 +162,8 @@ Scenario LoadScenario(const std::string& path) {
     spec.lookahead = n.Bool("lookahead", false);
     spec.on_loss = n.Choice("on_loss", {"halt", "continue"}, "halt") == "continue" ? LossPolicy::kContinue
                                                                                    : LossPolicy::kHalt;
+    const int64_t instance = n.Integer("instance", 1, 255, 1);
+    spec.instance = static_cast<uint16_t>(instance);
     if (spec.kind == "plant") {
       ++plants;
       if (spec.lookahead) n.Fail("lookahead", "cannot be set on the plant: it owns time");
@@ -179,6 +183,14 @@ Scenario LoadScenario(const std::string& path) {
   }
   if (replayed_plant && s.nodes.front().lookahead) top.Fail("nodes", "the first (replay) node owns time: no lookahead");
   if (s.nodes.size() > 60) top.Fail("nodes", "has more than 60 nodes");
+  for (size_t i = 0; i < s.nodes.size(); ++i) {
+    const NodeSpec& spec = s.nodes[i];
+    if (auto [at, fresh] = unit_of.emplace(std::make_pair(spec.kind, int64_t{spec.instance}), spec.name); !fresh) {
+      node_readers[i].Fail("instance", "= " + std::to_string(spec.instance) + ": node '" + at->second + "' is instance " +
+                                           std::to_string(spec.instance) + " of kind '" + spec.kind +
+                                           "' already (give each unit its own)");
+    }
+  }
   // Figures and metrics are read by later tools; accept them here.
   top.Has("figures");
   top.Has("metrics");

@@ -16,6 +16,7 @@ struct SampleHeader {
   int64_t sim_time_ns = 0;
   uint64_t step = 0;
   std::string source_node;
+  uint16_t instance_id = 1;   // which unit of its kind the writing node is (NodeSpec's `instance`)
 };
 
 // No middleware type here: the DDS adapter finds a type's DDS type support from type_name and raw

@@ -30,7 +30,7 @@ bool FromCdr(const uint8_t* cdr, size_t size, void* sample);
           [](void* p) { delete static_cast<::satsim::msg::T*>(p); },                              \
           [](const void* p) {                                                                     \
             const auto& h = static_cast<const ::satsim::msg::T*>(p)->header();                   \
-            return SampleHeader{h.sim_time_ns(), h.step(), h.source_node().to_string()};          \
+            return SampleHeader{h.sim_time_ns(), h.step(), h.source_node().to_string(), h.instance_id()}; \
           },                                                                                      \
           &MessageTraits<::satsim::msg::T>::RawOps, false,                                        \
           [](void* p, uint16_t id, const SampleHeader& h) {                                       \
@@ -39,6 +39,7 @@ bool FromCdr(const uint8_t* cdr, size_t size, void* sample);
             s.header().sim_time_ns(h.sim_time_ns);                                                \
             s.header().step(h.step);                                                              \
             s.header().source_node(h.source_node);                                                \
+            s.header().instance_id(h.instance_id);                                                \
           },                                                                                      \
           &FromCdr<::satsim::msg::T>};                                                            \
       return ops;                                                                                 \

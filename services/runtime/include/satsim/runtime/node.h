@@ -212,6 +212,10 @@ class Node {
 
   const std::string& name() const { return name_; }
   uint16_t spacecraft_id() const { return spacecraft_id_; }
+  // Which unit of its kind this node is (the scenario's `instance`, 1 by default): every sample it writes
+  // carries it (MsgHeader.instance_id), so two magnetometers are told apart by readers and recordings.
+  uint16_t instance_id() const { return instance_id_; }
+  void SetInstance(uint16_t id) { instance_id_ = id; }
 
   // Heavy set-up (files, models); called once in the process that runs the node.
   virtual void Initialize(const InitContext&) {}
@@ -260,6 +264,7 @@ class Node {
  private:
   std::string name_;
   uint16_t spacecraft_id_;
+  uint16_t instance_id_ = 1;
   std::vector<std::unique_ptr<InputBase>> inputs_;
   std::vector<std::unique_ptr<OutputBase>> outputs_;
   StepContext context_;
@@ -268,12 +273,12 @@ class Node {
 
 template <class T>
 void Output<T>::Write(T sample) {
-  ops().stamp(&sample, owner_.spacecraft_id(), {owner_.context().t_ns, owner_.context().step, owner_.name()});
+  ops().stamp(&sample, owner_.spacecraft_id(), {owner_.context().t_ns, owner_.context().step, owner_.name(), owner_.instance_id()});
   WriteRaw(&sample);
 }
 
 inline void AnyOutput::Write(void* sample) {
-  ops().stamp(sample, owner_.spacecraft_id(), {owner_.context().t_ns, owner_.context().step, owner_.name()});
+  ops().stamp(sample, owner_.spacecraft_id(), {owner_.context().t_ns, owner_.context().step, owner_.name(), owner_.instance_id()});
   WriteRaw(sample);
 }
 

@@ -24,6 +24,7 @@ struct RawHeaderView {
   int64_t sim_time_ns = 0;
   uint64_t step = 0;
   std::string_view source_node;
+  uint16_t instance_id = 0;   // 0 when the bytes end before it
 };
 RawHeaderView ReadRawHeader(const uint8_t* cdr, size_t size);
 

@@ -18,6 +18,7 @@ struct NodeSpec {
   std::string process;   // the process that hosts it (default: the node's name)
   bool lookahead = false;   // outputs take effect at the next step (runs in parallel with its consumers)
   LossPolicy on_loss = LossPolicy::kHalt;
+  uint16_t instance = 1;   // which unit of its kind (1..255; two nodes of one kind on a spacecraft differ)
   YAML::Node config;     // the whole node mapping; the node's factory reads its own fields
 };
 
