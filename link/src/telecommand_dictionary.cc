@@ -15,6 +15,11 @@ std::string Num(double v) {
 
 std::string Label(size_t i, const TcArgument& a) { return "args[" + std::to_string(i) + "] (" + a.name + ")"; }
 
+std::string UnitQuaternionFirst(const TcFrame& f) {
+  const double n = std::sqrt(f.args[0] * f.args[0] + f.args[1] * f.args[1] + f.args[2] * f.args[2] + f.args[3] * f.args[3]);
+  return std::abs(n - 1) > 1e-6 ? "args[0..3] (q_NB) has norm " + Num(n) + ", not 1 within 1e-6" : "";
+}
+
 }  // namespace
 
 const std::vector<TcDefinition>& TelecommandDictionary() {
@@ -25,7 +30,7 @@ const std::vector<TcDefinition>& TelecommandDictionary() {
        "SET_ATTITUDE",
        {{"q_NB.w", "", false, -1, 1}, {"q_NB.x", "", false, -1, 1}, {"q_NB.y", "", false, -1, 1},
         {"q_NB.z", "", false, -1, 1}, {"slew time", "s", false, 0, 3600}},
-       "target attitude q_NB (scalar first, unit within 1e-6) reached in the slew time"},
+       "target attitude q_NB (scalar first, unit within 1e-6) reached in the slew time", &UnitQuaternionFirst},
       {TcCommand::kBurnAttitude,
        "BURN_ATTITUDE",
        {{"axis", "", true, 1, 4, false, {1, 2, 3, 4}, "1 (+Y), 2 (-Y), 3 (+Z) or 4 (-Z)"}},
@@ -85,11 +90,7 @@ std::string CheckArguments(const TcFrame& f) {
     const bool below = a.min_open ? !(v > a.min) : v < a.min;
     if (below || v > a.max || (a.integer && v != std::floor(v))) return OutOfRange(f, i, a.min, a.max);
   }
-  if (d->command == TcCommand::kSetAttitude) {
-    const double n = std::sqrt(f.args[0] * f.args[0] + f.args[1] * f.args[1] + f.args[2] * f.args[2] + f.args[3] * f.args[3]);
-    if (std::abs(n - 1) > 1e-6) return "args[0..3] (q_NB) has norm " + Num(n) + ", not 1 within 1e-6";
-  }
-  return "";
+  return d->rule ? d->rule(f) : "";
 }
 
 int BurnAxisCode(const std::string& axis) {

@@ -7,7 +7,6 @@
 #include <spdlog/spdlog.h>
 #include <sys/prctl.h>
 
-#include <chrono>
 #include <csignal>
 #include <set>
 
@@ -84,10 +83,7 @@ int SATSIM_NODE_MAIN(int argc, char** argv) {
       rc = host.Run();
       // The tap's last batch reaches the recorder before the process ends. After a failure the recording is
       // of a failed run anyway: do not keep the launcher waiting for a recorder that may itself be stuck.
-      const auto tap_start = std::chrono::steady_clock::now();
       if (!bus.FinishTap(rc == 0 ? 60 : 3)) spdlog::warn("the recording may miss this process's last samples");
-      spdlog::debug("tap finished in {:.2f} s",
-                    std::chrono::duration<double>(std::chrono::steady_clock::now() - tap_start).count());
       try {
         host.WriteStatus(rc);
       } catch (const std::exception& e) {

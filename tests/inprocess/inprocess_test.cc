@@ -40,7 +40,7 @@ TEST(InProcess, CmgRoll30ReachesThePapersAttitudeInOneProcess) {
 TEST(InProcess, TheBuildLinksTheMiddlewareOnlyWhenAskedTo) {
   const std::string libs = CommandOutput("ldd " + BinDir() + "/satsim");
   ASSERT_NE(libs.find("libsatsim_idl"), std::string::npos) << libs;   // (ldd worked)
-  EXPECT_EQ(libs.find("libfastcdr") != std::string::npos, true) << libs;   // the message types' CDR
+  EXPECT_NE(libs.find("libfastcdr"), std::string::npos) << libs;   // the message types' CDR
   if (SATSIM_WITH_DDS) GTEST_SKIP() << "a build with DDS";
   EXPECT_EQ(libs.find("libfastrtps"), std::string::npos) << libs;
 }

@@ -9,6 +9,7 @@
 #include <vector>
 #include <cstdlib>
 #include <fstream>
+#include <map>
 
 #include "recording.h"
 #include "satsim/runtime/files.h"
@@ -33,28 +34,28 @@ void MergeStatus(const nlohmann::json& st, const std::string& process, const std
     for (auto& [name, n] : st["nodes"].items()) {
       out.nodes[name] = {{"process", process}, {"steps", n.value("steps", 0)}, {"status", n.value("status", "")},
                          {"detail", n.value("detail", "")}, {"exit_status", how}, {"exit_code", exit_code}};
-      if (!n.contains("metrics") || !n["metrics"].is_object()) continue;
-      out.nodes[name]["metrics"] = n["metrics"];
-      for (auto& [k, v] : n["metrics"].items()) {
-        auto owner = out.metric_owner.find(k);
-        if (owner == out.metric_owner.end()) {
-          out.metric_owner[k] = name;
-          out.metrics[k] = v;
-          continue;
-        }
-        if (!owner->second.empty() && owner->second != name) {   // a second node gives this key
-          out.metrics[owner->second + "." + k] = out.metrics[k];
-          out.metrics.erase(k);
-          owner->second.clear();
-        }
-        if (owner->second.empty()) out.metrics[name + "." + k] = v;
-        else out.metrics[k] = v;
-      }
+      if (n.contains("metrics") && n["metrics"].is_object()) out.nodes[name]["metrics"] = n["metrics"];
     }
   }
   out.steps = std::max<uint64_t>(out.steps, st.value("steps", 0));
   out.loop_wall_s = std::max(out.loop_wall_s, st.value("loop_wall_s", 0.0));
   out.refused_foreign_samples += st.value("refused_foreign_samples", uint64_t{0});
+}
+
+nlohmann::json FlatMetrics(const nlohmann::json& nodes) {
+  std::map<std::string, int> givers;   // key -> how many nodes give it
+  for (const auto& n : nodes) {
+    const auto m = n.find("metrics");
+    if (m == n.end()) continue;
+    for (const auto& kv : m->items()) ++givers[kv.key()];
+  }
+  nlohmann::json flat = nlohmann::json::object();
+  for (const auto& node : nodes.items()) {
+    const auto m = node.value().find("metrics");
+    if (m == node.value().end()) continue;
+    for (const auto& kv : m->items()) flat[givers[kv.key()] == 1 ? kv.key() : node.key() + "." + kv.key()] = kv.value();
+  }
+  return flat;
 }
 
 // Whether a process's status says it saw the whole run: "" if so, else why not (the verdict's check,
@@ -101,7 +102,7 @@ bool WriteSummary(const runtime::Scenario& sc, const std::string& dir, const std
   j["loop_wall_s"] = o.loop_wall_s;
   j["loop_steps_per_second"] = o.loop_wall_s > 0 ? o.steps / o.loop_wall_s : 0.0;
   j["nodes"] = o.nodes;
-  j["metrics"] = o.metrics;
+  j["metrics"] = FlatMetrics(o.nodes);
   if (!o.recording.is_null()) j["recording"] = o.recording;
   if (o.refused_foreign_samples > 0) j["refused_foreign_samples"] = o.refused_foreign_samples;
   try {
@@ -124,7 +125,8 @@ void PrintSummary(const runtime::Scenario& sc, const std::string& dir, const std
     std::printf("  node %-14s %-10s %8llu steps  %s\n", name.c_str(), n.value("status", "").c_str(),
                 static_cast<unsigned long long>(n.value("steps", 0)), n.value("exit_status", "").c_str());
   }
-  for (auto& [k, v] : o.metrics.items()) std::printf("  %-32s %s\n", k.c_str(), v.dump().c_str());
+  const nlohmann::json metrics = FlatMetrics(o.nodes);
+  for (auto& [k, v] : metrics.items()) std::printf("  %-32s %s\n", k.c_str(), v.dump().c_str());
   std::printf("  summary: %s/summary.json, logs: %s/logs/\n", dir.c_str(), dir.c_str());
 }
 

@@ -8,7 +8,6 @@
 
 #include <atomic>
 #include <cstdint>
-#include <map>
 #include <string>
 
 #include "satsim/runtime/scenario.h"
@@ -22,14 +21,13 @@ struct Outcome {
   double wall_s = 0;
   double loop_wall_s = 0;   // the clock's step loop only (start-up and shut-down excluded)
   nlohmann::json nodes = nlohmann::json::object();
-  // Every node's metrics, flat: a key given by one node only as it is; a key two nodes give (two
-  // magnetometers' magnetometer_samples) as "<node>.<key>" for each of them, never one over the other.
-  // Each node's own are also in nodes.<name>.metrics.
-  nlohmann::json metrics = nlohmann::json::object();
-  std::map<std::string, std::string> metric_owner;   // key -> the node that gave it ("" once two did)
   nlohmann::json recording = nullptr;
   uint64_t refused_foreign_samples = 0;   // step-protocol samples from writers outside the run
 };
+
+// Every node's metrics (nodes.<name>.metrics), flat, for summary.json's `metrics`: a key given by one node
+// as it is; a key two nodes give (two monitors' fsw_final_w_perp_degps) as "<node>.<key>" for each.
+nlohmann::json FlatMetrics(const nlohmann::json& nodes);
 
 // DIR/status/PROCESS.json, or null if absent or not JSON.
 nlohmann::json ReadStatus(const std::string& dir, const std::string& process);

@@ -27,6 +27,9 @@ struct TcDefinition {
   const char* name;          // "THRUSTER_ON"
   std::vector<TcArgument> args;
   const char* summary;
+  // A rule over several arguments, checked once each passes on its own: "" or the reason (SET_ATTITUDE's
+  // unit quaternion); nullptr for none.
+  std::string (*rule)(const TcFrame&) = nullptr;
 };
 
 const std::vector<TcDefinition>& TelecommandDictionary();
