@@ -10,7 +10,8 @@ add_library(satsim_astro
   src/ephemeris.cc
   src/gravity.cc
   src/orbit_propagator.cc
-  src/environment_models.cc
+  src/shadow.cc
+  src/atmosphere.cc
   src/igrf.cc)
 target_include_directories(satsim_astro PUBLIC include)
 target_compile_definitions(satsim_astro PRIVATE SATSIM_ASTRO_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
@@ -19,6 +20,6 @@ target_link_libraries(satsim_astro PUBLIC Eigen3::Eigen SUNDIALS::cvode_shared S
 if(SATSIM_BUILD_TESTS)
   satsim_add_test(astro_test
     SOURCES test/epoch_test.cc test/kepler_test.cc test/dipole_field_test.cc test/ephemeris_test.cc
-            test/orbit_propagator_test.cc test/frames_test.cc test/environment_models_test.cc test/igrf_test.cc
+            test/orbit_propagator_test.cc test/frames_test.cc test/shadow_and_drag_test.cc test/igrf_test.cc
     LIBS satsim_astro)
 endif()

@@ -6,7 +6,7 @@
 
 #include "satsim/astro/constants.h"
 #include "satsim/astro/frames.h"
-#include "satsim/astro/environment_models.h"
+#include "satsim/astro/shadow.h"
 #include "satsim/astro/ephemeris.h"
 
 namespace satsim::fsw {

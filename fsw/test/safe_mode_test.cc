@@ -10,7 +10,7 @@
 
 #include "satsim/astro/constants.h"
 #include "satsim/astro/dipole_field.h"
-#include "satsim/astro/environment_models.h"
+#include "satsim/astro/shadow.h"
 #include "satsim/astro/ephemeris.h"
 #include "satsim/astro/kepler.h"
 

@@ -1,6 +1,6 @@
 // satsim-fake-magnetometer: a stand-in for a real three-axis magnetometer on a serial line. It reads
 // STIMULUS frames (the field applied to it) on stdin and answers each with a MEASUREMENT frame on stdout
-// in its own units (counts of --lsb-nT), with its own noise and range. Protocol: devices/frame_codec.h.
+// in its own units (counts of --lsb-nT), with its own noise and range. Protocol: devices/serial_frame.h.
 // It knows nothing of DDS or of satsim's topics.
 #include <unistd.h>
 
@@ -8,10 +8,10 @@
 #include <cmath>
 #include <cstdio>
 
-#include "satsim/devices/frame_codec.h"
+#include "satsim/devices/serial_frame.h"
 #include "satsim/devices/magnetometer.h"
 
-namespace frames = satsim::devices::frames;
+namespace serial_frame = satsim::devices::serial_frame;
 
 int main(int argc, char** argv) {
   CLI::App app{"fake magnetometer hardware: framed serial protocol on stdin/stdout"};
@@ -27,21 +27,21 @@ int main(int argc, char** argv) {
   c.range = range_nT * 1e-9;
   c.seed = seed;
   satsim::devices::Magnetometer sensor(c);
-  frames::Decoder decoder;
+  serial_frame::Decoder decoder;
   uint8_t buf[512];
   while (true) {
     const ssize_t n = ::read(0, buf, sizeof buf);
     if (n <= 0) return 0;   // the link closed: power off
     decoder.Feed(buf, static_cast<size_t>(n));
     while (auto f = decoder.Next()) {
-      const auto st = frames::DecodeStimulus(*f);
+      const auto st = serial_frame::DecodeStimulus(*f);
       if (!st) continue;
       const auto s = sensor.Measure(st->b_B);
-      frames::Measurement m;
+      serial_frame::Measurement m;
       m.seq = st->seq;
       for (int i = 0; i < 3; ++i) m.counts[i] = static_cast<int32_t>(std::lround(s.b_meas_B[i] / (lsb_nT * 1e-9)));
       m.status = static_cast<uint8_t>((s.valid ? 1 : 0) | (s.valid ? 0 : 2));
-      const auto out = frames::Encode(frames::EncodeMeasurement(m));
+      const auto out = serial_frame::Encode(serial_frame::EncodeMeasurement(m));
       if (::write(1, out.data(), out.size()) != static_cast<ssize_t>(out.size())) return 1;
     }
   }

@@ -18,6 +18,6 @@ target_include_directories(fuzz_scenario PRIVATE ${CMAKE_SOURCE_DIR}/services/ru
 satsim_fuzz_target(fuzz_idl SOURCES fuzz_idl.cc LIBS satsim_recording)
 satsim_fuzz_target(fuzz_cdr SOURCES fuzz_cdr.cc LIBS satsim_recording)
 satsim_fuzz_target(fuzz_recording SOURCES fuzz_recording.cc LIBS satsim_recording)
-satsim_fuzz_target(fuzz_frame SOURCES fuzz_frame.cc LIBS satsim_devices)
+satsim_fuzz_target(fuzz_serial_frame SOURCES fuzz_serial_frame.cc LIBS satsim_devices)
 satsim_fuzz_target(fuzz_telecommand SOURCES fuzz_telecommand.cc LIBS satsim_fsw)
 satsim_fuzz_target(fuzz_plan SOURCES fuzz_plan.cc LIBS satsim_ground)

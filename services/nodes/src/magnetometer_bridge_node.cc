@@ -1,5 +1,5 @@
 // The magnetometer from another source: a bridge to a unit that speaks the framed serial protocol of
-// devices/frame_codec.h. Each period the bridge sends the unit the field to apply (a STIMULUS frame, the
+// devices/serial_frame.h. Each period the bridge sends the unit the field to apply (a STIMULUS frame, the
 // way a simulator drives a Helmholtz cage around a real magnetometer), waits for the unit's MEASUREMENT
 // frame with the same sequence number, converts counts to tesla and publishes it on the magnetometer
 // topic, exactly as the emulator would. The unit here is a program started by the bridge with a socket
@@ -20,14 +20,14 @@
 #include <stdexcept>
 
 #include "device_nodes.h"
-#include "satsim/devices/frame_codec.h"
+#include "satsim/devices/serial_frame.h"
 #include "satsim/nodes/registry.h"
 #include "satsim/runtime/topics.h"
 
 namespace satsim::nodes {
 
 using namespace satsim::runtime;
-namespace frames = satsim::devices::frames;
+namespace serial_frame = satsim::devices::serial_frame;
 
 namespace {
 
@@ -95,15 +95,15 @@ class MagnetometerBridgeNode final : public Node {
   int64_t Step(const StepContext& ctx) override {
     const msg::Environment* env = env_->latest();
     if (!env || env->header().sim_time_ns() != ctx.t_ns) throw std::runtime_error("no environment sample for this step");
-    frames::Stimulus st;
+    serial_frame::Stimulus st;
     st.seq = ++seq_;
     st.sim_time_ns = ctx.t_ns;
     st.b_B = Eigen::Vector3d(env->b_B().data());
-    const auto bytes = frames::Encode(frames::EncodeStimulus(st));
+    const auto bytes = serial_frame::Encode(serial_frame::EncodeStimulus(st));
     if (::send(fd_, bytes.data(), bytes.size(), MSG_NOSIGNAL) != static_cast<ssize_t>(bytes.size())) {
       throw std::runtime_error("magnetometer hardware link is down (send failed)");
     }
-    const frames::Measurement m = AwaitMeasurement(st.seq);
+    const serial_frame::Measurement m = AwaitMeasurement(st.seq);
     msg::MagnetometerMeasurement out;
     out.device_id(device_id_);
     for (int i = 0; i < 3; ++i) out.b_meas_B()[i] = m.counts[i] * lsb_;
@@ -121,11 +121,11 @@ class MagnetometerBridgeNode final : public Node {
   }
 
  private:
-  frames::Measurement AwaitMeasurement(uint32_t seq) {
+  serial_frame::Measurement AwaitMeasurement(uint32_t seq) {
     const auto deadline = std::chrono::steady_clock::now() + std::chrono::milliseconds(timeout_ms_);
     while (true) {
       while (auto f = decoder_.Next()) {
-        auto m = frames::DecodeMeasurement(*f);
+        auto m = serial_frame::DecodeMeasurement(*f);
         if (m && m->seq == seq) return *m;
         ++stale_;   // an old answer or another frame type: skipped
       }
@@ -154,7 +154,7 @@ class MagnetometerBridgeNode final : public Node {
   pid_t child_ = -1;
   uint32_t seq_ = 0;
   uint64_t samples_ = 0, stale_ = 0;
-  frames::Decoder decoder_;
+  serial_frame::Decoder decoder_;
   Input<msg::Environment>* env_;
   Output<msg::MagnetometerMeasurement>* out_;
 };

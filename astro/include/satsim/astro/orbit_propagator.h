@@ -5,7 +5,7 @@
 // State: p_N [m], v_N [m/s], mass [kg].  Forces (each switchable):
 //   Earth gravity: point mass + zonal J2..J6 (EGM96) -- ZonalGravity
 //   Sun and Moon third-body attraction from the analytic ephemerides (ephemeris.h)
-//   drag: a = -1/2 rho(h) C_D A/m |v_r| v_r,  v_r = v - w_E x p (exponential density, environment_models.h)
+//   drag: a = -1/2 rho(h) C_D A/m |v_r| v_r,  v_r = v - w_E x p (exponential density, atmosphere.h)
 //   solar radiation pressure: a = -nu P_1au C_R A/m (1 au/|s - p|)^2 u_(p->s), nu the sunlit fraction
 //   thrust: a force held constant between calls (inertial direction), with propellant mass flow
 // Events (roots of g(t, y), located to CVODE's tolerance, with the state there):
@@ -16,7 +16,8 @@
 #include <memory>
 #include <vector>
 
-#include "satsim/astro/environment_models.h"
+#include "satsim/astro/atmosphere.h"
+#include "satsim/astro/shadow.h"
 #include "satsim/astro/ephemeris.h"
 #include "satsim/astro/epoch.h"
 #include "satsim/astro/frames.h"

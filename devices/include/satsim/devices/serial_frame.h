@@ -15,7 +15,7 @@
 #include <optional>
 #include <vector>
 
-namespace satsim::devices::frames {
+namespace satsim::devices::serial_frame {
 
 inline constexpr uint8_t kSync0 = 0xA5, kSync1 = 0x5A;
 inline constexpr uint8_t kStimulus = 0x10, kMeasurement = 0x01;
@@ -56,4 +56,4 @@ std::optional<Stimulus> DecodeStimulus(const Frame& f);
 Frame EncodeMeasurement(const Measurement& m);
 std::optional<Measurement> DecodeMeasurement(const Frame& f);
 
-}  // namespace satsim::devices::frames
+}  // namespace satsim::devices::serial_frame

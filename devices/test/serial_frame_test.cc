@@ -1,15 +1,15 @@
-#include "satsim/devices/frame_codec.h"
+#include "satsim/devices/serial_frame.h"
 
 #include <gtest/gtest.h>
 
-using namespace satsim::devices::frames;
+using namespace satsim::devices::serial_frame;
 
-TEST(FrameCodec, Crc16CcittKnownValue) {
+TEST(SerialFrame, Crc16CcittKnownValue) {
   const uint8_t check[] = {'1', '2', '3', '4', '5', '6', '7', '8', '9'};
   EXPECT_EQ(Crc16Ccitt(check, sizeof check), 0x29B1);   // the CRC-16/CCITT-FALSE check value
 }
 
-TEST(FrameCodec, RoundTripThroughGarbageAndCorruption) {
+TEST(SerialFrame, RoundTripThroughGarbageAndCorruption) {
   Measurement m;
   m.seq = 42;
   m.counts[0] = -12345;

@@ -1,4 +1,5 @@
-#include "satsim/astro/environment_models.h"
+#include "satsim/astro/atmosphere.h"
+#include "satsim/astro/shadow.h"
 
 #include <gtest/gtest.h>
 

@@ -1,8 +1,8 @@
-#include "satsim/devices/frame_codec.h"
+#include "satsim/devices/serial_frame.h"
 
 #include <cstring>
 
-namespace satsim::devices::frames {
+namespace satsim::devices::serial_frame {
 
 namespace {
 template <class T>
@@ -100,4 +100,4 @@ std::optional<Measurement> DecodeMeasurement(const Frame& f) {
   return m;
 }
 
-}  // namespace satsim::devices::frames
+}  // namespace satsim::devices::serial_frame
