@@ -88,6 +88,30 @@ TEST(Scenario, GoodFileLoads) {
   EXPECT_EQ(ErrorOf(kGood), "");
 }
 
+// A scenario's node list edited as a vector (an entry inserted, the list replaced by a subset) keeps every
+// entry's own configuration: YAML::Node's assignment writes through to the node it refers to, which would
+// rewrite the shifted entries' mappings in the document; NodeSpec's assignment rebinds instead.
+TEST(Scenario, EditingTheNodeListKeepsEachEntrysConfiguration) {
+  runtime::Scenario s = runtime::LoadScenario(WriteTemp("edit", kGood));
+  s.nodes.reserve(8);   // (an insert without reallocation shifts entries by assignment)
+  runtime::NodeSpec extra;
+  extra.name = "extra";
+  extra.kind = "fsw_monitor";
+  extra.config = YAML::Node(YAML::NodeType::Map);
+  s.nodes.insert(s.nodes.begin(), extra);
+  ASSERT_EQ(s.nodes.size(), 4u);
+  EXPECT_EQ(s.nodes[2].name, "mag");
+  EXPECT_EQ(s.nodes[2].config["noise_sigma_nT"].as<double>(), 10.0);
+  EXPECT_TRUE(s.nodes[1].config["orbit"].IsMap());
+  EXPECT_FALSE(s.nodes[0].config["orbit"]);
+  std::vector<runtime::NodeSpec> subset = {s.nodes[2], s.nodes[3]};
+  s.nodes = subset;   // (element-wise assignment over the old entries)
+  EXPECT_EQ(s.nodes[0].config["noise_sigma_nT"].as<double>(), 10.0);
+  // The document itself is as loaded: the plant's mapping is still the plant's.
+  EXPECT_TRUE(s.root["nodes"][0]["orbit"].IsMap());
+  EXPECT_EQ(s.root["nodes"][1]["noise_sigma_nT"].as<double>(), 10.0);
+}
+
 TEST(Scenario, OutOfRangeNamesFileLineFieldAndRange) {
   const std::string e = ErrorOf(Replace(kGood, "noise_sigma_nT: 10", "noise_sigma_nT: -3"));
   EXPECT_NE(e.find("s.yaml:13:"), std::string::npos) << e;

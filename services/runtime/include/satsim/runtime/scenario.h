@@ -20,6 +20,22 @@ struct NodeSpec {
   LossPolicy on_loss = LossPolicy::kHalt;
   uint16_t instance = 1;   // which unit of its kind (1..255; two nodes of one kind on a spacecraft differ)
   YAML::Node config;     // the whole node mapping; the node's factory reads its own fields
+
+  NodeSpec() = default;
+  NodeSpec(const NodeSpec&) = default;
+  // YAML::Node's assignment writes through to the node it refers to (a vector's insert or copy would
+  // rewrite another entry's configuration in the scenario's document): a NodeSpec rebinds its handle.
+  NodeSpec& operator=(const NodeSpec& o) {
+    if (this == &o) return *this;
+    name = o.name;
+    kind = o.kind;
+    process = o.process;
+    lookahead = o.lookahead;
+    on_loss = o.on_loss;
+    instance = o.instance;
+    config.reset(o.config);
+    return *this;
+  }
 };
 
 struct DdsSettings {
