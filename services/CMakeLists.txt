@@ -14,6 +14,7 @@ add_library(satsim_runtime
   runtime/src/topic_table.cc
   runtime/src/message_types.cc
   runtime/src/raw_sample.cc
+  runtime/src/node.cc
   runtime/src/inprocess_bus.cc
   runtime/src/host.cc
   runtime/src/host_startup.cc
@@ -89,7 +90,11 @@ if(SATSIM_BUILD_TESTS)
     SOURCES runtime/test/scenario_test.cc runtime/test/host_test.cc runtime/test/topic_table_test.cc runtime/test/raw_sample_test.cc
     LIBS satsim_nodes)
   satsim_add_test(nodes_test SOURCES nodes/test/plant_node_test.cc nodes/test/device_nodes_test.cc nodes/test/ports_test.cc
+    nodes/test/kind_nodes_test.cc
     LIBS satsim_nodes)
+  # (the bridge's unit under test is the fake magnetometer program)
+  target_compile_definitions(nodes_test PRIVATE SATSIM_BIN_DIR="${CMAKE_BINARY_DIR}/bin")
+  add_dependencies(nodes_test satsim-fake-magnetometer)
 endif()
 
 if(SATSIM_WITH_DDS)

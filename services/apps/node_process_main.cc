@@ -47,7 +47,9 @@ int SATSIM_NODE_MAIN(int argc, char** argv) {
   try {
     runtime::LingerRequested();   // (a bad SATSIM_LINGER is refused now, not after the run)
     const runtime::Scenario scenario = runtime::LoadScenario(scenario_path);
-    nodes::ValidateScenario(scenario);
+    // The structure from the kinds' declarations; only this process's nodes are built (their fields
+    // checked): what the host knows of the others comes from their declarations.
+    std::vector<runtime::NodeDeclaration> declared = nodes::ValidateWiring(scenario);
     std::set<std::string> local;
     for (const auto& spec : scenario.nodes) {
       if (spec.process != process) continue;
@@ -62,6 +64,7 @@ int SATSIM_NODE_MAIN(int argc, char** argv) {
       spdlog::error("scenario {} has no node in process '{}'", scenario_path, process);
       return 2;
     }
+    std::vector<std::unique_ptr<runtime::Node>> built = nodes::MakeNodes(scenario, local);
     runtime::DdsOptions dds;
     dds.domain_id = runtime::EffectiveDomainId(scenario);
     dds.participant_name = std::string(SATSIM_EXECUTABLE) + ":" + process;
@@ -79,7 +82,7 @@ int SATSIM_NODE_MAIN(int argc, char** argv) {
       runtime::HostOptions options{process, out_dir};
       // The launcher says how many recorders read the run (satsim-record): the host waits for them at start.
       if (const char* rec = std::getenv("SATSIM_RECORDERS")) options.recorders = runtime::ParseIntEnv("SATSIM_RECORDERS", rec, 0, 16);
-      runtime::Host host(scenario, nodes::MakeAllNodes(scenario), local, bus, options);
+      runtime::Host host(scenario, std::move(declared), std::move(built), bus, options);
       rc = host.Run();
       // The tap's last batch reaches the recorder before the process ends. After a failure the recording is
       // of a failed run anyway: do not keep the launcher waiting for a recorder that may itself be stuck.

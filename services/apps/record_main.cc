@@ -243,10 +243,11 @@ int main(int argc, char** argv) {
       topics[t] = {&runtime::MessageTraits<msg::StepDone>::Ops(), runtime::QosKind::kClock};
       writers_of[t] = 1;
     }
-    for (const auto& node : nodes::MakeAllNodes(sc)) {
-      for (const auto& o : node->outputs()) {
-        topics[o->topic()] = {&o->ops(), o->qos()};
-        ++writers_of[o->topic()];
+    for (const auto& node : nodes::ValidateWiring(sc)) {
+      for (const auto& p : node.ports) {
+        if (p.direction != runtime::PortDecl::kOut) continue;
+        topics[p.topic] = {p.ops, p.qos};
+        ++writers_of[p.topic];
       }
     }
     recorder::RecordingWriter writer(out);

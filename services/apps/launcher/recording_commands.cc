@@ -90,9 +90,12 @@ int PlotFromRecording(const std::string& dir, std::string scenario_path) {
     replayed.nodes.clear();
     std::vector<std::string> producers, sinks;
     std::set<std::string> names;
-    for (const auto& spec : sc.nodes) {
-      names.insert(spec.name);
-      (nodes::MakeNode(spec, sc)->outputs().empty() ? sinks : producers).push_back(spec.name);
+    const std::vector<runtime::NodeDeclaration> declared = nodes::DeclareAllNodes(sc);
+    for (const auto& d : declared) {
+      names.insert(d.name);
+      const bool writes = std::any_of(d.ports.begin(), d.ports.end(),
+                                      [](const runtime::PortDecl& p) { return p.direction == runtime::PortDecl::kOut; });
+      (writes ? producers : sinks).push_back(d.name);
     }
     runtime::NodeSpec rp;
     rp.name = names.count("replay") ? "recording" : "replay";

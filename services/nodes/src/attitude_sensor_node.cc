@@ -32,8 +32,8 @@ class AttitudeSensorNode final : public DeviceNode {
     device_id_ = static_cast<uint16_t>(r.Integer("device_id", 0, 65535, 0));
     r.Finish();
     model_ = std::make_unique<devices::AttitudeSensor>(c_);
-    truth_ = &DeclareInput<msg::PlantTruth>("truth", topics::kPlantTruth);
-    out_ = &DeclareOutput<msg::AttitudeMeasurement>("meas", topics::kAttitudeMeas, QosKind::kData, OutputRate::kEveryStep);
+    truth_ = &DeclareInput<msg::PlantTruth>(AttitudeSensorPorts(), "truth");
+    out_ = &DeclareOutput<msg::AttitudeMeasurement>(AttitudeSensorPorts(), "meas");
   }
 
   int64_t Step(const StepContext& ctx) override {
@@ -70,6 +70,14 @@ class AttitudeSensorNode final : public DeviceNode {
 };
 
 }  // namespace
+
+const runtime::PortTable& AttitudeSensorPorts() {
+  static const runtime::PortTable table = runtime::Join(DevicePorts(), {
+      runtime::InPort<msg::PlantTruth>("truth", topics::kPlantTruth),
+      runtime::OutPort<msg::AttitudeMeasurement>("meas", topics::kAttitudeMeas, QosKind::kData, OutputRate::kEveryStep),
+  });
+  return table;
+}
 
 std::unique_ptr<Node> MakeAttitudeSensorNode(const NodeSpec& s, const Scenario& sc) { return std::make_unique<AttitudeSensorNode>(s, sc); }
 

@@ -33,10 +33,10 @@ class CmgNode final : public DeviceNode {
     schedule_ = ReadFailureSchedule(r, &c_.health);
     r.Finish();
     model_ = std::make_unique<devices::CmgCluster>(c_);
-    cmd_ = &DeclareInput<msg::CmgCommand>("cmd", topics::kCmgCommand, QosKind::kCommand);
-    truth_ = &DeclareInput<msg::PlantTruth>("truth", topics::kPlantTruth);
-    act_ = &DeclareOutput<msg::CmgActuation>("actuation", topics::kCmgActuation, QosKind::kData, OutputRate::kEveryStep);
-    status_ = &DeclareOutput<msg::CmgStatus>("status", topics::kCmgStatus, QosKind::kData, OutputRate::kEveryStep);
+    cmd_ = &DeclareInput<msg::CmgCommand>(CmgPorts(), "cmd");
+    truth_ = &DeclareInput<msg::PlantTruth>(CmgPorts(), "truth");
+    act_ = &DeclareOutput<msg::CmgActuation>(CmgPorts(), "actuation");
+    status_ = &DeclareOutput<msg::CmgStatus>(CmgPorts(), "status");
   }
 
   int64_t Step(const StepContext& ctx) override {
@@ -82,6 +82,16 @@ class CmgNode final : public DeviceNode {
 };
 
 }  // namespace
+
+const runtime::PortTable& CmgPorts() {
+  static const runtime::PortTable table = runtime::Join(DevicePorts(), {
+      runtime::InPort<msg::CmgCommand>("cmd", topics::kCmgCommand, QosKind::kCommand),
+      runtime::InPort<msg::PlantTruth>("truth", topics::kPlantTruth),
+      runtime::OutPort<msg::CmgActuation>("actuation", topics::kCmgActuation, QosKind::kData, OutputRate::kEveryStep),
+      runtime::OutPort<msg::CmgStatus>("status", topics::kCmgStatus, QosKind::kData, OutputRate::kEveryStep),
+  });
+  return table;
+}
 
 std::unique_ptr<Node> MakeCmgNode(const NodeSpec& s, const Scenario& sc) { return std::make_unique<CmgNode>(s, sc); }
 

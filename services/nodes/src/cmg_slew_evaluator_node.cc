@@ -34,7 +34,7 @@ class CmgSlewEvaluatorNode final : public Node {
     settle_arcmin_ = r.Number("settle_arcmin", 1e-3, 1e3, 1.0);
     settle_rate_ = r.Number("settle_rate_degps", 1e-5, 10.0, 0.01) * kDeg;
     r.Finish();
-    truth_ = &DeclareInput<msg::PlantTruth>("truth", topics::kPlantTruth);
+    truth_ = &DeclareInput<msg::PlantTruth>(CmgSlewEvaluatorPorts(), "truth");
   }
 
   void Initialize(const InitContext& init) override {
@@ -106,6 +106,13 @@ class CmgSlewEvaluatorNode final : public Node {
 };
 
 }  // namespace
+
+const runtime::PortTable& CmgSlewEvaluatorPorts() {
+  static const runtime::PortTable table = {
+      runtime::InPort<msg::PlantTruth>("truth", topics::kPlantTruth),
+  };
+  return table;
+}
 
 std::unique_ptr<Node> MakeCmgSlewEvaluatorNode(const NodeSpec& spec, const Scenario& scenario) {
   return std::make_unique<CmgSlewEvaluatorNode>(spec, scenario);

@@ -51,11 +51,11 @@ class CmgSlewNode final : public Node {
     c.scan_step = r.Number("optimizer_step", 1e-4, 1.0, 0.01);
     r.Finish();
     controller_ = std::make_unique<fsw::CmgSlewController>(c, astro::Epoch::FromIsoUtc(sc.epoch_utc));
-    att_ = &DeclareInput<msg::AttitudeMeasurement>("attitude", topics::kAttitudeMeas);
-    gnss_ = &DeclareInput<msg::GnssMeasurement>("gnss", topics::kGnssMeas);
-    cmg_ = &DeclareInput<msg::CmgStatus>("cmg", topics::kCmgStatus);
-    cmd_ = &DeclareOutput<msg::CmgCommand>("cmg_cmd", topics::kCmgCommand, QosKind::kCommand);
-    status_ = &DeclareOutput<msg::FswStatus>("status", topics::kFswStatus, QosKind::kData, OutputRate::kEveryStep);
+    att_ = &DeclareInput<msg::AttitudeMeasurement>(CmgSlewPorts(), "attitude");
+    gnss_ = &DeclareInput<msg::GnssMeasurement>(CmgSlewPorts(), "gnss");
+    cmg_ = &DeclareInput<msg::CmgStatus>(CmgSlewPorts(), "cmg");
+    cmd_ = &DeclareOutput<msg::CmgCommand>(CmgSlewPorts(), "cmg_cmd");
+    status_ = &DeclareOutput<msg::FswStatus>(CmgSlewPorts(), "status");
   }
 
   int64_t Step(const StepContext& ctx) override {
@@ -117,6 +117,17 @@ class CmgSlewNode final : public Node {
 };
 
 }  // namespace
+
+const runtime::PortTable& CmgSlewPorts() {
+  static const runtime::PortTable table = {
+      runtime::InPort<msg::AttitudeMeasurement>("attitude", topics::kAttitudeMeas),
+      runtime::InPort<msg::GnssMeasurement>("gnss", topics::kGnssMeas),
+      runtime::InPort<msg::CmgStatus>("cmg", topics::kCmgStatus),
+      runtime::OutPort<msg::CmgCommand>("cmg_cmd", topics::kCmgCommand, QosKind::kCommand),
+      runtime::OutPort<msg::FswStatus>("status", topics::kFswStatus, QosKind::kData, OutputRate::kEveryStep),
+  };
+  return table;
+}
 
 std::unique_ptr<Node> MakeCmgSlewNode(const NodeSpec& spec, const Scenario& scenario) {
   return std::make_unique<CmgSlewNode>(spec, scenario);

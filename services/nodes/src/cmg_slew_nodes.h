@@ -19,6 +19,8 @@
 namespace satsim::nodes {
 
 std::unique_ptr<runtime::Node> MakeCmgSlewNode(const runtime::NodeSpec& spec, const runtime::Scenario& scenario);
+const runtime::PortTable& CmgSlewPorts();   // the kind's port table (above)
 std::unique_ptr<runtime::Node> MakeCmgSlewEvaluatorNode(const runtime::NodeSpec& spec, const runtime::Scenario& scenario);
+const runtime::PortTable& CmgSlewEvaluatorPorts();   // the kind's port table (above)
 
 }  // namespace satsim::nodes

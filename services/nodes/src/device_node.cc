@@ -2,6 +2,14 @@
 
 namespace satsim::nodes {
 
+const runtime::PortTable& DevicePorts() {
+  static const runtime::PortTable table = {
+      runtime::InPort<msg::DeviceFailureCommand>("failure", topics::kDeviceFailure, runtime::QosKind::kCommand),
+      runtime::OutPort<msg::DeviceFailureStatus>("failure_status", topics::kDeviceFailureStatus, runtime::QosKind::kCommand),
+  };
+  return table;
+}
+
 using namespace satsim::runtime;
 
 msg::DeviceHealth HealthToMsg(devices::Health h) { return static_cast<msg::DeviceHealth>(static_cast<int>(h)); }

@@ -22,6 +22,8 @@ devices::Health HealthFromMsg(msg::DeviceHealth h);
 // Reads `health` (initial) into *initial and `failures` (schedule), validating both.
 std::vector<devices::FailureEvent> ReadFailureSchedule(runtime::ConfigReader& r, devices::Health* initial);
 int64_t PeriodFromRate(runtime::ConfigReader& r, double fallback_hz);
+// The ports every device kind has (failure in, failure_status out): the start of each device kind's table.
+const runtime::PortTable& DevicePorts();
 
 class DeviceNode : public runtime::Node {
  public:
@@ -29,9 +31,8 @@ class DeviceNode : public runtime::Node {
 
  protected:
   DeviceNode(const runtime::NodeSpec& spec, const runtime::Scenario& sc) : Node(spec.name, sc.spacecraft_id) {
-    failure_cmd_ = &DeclareInput<msg::DeviceFailureCommand>("failure", topics::kDeviceFailure, runtime::QosKind::kCommand);
-    failure_status_ = &DeclareOutput<msg::DeviceFailureStatus>("failure_status", topics::kDeviceFailureStatus,
-                                                              runtime::QosKind::kCommand);
+    failure_cmd_ = &DeclareInput<msg::DeviceFailureCommand>(DevicePorts(), "failure");
+    failure_status_ = &DeclareOutput<msg::DeviceFailureStatus>(DevicePorts(), "failure_status");
   }
   // Applies the schedule's changes due by ctx and the commands addressed to this node.
   void ApplyFailures(const runtime::StepContext& ctx, const SetHealthFn& set_health);

@@ -55,14 +55,21 @@
 namespace satsim::nodes {
 
 std::unique_ptr<runtime::Node> MakeGnssNode(const runtime::NodeSpec& spec, const runtime::Scenario& scenario);
+const runtime::PortTable& GnssPorts();   // the kind's port table (above)
 std::unique_ptr<runtime::Node> MakeAttitudeSensorNode(const runtime::NodeSpec& spec, const runtime::Scenario& scenario);
+const runtime::PortTable& AttitudeSensorPorts();   // the kind's port table (above)
 std::unique_ptr<runtime::Node> MakeMagnetorquerNode(const runtime::NodeSpec& spec, const runtime::Scenario& scenario);
+const runtime::PortTable& MagnetorquerPorts();   // the kind's port table (above)
 std::unique_ptr<runtime::Node> MakeCmgNode(const runtime::NodeSpec& spec, const runtime::Scenario& scenario);
+const runtime::PortTable& CmgPorts();   // the kind's port table (above)
 std::unique_ptr<runtime::Node> MakeSolarArrayDriveNode(const runtime::NodeSpec& spec, const runtime::Scenario& scenario);
+const runtime::PortTable& SolarArrayDrivePorts();   // the kind's port table (above)
 std::unique_ptr<runtime::Node> MakeThrusterNode(const runtime::NodeSpec& spec, const runtime::Scenario& scenario);
+const runtime::PortTable& ThrusterPorts();   // the kind's port table (above)
 
 }  // namespace satsim::nodes
 
 namespace satsim::nodes {
 std::unique_ptr<runtime::Node> MakeMagnetometerBridgeNode(const runtime::NodeSpec& spec, const runtime::Scenario& scenario);
+const runtime::PortTable& MagnetometerBridgePorts();   // the kind's port table (above)
 }  // namespace satsim::nodes

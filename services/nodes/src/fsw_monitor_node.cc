@@ -19,8 +19,8 @@ class FswMonitorNode final : public Node {
     period_ns_ = static_cast<int64_t>(std::llround(r.Number("period_s", 1e-3, 86400.0, 1.0) * 1e9));
     monitor_ = fsw::FieldMonitor({r.Number("filter_time_constant_s", 0.0, 1e4, 0.0)});
     r.Finish();
-    mag_ = &DeclareInput<msg::MagnetometerMeasurement>("magnetometer", topics::kMagnetometerMeas);
-    status_ = &DeclareOutput<msg::FswStatus>("status", topics::kFswStatus, QosKind::kData, OutputRate::kEveryStep);
+    mag_ = &DeclareInput<msg::MagnetometerMeasurement>(FswMonitorPorts(), "magnetometer");
+    status_ = &DeclareOutput<msg::FswStatus>(FswMonitorPorts(), "status");
   }
 
   int64_t Step(const StepContext& ctx) override {
@@ -60,6 +60,14 @@ class FswMonitorNode final : public Node {
 };
 
 }  // namespace
+
+const runtime::PortTable& FswMonitorPorts() {
+  static const runtime::PortTable table = {
+      runtime::InPort<msg::MagnetometerMeasurement>("magnetometer", topics::kMagnetometerMeas),
+      runtime::OutPort<msg::FswStatus>("status", topics::kFswStatus, QosKind::kData, OutputRate::kEveryStep),
+  };
+  return table;
+}
 
 std::unique_ptr<Node> MakeFswMonitorNode(const NodeSpec& spec, const Scenario& scenario) {
   return std::make_unique<FswMonitorNode>(spec, scenario);

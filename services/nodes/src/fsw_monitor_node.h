@@ -12,4 +12,5 @@
 
 namespace satsim::nodes {
 std::unique_ptr<runtime::Node> MakeFswMonitorNode(const runtime::NodeSpec& spec, const runtime::Scenario& scenario);
+const runtime::PortTable& FswMonitorPorts();   // the kind's port table (above)
 }

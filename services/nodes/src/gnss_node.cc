@@ -44,9 +44,9 @@ class GnssNode final : public DeviceNode {
     if (every_step_) RunEveryStep();
     r.Finish();
     model_ = std::make_unique<devices::GnssReceiver>(c_);
-    truth_ = &DeclareInput<msg::PlantTruth>("truth", topics::kPlantTruth);
-    env_ = &DeclareInput<msg::Environment>("environment", topics::kEnvironment);
-    out_ = &DeclareOutput<msg::GnssMeasurement>("meas", topics::kGnssMeas, QosKind::kData, OutputRate::kEveryStep);
+    truth_ = &DeclareInput<msg::PlantTruth>(GnssPorts(), "truth");
+    env_ = &DeclareInput<msg::Environment>(GnssPorts(), "environment");
+    out_ = &DeclareOutput<msg::GnssMeasurement>(GnssPorts(), "meas");
   }
 
   int64_t Step(const StepContext& ctx) override {
@@ -96,6 +96,15 @@ class GnssNode final : public DeviceNode {
 };
 
 }  // namespace
+
+const runtime::PortTable& GnssPorts() {
+  static const runtime::PortTable table = runtime::Join(DevicePorts(), {
+      runtime::InPort<msg::PlantTruth>("truth", topics::kPlantTruth),
+      runtime::InPort<msg::Environment>("environment", topics::kEnvironment),
+      runtime::OutPort<msg::GnssMeasurement>("meas", topics::kGnssMeas, QosKind::kData, OutputRate::kEveryStep),
+  });
+  return table;
+}
 
 std::unique_ptr<Node> MakeGnssNode(const NodeSpec& s, const Scenario& sc) { return std::make_unique<GnssNode>(s, sc); }
 

@@ -34,12 +34,12 @@ class GroundStationNode final : public Node {
     contact_ns_ = static_cast<int64_t>(std::llround(r.Number("contact_period_s", 1.0, 86400.0, 3600.0) * 1e9));
     next_sequence_ = static_cast<uint32_t>(r.Integer("first_sequence", 1, 1000000000, 1));
     r.Finish();
-    telemetry_ = &DeclareInput<msg::FswTelemetry>("telemetry", topics::kFswTelemetry);
-    acks_ = &DeclareInput<msg::TelecommandAck>("acks", topics::kTelecommandAck, QosKind::kCommand);
-    uplink_ = &DeclareInput<msg::Telecommand>("uplink", topics::kGroundUplink, QosKind::kCommand);
+    telemetry_ = &DeclareInput<msg::FswTelemetry>(GroundStationPorts(), "telemetry");
+    acks_ = &DeclareInput<msg::TelecommandAck>(GroundStationPorts(), "acks");
+    uplink_ = &DeclareInput<msg::Telecommand>(GroundStationPorts(), "uplink");
     uplink_->AcceptExternal();
-    tc_out_ = &DeclareOutput<msg::Telecommand>("tc", topics::kTelecommand, QosKind::kCommand);
-    plan_out_ = &DeclareOutput<msg::CorrectionPlan>("plan", topics::kCorrectionPlan, QosKind::kState);
+    tc_out_ = &DeclareOutput<msg::Telecommand>(GroundStationPorts(), "tc");
+    plan_out_ = &DeclareOutput<msg::CorrectionPlan>(GroundStationPorts(), "plan");
   }
 
   void Initialize(const InitContext&) override {
@@ -199,6 +199,17 @@ class GroundStationNode final : public Node {
 };
 
 }  // namespace
+
+const runtime::PortTable& GroundStationPorts() {
+  static const runtime::PortTable table = {
+      runtime::InPort<msg::FswTelemetry>("telemetry", topics::kFswTelemetry),
+      runtime::InPort<msg::TelecommandAck>("acks", topics::kTelecommandAck, QosKind::kCommand),
+      runtime::InPort<msg::Telecommand>("uplink", topics::kGroundUplink, QosKind::kCommand),
+      runtime::OutPort<msg::Telecommand>("tc", topics::kTelecommand, QosKind::kCommand),
+      runtime::OutPort<msg::CorrectionPlan>("plan", topics::kCorrectionPlan, QosKind::kState),
+  };
+  return table;
+}
 
 std::unique_ptr<Node> MakeGroundStationNode(const NodeSpec& spec, const Scenario& scenario) {
   return std::make_unique<GroundStationNode>(spec, scenario);

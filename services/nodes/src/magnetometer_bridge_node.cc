@@ -55,9 +55,8 @@ class MagnetometerBridgeNode final : public Node {
     timeout_ms_ = static_cast<int>(r.Number("answer_timeout_s", 0.01, 60.0, 2.0) * 1000);
     device_id_ = static_cast<uint16_t>(r.Integer("device_id", 0, 65535, 0));
     r.Finish();
-    env_ = &DeclareInput<msg::Environment>("environment", topics::kEnvironment);
-    out_ = &DeclareOutput<msg::MagnetometerMeasurement>("meas", topics::kMagnetometerMeas, QosKind::kData,
-                                                        OutputRate::kEveryStep);
+    env_ = &DeclareInput<msg::Environment>(MagnetometerBridgePorts(), "environment");
+    out_ = &DeclareOutput<msg::MagnetometerMeasurement>(MagnetometerBridgePorts(), "meas");
   }
 
   ~MagnetometerBridgeNode() override {
@@ -160,6 +159,14 @@ class MagnetometerBridgeNode final : public Node {
 };
 
 }  // namespace
+
+const runtime::PortTable& MagnetometerBridgePorts() {
+  static const runtime::PortTable table = {
+      runtime::InPort<msg::Environment>("environment", topics::kEnvironment),
+      runtime::OutPort<msg::MagnetometerMeasurement>("meas", topics::kMagnetometerMeas, QosKind::kData, OutputRate::kEveryStep),
+  };
+  return table;
+}
 
 std::unique_ptr<Node> MakeMagnetometerBridgeNode(const NodeSpec& spec, const Scenario& scenario) {
   return std::make_unique<MagnetometerBridgeNode>(spec, scenario);

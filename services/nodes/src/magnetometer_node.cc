@@ -38,9 +38,8 @@ class MagnetometerNode final : public DeviceNode {
     r.Finish();
     model_ = std::make_unique<devices::Magnetometer>(config_);
     period_ns_ = static_cast<int64_t>(std::llround(1e9 / config_.rate_hz));
-    env_ = &DeclareInput<msg::Environment>("environment", topics::kEnvironment);
-    out_ = &DeclareOutput<msg::MagnetometerMeasurement>("meas", topics::kMagnetometerMeas, QosKind::kData,
-                                                        OutputRate::kEveryStep);
+    env_ = &DeclareInput<msg::Environment>(MagnetometerPorts(), "environment");
+    out_ = &DeclareOutput<msg::MagnetometerMeasurement>(MagnetometerPorts(), "meas");
   }
 
   int64_t Step(const StepContext& ctx) override {
@@ -82,6 +81,14 @@ class MagnetometerNode final : public DeviceNode {
 };
 
 }  // namespace
+
+const runtime::PortTable& MagnetometerPorts() {
+  static const runtime::PortTable table = runtime::Join(DevicePorts(), {
+      runtime::InPort<msg::Environment>("environment", topics::kEnvironment),
+      runtime::OutPort<msg::MagnetometerMeasurement>("meas", topics::kMagnetometerMeas, QosKind::kData, OutputRate::kEveryStep),
+  });
+  return table;
+}
 
 std::unique_ptr<Node> MakeMagnetometerNode(const NodeSpec& spec, const Scenario& scenario) {
   return std::make_unique<MagnetometerNode>(spec, scenario);

@@ -14,4 +14,5 @@
 
 namespace satsim::nodes {
 std::unique_ptr<runtime::Node> MakeMagnetometerNode(const runtime::NodeSpec& spec, const runtime::Scenario& scenario);
+const runtime::PortTable& MagnetometerPorts();   // the kind's port table (above)
 }

@@ -29,11 +29,9 @@ class MagnetorquerNode final : public DeviceNode {
     schedule_ = ReadFailureSchedule(r, &c_.health);
     r.Finish();
     model_ = std::make_unique<devices::Magnetorquers>(c_);
-    cmd_ = &DeclareInput<msg::MagnetorquerCommand>("cmd", topics::kMtbCommand, QosKind::kCommand);
-    act_ = &DeclareOutput<msg::MagnetorquerActuation>("actuation", topics::kMtbActuation, QosKind::kData,
-                                                     OutputRate::kEveryStep);
-    status_ = &DeclareOutput<msg::MagnetorquerStatus>("status", topics::kMtbStatus, QosKind::kData,
-                                                     OutputRate::kEveryStep);
+    cmd_ = &DeclareInput<msg::MagnetorquerCommand>(MagnetorquerPorts(), "cmd");
+    act_ = &DeclareOutput<msg::MagnetorquerActuation>(MagnetorquerPorts(), "actuation");
+    status_ = &DeclareOutput<msg::MagnetorquerStatus>(MagnetorquerPorts(), "status");
   }
 
   int64_t Step(const StepContext& ctx) override {
@@ -74,6 +72,15 @@ class MagnetorquerNode final : public DeviceNode {
 };
 
 }  // namespace
+
+const runtime::PortTable& MagnetorquerPorts() {
+  static const runtime::PortTable table = runtime::Join(DevicePorts(), {
+      runtime::InPort<msg::MagnetorquerCommand>("cmd", topics::kMtbCommand, QosKind::kCommand),
+      runtime::OutPort<msg::MagnetorquerActuation>("actuation", topics::kMtbActuation, QosKind::kData, OutputRate::kEveryStep),
+      runtime::OutPort<msg::MagnetorquerStatus>("status", topics::kMtbStatus, QosKind::kData, OutputRate::kEveryStep),
+  });
+  return table;
+}
 
 std::unique_ptr<Node> MakeMagnetorquerNode(const NodeSpec& s, const Scenario& sc) { return std::make_unique<MagnetorquerNode>(s, sc); }
 

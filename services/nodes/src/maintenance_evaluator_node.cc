@@ -52,10 +52,10 @@ class MaintenanceEvaluatorNode final : public Node {
     compare_ = r.Bool("compare_with_library", true);
     r.Finish();
     RunEveryStep();
-    truth_ = &DeclareInput<msg::PlantTruth>("truth", topics::kPlantTruth);
-    env_ = &DeclareInput<msg::Environment>("environment", topics::kEnvironment);
-    events_ = &DeclareInput<msg::OrbitEvent>("events", topics::kOrbitEvent);
-    thruster_ = &DeclareInput<msg::ThrusterStatus>("thruster", topics::kThrusterStatus);
+    truth_ = &DeclareInput<msg::PlantTruth>(MaintenanceEvaluatorPorts(), "truth");
+    env_ = &DeclareInput<msg::Environment>(MaintenanceEvaluatorPorts(), "environment");
+    events_ = &DeclareInput<msg::OrbitEvent>(MaintenanceEvaluatorPorts(), "events");
+    thruster_ = &DeclareInput<msg::ThrusterStatus>(MaintenanceEvaluatorPorts(), "thruster");
   }
 
   void Initialize(const InitContext& init) override {
@@ -220,6 +220,16 @@ class MaintenanceEvaluatorNode final : public Node {
 };
 
 }  // namespace
+
+const runtime::PortTable& MaintenanceEvaluatorPorts() {
+  static const runtime::PortTable table = {
+      runtime::InPort<msg::PlantTruth>("truth", topics::kPlantTruth),
+      runtime::InPort<msg::Environment>("environment", topics::kEnvironment),
+      runtime::InPort<msg::OrbitEvent>("events", topics::kOrbitEvent),
+      runtime::InPort<msg::ThrusterStatus>("thruster", topics::kThrusterStatus),
+  };
+  return table;
+}
 
 std::unique_ptr<Node> MakeMaintenanceEvaluatorNode(const NodeSpec& spec, const Scenario& scenario) {
   return std::make_unique<MaintenanceEvaluatorNode>(spec, scenario);

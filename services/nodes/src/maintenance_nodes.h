@@ -33,8 +33,11 @@
 namespace satsim::nodes {
 
 std::unique_ptr<runtime::Node> MakeOrbitFswNode(const runtime::NodeSpec& spec, const runtime::Scenario& scenario);
+const runtime::PortTable& OrbitFswPorts();   // the kind's port table (above)
 std::unique_ptr<runtime::Node> MakeGroundStationNode(const runtime::NodeSpec& spec, const runtime::Scenario& scenario);
+const runtime::PortTable& GroundStationPorts();   // the kind's port table (above)
 std::unique_ptr<runtime::Node> MakeMaintenanceEvaluatorNode(const runtime::NodeSpec& spec,
                                                             const runtime::Scenario& scenario);
+const runtime::PortTable& MaintenanceEvaluatorPorts();   // the kind's port table (above)
 
 }  // namespace satsim::nodes

@@ -35,14 +35,14 @@ class OrbitFswNode final : public Node {
     c.limits.max_lead_ns = static_cast<int64_t>(std::llround(r.Number("max_lead_days", 1.0, 3650.0, 400.0) * 86400e9));
     r.Finish();
     exec_ = fsw::OrbitExecutive(c);
-    tc_ = &DeclareInput<msg::Telecommand>("tc", topics::kTelecommand, QosKind::kCommand);
-    gnss_ = &DeclareInput<msg::GnssMeasurement>("gnss", topics::kGnssMeas);
-    thruster_ = &DeclareInput<msg::ThrusterStatus>("thruster", topics::kThrusterStatus);
-    ack_out_ = &DeclareOutput<msg::TelecommandAck>("ack", topics::kTelecommandAck, QosKind::kCommand);
-    valve_out_ = &DeclareOutput<msg::ThrusterCommand>("thruster_cmd", topics::kThrusterCommand, QosKind::kCommand);
-    attitude_out_ = &DeclareOutput<msg::AttitudeCommand>("attitude", topics::kAttitudeCommand);
-    status_out_ = &DeclareOutput<msg::FswStatus>("status", topics::kFswStatus, QosKind::kData, OutputRate::kEveryStep);
-    telemetry_out_ = &DeclareOutput<msg::FswTelemetry>("telemetry", topics::kFswTelemetry);
+    tc_ = &DeclareInput<msg::Telecommand>(OrbitFswPorts(), "tc");
+    gnss_ = &DeclareInput<msg::GnssMeasurement>(OrbitFswPorts(), "gnss");
+    thruster_ = &DeclareInput<msg::ThrusterStatus>(OrbitFswPorts(), "thruster");
+    ack_out_ = &DeclareOutput<msg::TelecommandAck>(OrbitFswPorts(), "ack");
+    valve_out_ = &DeclareOutput<msg::ThrusterCommand>(OrbitFswPorts(), "thruster_cmd");
+    attitude_out_ = &DeclareOutput<msg::AttitudeCommand>(OrbitFswPorts(), "attitude");
+    status_out_ = &DeclareOutput<msg::FswStatus>(OrbitFswPorts(), "status");
+    telemetry_out_ = &DeclareOutput<msg::FswTelemetry>(OrbitFswPorts(), "telemetry");
   }
 
   int64_t Step(const StepContext& ctx) override {
@@ -185,6 +185,20 @@ class OrbitFswNode final : public Node {
 };
 
 }  // namespace
+
+const runtime::PortTable& OrbitFswPorts() {
+  static const runtime::PortTable table = {
+      runtime::InPort<msg::Telecommand>("tc", topics::kTelecommand, QosKind::kCommand),
+      runtime::InPort<msg::GnssMeasurement>("gnss", topics::kGnssMeas),
+      runtime::InPort<msg::ThrusterStatus>("thruster", topics::kThrusterStatus),
+      runtime::OutPort<msg::TelecommandAck>("ack", topics::kTelecommandAck, QosKind::kCommand),
+      runtime::OutPort<msg::ThrusterCommand>("thruster_cmd", topics::kThrusterCommand, QosKind::kCommand),
+      runtime::OutPort<msg::AttitudeCommand>("attitude", topics::kAttitudeCommand),
+      runtime::OutPort<msg::FswStatus>("status", topics::kFswStatus, QosKind::kData, OutputRate::kEveryStep),
+      runtime::OutPort<msg::FswTelemetry>("telemetry", topics::kFswTelemetry),
+  };
+  return table;
+}
 
 std::unique_ptr<Node> MakeOrbitFswNode(const NodeSpec& spec, const Scenario& scenario) {
   return std::make_unique<OrbitFswNode>(spec, scenario);

@@ -120,15 +120,15 @@ class PlantNode final : public Node {
     write_truth_ = r.Bool("write_truth_csv", true);
     r.Finish();
 
-    mtb_ = &DeclareInput<msg::MagnetorquerActuation>("mtb", topics::kMtbActuation);
-    cmg_ = &DeclareInput<msg::CmgActuation>("cmg", topics::kCmgActuation);
-    sad_ = &DeclareInput<msg::SolarArrayActuation>("sad", topics::kSadActuation);
-    thruster_ = &DeclareInput<msg::ThrusterActuation>("thruster", topics::kThrusterActuation);
-    if (config_.ideal_attitude) attitude_ = &DeclareInput<msg::AttitudeCommand>("attitude", topics::kAttitudeCommand);
-    events_out_ = &DeclareOutput<msg::OrbitEvent>("events", topics::kOrbitEvent);
-    truth_out_ = &DeclareOutput<msg::PlantTruth>("truth", topics::kPlantTruth, QosKind::kData, OutputRate::kEveryStep);
-    env_out_ = &DeclareOutput<msg::Environment>("environment", topics::kEnvironment, QosKind::kData,
-                                               OutputRate::kEveryStep);
+    const runtime::PortTable ports = PlantPorts(config_.ideal_attitude);
+    mtb_ = &DeclareInput<msg::MagnetorquerActuation>(ports, "mtb");
+    cmg_ = &DeclareInput<msg::CmgActuation>(ports, "cmg");
+    sad_ = &DeclareInput<msg::SolarArrayActuation>(ports, "sad");
+    thruster_ = &DeclareInput<msg::ThrusterActuation>(ports, "thruster");
+    if (config_.ideal_attitude) attitude_ = &DeclareInput<msg::AttitudeCommand>(ports, "attitude");
+    events_out_ = &DeclareOutput<msg::OrbitEvent>(ports, "events");
+    truth_out_ = &DeclareOutput<msg::PlantTruth>(ports, "truth");
+    env_out_ = &DeclareOutput<msg::Environment>(ports, "environment");
   }
 
   void Initialize(const InitContext& init) override {
@@ -326,6 +326,20 @@ class PlantNode final : public Node {
 };
 
 }  // namespace
+
+runtime::PortTable PlantPorts(bool ideal_attitude) {
+  runtime::PortTable table = {
+      runtime::InPort<msg::MagnetorquerActuation>("mtb", topics::kMtbActuation),
+      runtime::InPort<msg::CmgActuation>("cmg", topics::kCmgActuation),
+      runtime::InPort<msg::SolarArrayActuation>("sad", topics::kSadActuation),
+      runtime::InPort<msg::ThrusterActuation>("thruster", topics::kThrusterActuation),
+      runtime::OutPort<msg::OrbitEvent>("events", topics::kOrbitEvent),
+      runtime::OutPort<msg::PlantTruth>("truth", topics::kPlantTruth, QosKind::kData, OutputRate::kEveryStep),
+      runtime::OutPort<msg::Environment>("environment", topics::kEnvironment, QosKind::kData, OutputRate::kEveryStep),
+  };
+  if (ideal_attitude) table.push_back(runtime::InPort<msg::AttitudeCommand>("attitude", topics::kAttitudeCommand));
+  return table;
+}
 
 std::unique_ptr<Node> MakePlantNode(const NodeSpec& spec, const Scenario& scenario) {
   return std::make_unique<PlantNode>(spec, scenario);

@@ -21,4 +21,6 @@
 
 namespace satsim::nodes {
 std::unique_ptr<runtime::Node> MakePlantNode(const runtime::NodeSpec& spec, const runtime::Scenario& scenario);
+// The kind's port table (the `attitude` input only with ideal_attitude: the orbit FSW aims the body).
+runtime::PortTable PlantPorts(bool ideal_attitude);
 }

@@ -4,6 +4,8 @@
 
 #include <functional>
 #include <map>
+#include <set>
+#include <stdexcept>
 
 #include "device_nodes.h"
 #include "fsw_monitor_node.h"
@@ -22,42 +24,75 @@ using runtime::Scenario;
 using runtime::ScenarioError;
 
 namespace {
+using Declare = std::function<runtime::NodeDeclaration(const NodeSpec&, const Scenario&)>;
+using Make = std::function<std::unique_ptr<runtime::Node>(const NodeSpec&, const Scenario&)>;
 struct Kind {
   std::string executable;
-  std::function<std::unique_ptr<runtime::Node>(const NodeSpec&, const Scenario&)> make;
+  Make make;
+  Declare declare;   // the node's ports (before wiring) and every_step, read from the kind, not from a built node
+  bool ports_from_data = false;   // (replay) the ports come from a file the node reads: declaring builds it
 };
+
+// A kind whose ports are fixed by its table.
+Declare Fixed(const runtime::PortTable& (*table)(), bool every_step = false) {
+  return [table, every_step](const NodeSpec& n, const Scenario&) {
+    return runtime::NodeDeclaration{n.name, table(), every_step};
+  };
+}
+// A device kind that may run at every step (`every_step: true`, gnss and thruster).
+Declare EveryStepOption(const runtime::PortTable& (*table)()) {
+  return [table](const NodeSpec& n, const Scenario& s) {
+    ConfigReader r(n.config, "nodes." + n.name, s.file);
+    return runtime::NodeDeclaration{n.name, table(), r.Bool("every_step", false)};
+  };
+}
+// The plant: the `attitude` input only with models.ideal_attitude.
+runtime::NodeDeclaration DeclarePlant(const NodeSpec& n, const Scenario& s) {
+  bool ideal_attitude = false;
+  if (n.config["models"] && n.config["models"].IsMap()) {
+    ideal_attitude = ConfigReader(n.config["models"], "nodes." + n.name + ".models", s.file).Bool("ideal_attitude", false);
+  }
+  return {n.name, PlantPorts(ideal_attitude), false};
+}
+// A replay's ports are the recorded topics it stands in for: learning them means reading the recording.
+runtime::NodeDeclaration DeclareReplay(const NodeSpec& n, const Scenario& s) {
+  return MakeReplayNode(n, s)->Declaration();
+}
 
 const std::map<std::string, Kind>& Kinds() {
   static const std::map<std::string, Kind> kinds = {
-      {"plant", {"satsim-plant", [](const NodeSpec& n, const Scenario& s) { return MakePlantNode(n, s); }}},
-      {"magnetometer",
-       {"satsim-devices", [](const NodeSpec& n, const Scenario& s) { return MakeMagnetometerNode(n, s); }}},
-      {"attitude_sensor",
-       {"satsim-devices", [](const NodeSpec& n, const Scenario& s) { return MakeAttitudeSensorNode(n, s); }}},
-      {"fsw_cmg_slew", {"satsim-fsw", [](const NodeSpec& n, const Scenario& s) { return MakeCmgSlewNode(n, s); }}},
-      {"cmg_slew_evaluator",
-       {"satsim-plant", [](const NodeSpec& n, const Scenario& s) { return MakeCmgSlewEvaluatorNode(n, s); }}},
-      {"gnss", {"satsim-devices", [](const NodeSpec& n, const Scenario& s) { return MakeGnssNode(n, s); }}},
-      {"magnetorquer",
-       {"satsim-devices", [](const NodeSpec& n, const Scenario& s) { return MakeMagnetorquerNode(n, s); }}},
-      {"cmg", {"satsim-devices", [](const NodeSpec& n, const Scenario& s) { return MakeCmgNode(n, s); }}},
-      {"solar_array_drive",
-       {"satsim-devices", [](const NodeSpec& n, const Scenario& s) { return MakeSolarArrayDriveNode(n, s); }}},
-      {"thruster", {"satsim-devices", [](const NodeSpec& n, const Scenario& s) { return MakeThrusterNode(n, s); }}},
-      {"magnetometer_bridge",
-       {"satsim-devices", [](const NodeSpec& n, const Scenario& s) { return MakeMagnetometerBridgeNode(n, s); }}},
-      {"fsw_safe_mode", {"satsim-fsw", [](const NodeSpec& n, const Scenario& s) { return MakeSafeModeNode(n, s); }}},
-      {"safe_mode_evaluator",
-       {"satsim-plant", [](const NodeSpec& n, const Scenario& s) { return MakeSafeModeEvaluatorNode(n, s); }}},
-      {"replay", {"satsim-plant", [](const NodeSpec& n, const Scenario& s) { return MakeReplayNode(n, s); }}},
-      {"fsw_orbit", {"satsim-fsw", [](const NodeSpec& n, const Scenario& s) { return MakeOrbitFswNode(n, s); }}},
-      {"ground_station",
-       {"satsim-ground", [](const NodeSpec& n, const Scenario& s) { return MakeGroundStationNode(n, s); }}},
+      {"plant", {"satsim-plant", MakePlantNode, DeclarePlant}},
+      {"magnetometer", {"satsim-devices", MakeMagnetometerNode, Fixed(MagnetometerPorts)}},
+      {"attitude_sensor", {"satsim-devices", MakeAttitudeSensorNode, Fixed(AttitudeSensorPorts)}},
+      {"fsw_cmg_slew", {"satsim-fsw", MakeCmgSlewNode, Fixed(CmgSlewPorts)}},
+      {"cmg_slew_evaluator", {"satsim-plant", MakeCmgSlewEvaluatorNode, Fixed(CmgSlewEvaluatorPorts)}},
+      {"gnss", {"satsim-devices", MakeGnssNode, EveryStepOption(GnssPorts)}},
+      {"magnetorquer", {"satsim-devices", MakeMagnetorquerNode, Fixed(MagnetorquerPorts)}},
+      {"cmg", {"satsim-devices", MakeCmgNode, Fixed(CmgPorts)}},
+      {"solar_array_drive", {"satsim-devices", MakeSolarArrayDriveNode, Fixed(SolarArrayDrivePorts)}},
+      {"thruster", {"satsim-devices", MakeThrusterNode, EveryStepOption(ThrusterPorts)}},
+      {"magnetometer_bridge", {"satsim-devices", MakeMagnetometerBridgeNode, Fixed(MagnetometerBridgePorts)}},
+      {"fsw_safe_mode", {"satsim-fsw", MakeSafeModeNode, Fixed(SafeModePorts)}},
+      {"safe_mode_evaluator", {"satsim-plant", MakeSafeModeEvaluatorNode, Fixed(SafeModeEvaluatorPorts)}},
+      {"replay", {"satsim-plant", MakeReplayNode, DeclareReplay, /*ports_from_data=*/true}},
+      {"fsw_orbit", {"satsim-fsw", MakeOrbitFswNode, Fixed(OrbitFswPorts)}},
+      {"ground_station", {"satsim-ground", MakeGroundStationNode, Fixed(GroundStationPorts)}},
       {"maintenance_evaluator",
-       {"satsim-plant", [](const NodeSpec& n, const Scenario& s) { return MakeMaintenanceEvaluatorNode(n, s); }}},
-      {"fsw_monitor", {"satsim-fsw", [](const NodeSpec& n, const Scenario& s) { return MakeFswMonitorNode(n, s); }}},
+       {"satsim-plant", MakeMaintenanceEvaluatorNode, Fixed(MaintenanceEvaluatorPorts, /*every_step=*/true)}},
+      {"fsw_monitor", {"satsim-fsw", MakeFswMonitorNode, Fixed(FswMonitorPorts)}},
   };
   return kinds;
+}
+
+const Kind& KindOf(const NodeSpec& spec, const Scenario& scenario) {
+  auto it = Kinds().find(spec.kind);
+  if (it == Kinds().end()) {
+    std::string known;
+    for (const auto& k : KnownKinds()) known += (known.empty() ? "" : ", ") + k;
+    ConfigReader(spec.config, "nodes." + spec.name, scenario.file)
+        .Fail("kind", "= '" + spec.kind + "' is not a known node kind (" + known + ")");
+  }
+  return it->second;
 }
 }  // namespace
 
@@ -79,25 +114,21 @@ bool ValidTopic(const std::string& t) {
 
 // The scenario's wiring of a node (`wiring: {port: topic, ...}`): each named port is bound to its topic
 // instead of its default. An unknown port, a repeated one or a malformed topic is refused, naming the field.
-void ApplyWiring(runtime::Node& node, const NodeSpec& spec, const Scenario& scenario) {
+void ApplyWiring(runtime::NodeDeclaration& d, const NodeSpec& spec, const Scenario& scenario) {
   const YAML::Node topics = spec.config["wiring"];
   if (!topics) return;
   ConfigReader r(spec.config, "nodes." + spec.name, scenario.file);
   if (!topics.IsMap()) r.Fail("wiring", "must be a mapping of port names to topics, e.g. {meas: satsim/dev/mag_b/meas}");
   ConfigReader t(topics, "nodes." + spec.name + ".wiring", scenario.file);
   std::string ports;
-  for (const auto& in : node.inputs()) ports += (ports.empty() ? "" : ", ") + in->port();
-  for (const auto& out : node.outputs()) ports += (ports.empty() ? "" : ", ") + out->port();
+  for (const auto& p : d.ports) ports += (ports.empty() ? "" : ", ") + p.port;
   for (const auto& kv : topics) {
     const std::string port = kv.first.as<std::string>();
     const std::string topic = t.String(port);
     if (!ValidTopic(topic)) t.Fail(port, "= '" + topic + "' is not a topic name (1..127 of [A-Za-z0-9_/])");
     bool bound = false;
-    for (const auto& in : node.inputs()) {
-      if (in->port() == port) in->BindTopic(topic), bound = true;
-    }
-    for (const auto& out : node.outputs()) {
-      if (out->port() == port) out->BindTopic(topic), bound = true;
+    for (auto& p : d.ports) {
+      if (p.port == port) p.topic = topic, bound = true;
     }
     if (!bound) t.Fail(port, "is not a port of kind '" + spec.kind + "' (its ports: " + ports + ")");
   }
@@ -105,17 +136,36 @@ void ApplyWiring(runtime::Node& node, const NodeSpec& spec, const Scenario& scen
 }
 }  // namespace
 
+runtime::NodeDeclaration DeclareNode(const NodeSpec& spec, const Scenario& scenario) {
+  runtime::NodeDeclaration d = KindOf(spec, scenario).declare(spec, scenario);
+  ApplyWiring(d, spec, scenario);
+  return d;
+}
+
+std::vector<runtime::NodeDeclaration> DeclareAllNodes(const Scenario& scenario) {
+  std::vector<runtime::NodeDeclaration> out;
+  for (const auto& spec : scenario.nodes) out.push_back(DeclareNode(spec, scenario));
+  return out;
+}
+
 std::unique_ptr<runtime::Node> MakeNode(const NodeSpec& spec, const Scenario& scenario) {
-  auto it = Kinds().find(spec.kind);
-  if (it == Kinds().end()) {
-    std::string known;
-    for (const auto& k : KnownKinds()) known += (known.empty() ? "" : ", ") + k;
-    ConfigReader(spec.config, "nodes." + spec.name, scenario.file).Fail("kind", "= '" + spec.kind +
-                                                                                    "' is not a known node kind (" +
-                                                                                    known + ")");
+  const Kind& kind = KindOf(spec, scenario);
+  auto node = kind.make(spec, scenario);
+  runtime::NodeDeclaration d = kind.ports_from_data ? node->Declaration() : kind.declare(spec, scenario);
+  // The node declares its ports from its kind's table: what it built must be what the kind declares.
+  const std::string differs = node->Declaration().Difference(d);
+  if (!differs.empty()) {
+    throw std::logic_error("node kind '" + spec.kind + "' builds other ports than it declares: " + differs);
   }
-  auto node = it->second.make(spec, scenario);
-  ApplyWiring(*node, spec, scenario);
+  ApplyWiring(d, spec, scenario);
+  for (const auto& p : d.ports) {
+    for (const auto& in : node->inputs()) {
+      if (p.direction == runtime::PortDecl::kIn && in->port() == p.port) in->BindTopic(p.topic);
+    }
+    for (const auto& out : node->outputs()) {
+      if (p.direction == runtime::PortDecl::kOut && out->port() == p.port) out->BindTopic(p.topic);
+    }
+  }
   node->SetInstance(spec.instance);
   return node;
 }
@@ -123,6 +173,14 @@ std::unique_ptr<runtime::Node> MakeNode(const NodeSpec& spec, const Scenario& sc
 std::vector<std::unique_ptr<runtime::Node>> MakeAllNodes(const Scenario& scenario) {
   std::vector<std::unique_ptr<runtime::Node>> out;
   for (const auto& spec : scenario.nodes) out.push_back(MakeNode(spec, scenario));
+  return out;
+}
+
+std::vector<std::unique_ptr<runtime::Node>> MakeNodes(const Scenario& scenario, const std::set<std::string>& names) {
+  std::vector<std::unique_ptr<runtime::Node>> out;
+  for (const auto& spec : scenario.nodes) {
+    if (names.count(spec.name)) out.push_back(MakeNode(spec, scenario));
+  }
   return out;
 }
 
@@ -137,22 +195,22 @@ std::vector<std::string> KnownKinds() {
   return out;
 }
 
-void ValidateScenario(const Scenario& scenario) {
+namespace {
+void CheckStructure(const Scenario& scenario, const std::vector<runtime::NodeDeclaration>& declared) {
   std::map<std::string, std::string> exe_of_process;
   std::map<std::string, std::pair<std::string, std::string>> type_of_topic;   // topic -> (type, "node.port")
-  for (const auto& spec : scenario.nodes) {
-    const auto node = MakeNode(spec, scenario);
+  for (size_t i = 0; i < scenario.nodes.size(); ++i) {
+    const NodeSpec& spec = scenario.nodes[i];
     // One type per topic, whatever the wiring.
-    const auto check = [&](const std::string& topic, const std::string& type, const std::string& port) {
-      auto [at, fresh] = type_of_topic.emplace(topic, std::make_pair(type, spec.name + "." + port));
+    for (const auto& p : declared[i].ports) {
+      const std::string type = p.ops->type_name;
+      auto [at, fresh] = type_of_topic.emplace(p.topic, std::make_pair(type, spec.name + "." + p.port));
       if (!fresh && at->second.first != type) {
         ConfigReader(spec.config, "nodes." + spec.name, scenario.file)
-            .Fail("wiring", "port '" + port + "' (" + type + ") is on topic " + topic + ", which port '" +
+            .Fail("wiring", "port '" + p.port + "' (" + type + ") is on topic " + p.topic + ", which port '" +
                                 at->second.second + "' uses with type " + at->second.first + ": one type per topic");
       }
-    };
-    for (const auto& in : node->inputs()) check(in->topic(), in->ops().type_name, in->port());
-    for (const auto& out : node->outputs()) check(out->topic(), out->ops().type_name, out->port());
+    }
     const std::string exe = ExecutableForKind(spec.kind);
     auto [it, inserted] = exe_of_process.emplace(spec.process, exe);
     if (!inserted && it->second != exe) {
@@ -161,6 +219,18 @@ void ValidateScenario(const Scenario& scenario) {
                                ": a process hosts the nodes of one executable");
     }
   }
+}
+}  // namespace
+
+std::vector<runtime::NodeDeclaration> ValidateWiring(const Scenario& scenario) {
+  std::vector<runtime::NodeDeclaration> declared = DeclareAllNodes(scenario);
+  CheckStructure(scenario, declared);
+  return declared;
+}
+
+void ValidateScenario(const Scenario& scenario) {
+  ValidateWiring(scenario);
+  for (const auto& spec : scenario.nodes) MakeNode(spec, scenario);   // each node's own fields, ranges
 }
 
 }  // namespace satsim::nodes

@@ -31,11 +31,11 @@ class SafeModeEvaluatorNode final : public Node {
     period_ns_ = static_cast<int64_t>(std::llround(r.Number("period_s", 1e-3, 3600.0, 1.0) * 1e9));
     settle_from_orbit_ = static_cast<int>(r.Integer("steady_from_orbit", 1, 1000, 8));
     r.Finish();
-    truth_ = &DeclareInput<msg::PlantTruth>("truth", topics::kPlantTruth);
-    env_ = &DeclareInput<msg::Environment>("environment", topics::kEnvironment);
-    events_ = &DeclareInput<msg::OrbitEvent>("events", topics::kOrbitEvent);
-    mtb_ = &DeclareInput<msg::MagnetorquerActuation>("mtb", topics::kMtbActuation);
-    fsw_ = &DeclareInput<msg::FswStatus>("fsw", topics::kFswStatus);
+    truth_ = &DeclareInput<msg::PlantTruth>(SafeModeEvaluatorPorts(), "truth");
+    env_ = &DeclareInput<msg::Environment>(SafeModeEvaluatorPorts(), "environment");
+    events_ = &DeclareInput<msg::OrbitEvent>(SafeModeEvaluatorPorts(), "events");
+    mtb_ = &DeclareInput<msg::MagnetorquerActuation>(SafeModeEvaluatorPorts(), "mtb");
+    fsw_ = &DeclareInput<msg::FswStatus>(SafeModeEvaluatorPorts(), "fsw");
   }
 
   void Initialize(const InitContext& init) override {
@@ -125,6 +125,17 @@ class SafeModeEvaluatorNode final : public Node {
 };
 
 }  // namespace
+
+const runtime::PortTable& SafeModeEvaluatorPorts() {
+  static const runtime::PortTable table = {
+      runtime::InPort<msg::PlantTruth>("truth", topics::kPlantTruth),
+      runtime::InPort<msg::Environment>("environment", topics::kEnvironment),
+      runtime::InPort<msg::OrbitEvent>("events", topics::kOrbitEvent),
+      runtime::InPort<msg::MagnetorquerActuation>("mtb", topics::kMtbActuation),
+      runtime::InPort<msg::FswStatus>("fsw", topics::kFswStatus),
+  };
+  return table;
+}
 
 std::unique_ptr<Node> MakeSafeModeEvaluatorNode(const NodeSpec& spec, const Scenario& scenario) {
   return std::make_unique<SafeModeEvaluatorNode>(spec, scenario);

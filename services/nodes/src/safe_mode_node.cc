@@ -63,12 +63,12 @@ class SafeModeNode final : public Node {
     c.gravity_gradient_feedforward = r.Bool("gravity_gradient_feedforward", false);
     r.Finish();
     safe_ = std::make_unique<fsw::SafeMode>(c);
-    gnss_ = &DeclareInput<msg::GnssMeasurement>("gnss", topics::kGnssMeas);
-    mag_ = &DeclareInput<msg::MagnetometerMeasurement>("magnetometer", topics::kMagnetometerMeas);
-    sad_ = &DeclareInput<msg::SolarArrayStatus>("sad", topics::kSadStatus);
-    mtb_cmd_ = &DeclareOutput<msg::MagnetorquerCommand>("mtb_cmd", topics::kMtbCommand, QosKind::kCommand);
-    sad_cmd_ = &DeclareOutput<msg::SolarArrayCommand>("sad_cmd", topics::kSadCommand, QosKind::kCommand);
-    status_ = &DeclareOutput<msg::FswStatus>("status", topics::kFswStatus, QosKind::kData, OutputRate::kEveryStep);
+    gnss_ = &DeclareInput<msg::GnssMeasurement>(SafeModePorts(), "gnss");
+    mag_ = &DeclareInput<msg::MagnetometerMeasurement>(SafeModePorts(), "magnetometer");
+    sad_ = &DeclareInput<msg::SolarArrayStatus>(SafeModePorts(), "sad");
+    mtb_cmd_ = &DeclareOutput<msg::MagnetorquerCommand>(SafeModePorts(), "mtb_cmd");
+    sad_cmd_ = &DeclareOutput<msg::SolarArrayCommand>(SafeModePorts(), "sad_cmd");
+    status_ = &DeclareOutput<msg::FswStatus>(SafeModePorts(), "status");
     const auto& g = safe_->gains();
     spdlog::info("{}: law (7) gains for T_u = {} s: k_b = {:.6f}, k_c = {:.6f}, k_p = {:.4f}, k_u = {:.3e} 1/s^2", name(),
                  c.T_u, g.k_b, g.k_c, g.k_p, g.k_u);
@@ -165,6 +165,18 @@ class SafeModeNode final : public Node {
 };
 
 }  // namespace
+
+const runtime::PortTable& SafeModePorts() {
+  static const runtime::PortTable table = {
+      runtime::InPort<msg::GnssMeasurement>("gnss", topics::kGnssMeas),
+      runtime::InPort<msg::MagnetometerMeasurement>("magnetometer", topics::kMagnetometerMeas),
+      runtime::InPort<msg::SolarArrayStatus>("sad", topics::kSadStatus),
+      runtime::OutPort<msg::MagnetorquerCommand>("mtb_cmd", topics::kMtbCommand, QosKind::kCommand),
+      runtime::OutPort<msg::SolarArrayCommand>("sad_cmd", topics::kSadCommand, QosKind::kCommand),
+      runtime::OutPort<msg::FswStatus>("status", topics::kFswStatus, QosKind::kData, OutputRate::kEveryStep),
+  };
+  return table;
+}
 
 std::unique_ptr<Node> MakeSafeModeNode(const NodeSpec& spec, const Scenario& scenario) {
   return std::make_unique<SafeModeNode>(spec, scenario);

@@ -24,7 +24,9 @@
 namespace satsim::nodes {
 
 std::unique_ptr<runtime::Node> MakeSafeModeNode(const runtime::NodeSpec& spec, const runtime::Scenario& scenario);
+const runtime::PortTable& SafeModePorts();   // the kind's port table (above)
 std::unique_ptr<runtime::Node> MakeSafeModeEvaluatorNode(const runtime::NodeSpec& spec,
                                                          const runtime::Scenario& scenario);
+const runtime::PortTable& SafeModeEvaluatorPorts();   // the kind's port table (above)
 
 }  // namespace satsim::nodes

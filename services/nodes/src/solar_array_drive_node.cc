@@ -32,10 +32,9 @@ class SolarArrayDriveNode final : public DeviceNode {
     schedule_ = ReadFailureSchedule(r, &c_.health);
     r.Finish();
     model_ = std::make_unique<devices::SolarArrayDrive>(c_);
-    cmd_ = &DeclareInput<msg::SolarArrayCommand>("cmd", topics::kSadCommand, QosKind::kCommand);
-    act_ = &DeclareOutput<msg::SolarArrayActuation>("actuation", topics::kSadActuation, QosKind::kData,
-                                                   OutputRate::kEveryStep);
-    status_ = &DeclareOutput<msg::SolarArrayStatus>("status", topics::kSadStatus, QosKind::kData, OutputRate::kEveryStep);
+    cmd_ = &DeclareInput<msg::SolarArrayCommand>(SolarArrayDrivePorts(), "cmd");
+    act_ = &DeclareOutput<msg::SolarArrayActuation>(SolarArrayDrivePorts(), "actuation");
+    status_ = &DeclareOutput<msg::SolarArrayStatus>(SolarArrayDrivePorts(), "status");
   }
 
   int64_t Step(const StepContext& ctx) override {
@@ -77,6 +76,15 @@ class SolarArrayDriveNode final : public DeviceNode {
 };
 
 }  // namespace
+
+const runtime::PortTable& SolarArrayDrivePorts() {
+  static const runtime::PortTable table = runtime::Join(DevicePorts(), {
+      runtime::InPort<msg::SolarArrayCommand>("cmd", topics::kSadCommand, QosKind::kCommand),
+      runtime::OutPort<msg::SolarArrayActuation>("actuation", topics::kSadActuation, QosKind::kData, OutputRate::kEveryStep),
+      runtime::OutPort<msg::SolarArrayStatus>("status", topics::kSadStatus, QosKind::kData, OutputRate::kEveryStep),
+  });
+  return table;
+}
 
 std::unique_ptr<Node> MakeSolarArrayDriveNode(const NodeSpec& s, const Scenario& sc) { return std::make_unique<SolarArrayDriveNode>(s, sc); }
 

@@ -56,11 +56,9 @@ class ThrusterNode final : public DeviceNode {
       add(r);
     }
     r.Finish();
-    cmd_ = &DeclareInput<msg::ThrusterCommand>("cmd", topics::kThrusterCommand, QosKind::kCommand);
-    act_ = &DeclareOutput<msg::ThrusterActuation>("actuation", topics::kThrusterActuation, QosKind::kData,
-                                                 OutputRate::kEveryStep);
-    status_ = &DeclareOutput<msg::ThrusterStatus>("status", topics::kThrusterStatus, QosKind::kData,
-                                                 OutputRate::kEveryStep);
+    cmd_ = &DeclareInput<msg::ThrusterCommand>(ThrusterPorts(), "cmd");
+    act_ = &DeclareOutput<msg::ThrusterActuation>(ThrusterPorts(), "actuation");
+    status_ = &DeclareOutput<msg::ThrusterStatus>(ThrusterPorts(), "status");
   }
 
   int64_t Step(const StepContext& ctx) override {
@@ -185,6 +183,15 @@ class ThrusterNode final : public DeviceNode {
 };
 
 }  // namespace
+
+const runtime::PortTable& ThrusterPorts() {
+  static const runtime::PortTable table = runtime::Join(DevicePorts(), {
+      runtime::InPort<msg::ThrusterCommand>("cmd", topics::kThrusterCommand, QosKind::kCommand),
+      runtime::OutPort<msg::ThrusterActuation>("actuation", topics::kThrusterActuation, QosKind::kData, OutputRate::kEveryStep),
+      runtime::OutPort<msg::ThrusterStatus>("status", topics::kThrusterStatus, QosKind::kData, OutputRate::kEveryStep),
+  });
+  return table;
+}
 
 std::unique_ptr<Node> MakeThrusterNode(const NodeSpec& s, const Scenario& sc) { return std::make_unique<ThrusterNode>(s, sc); }
 

@@ -9,7 +9,10 @@
 #include <set>
 
 #include "satsim/nodes/registry.h"
+#include "satsim/runtime/host.h"
+#include "satsim/runtime/inprocess_bus.h"
 #include "satsim/runtime/topic_table.h"
+#include "satsim/runtime/topics.h"
 
 using namespace satsim;
 using namespace satsim::runtime;
@@ -20,17 +23,15 @@ TEST(Ports, EveryPortOfTheScenariosIsOnATopicOfTheTableWithItsTypeAndQos) {
     if (e.path().extension() != ".yaml") continue;
     const Scenario sc = LoadScenario(e.path().string());
     ++scenarios;
-    for (const auto& node : nodes::MakeAllNodes(sc)) {
-      auto check = [&](const std::string& port, const std::string& topic, const TypeOps& ops, QosKind qos) {
+    for (const auto& node : nodes::DeclareAllNodes(sc)) {
+      for (const auto& p : node.ports) {
         ++ports;
-        const std::string where = e.path().filename().string() + ": node '" + node->name() + "' port '" + port + "'";
-        const TopicRow* row = FindTopicRow(topic);
-        ASSERT_NE(row, nullptr) << where << " is on '" << topic << "', which topics.h does not have";
-        EXPECT_EQ(row->type_name, ops.type_name) << where;
-        EXPECT_EQ(QosKindName(row->qos), std::string(QosKindName(qos))) << where;
-      };
-      for (const auto& in : node->inputs()) check(in->port(), in->topic(), in->ops(), in->qos());
-      for (const auto& out : node->outputs()) check(out->port(), out->topic(), out->ops(), out->qos());
+        const std::string where = e.path().filename().string() + ": node '" + node.name + "' port '" + p.port + "'";
+        const TopicRow* row = FindTopicRow(p.topic);
+        ASSERT_NE(row, nullptr) << where << " is on '" << p.topic << "', which topics.h does not have";
+        EXPECT_EQ(row->type_name, p.ops->type_name) << where;
+        EXPECT_EQ(QosKindName(row->qos), std::string(QosKindName(p.qos))) << where;
+      }
     }
   }
   EXPECT_GE(scenarios, 5);
@@ -93,15 +94,13 @@ TEST(Ports, EveryKindsHeaderDocumentsExactlyItsPorts) {
   for (const auto& e : std::filesystem::directory_iterator(std::string(SATSIM_SOURCE_DIR_DEFAULT) + "/scenarios")) {
     if (e.path().extension() != ".yaml") continue;
     const Scenario sc = LoadScenario(e.path().string());
-    const auto built = nodes::MakeAllNodes(sc);
-    for (size_t i = 0; i < built.size(); ++i) {
+    const auto declared_nodes = nodes::DeclareAllNodes(sc);
+    for (size_t i = 0; i < declared_nodes.size(); ++i) {
       auto& rows = declared[sc.nodes[i].kind];
       const std::string type_prefix = "satsim::msg::";
-      for (const auto& in : built[i]->inputs()) {
-        rows.insert(in->port() + " in " + in->topic() + " " + std::string(in->ops().type_name).substr(type_prefix.size()));
-      }
-      for (const auto& out : built[i]->outputs()) {
-        rows.insert(out->port() + " out " + out->topic() + " " + std::string(out->ops().type_name).substr(type_prefix.size()));
+      for (const auto& p : declared_nodes[i].ports) {
+        rows.insert(p.port + (p.direction == PortDecl::kIn ? " in " : " out ") + p.topic + " " +
+                    std::string(p.ops->type_name).substr(type_prefix.size()));
       }
     }
   }
@@ -117,5 +116,78 @@ TEST(Ports, EveryKindsHeaderDocumentsExactlyItsPorts) {
     std::string want;
     for (const auto& r : declared[kind]) want += "\n  " + r;
     EXPECT_EQ(documented, declared[kind]) << h->second << ", kind '" << kind << "' declares:" << want;
+  }
+}
+
+// What a kind declares is what its node builds, for every node of every repository scenario (MakeNode
+// checks it at each construction too): the launcher, the recorder and the other processes' hosts,
+// which only declare, see the ports the node's own process creates.
+TEST(Ports, EveryKindDeclaresWhatItsNodeBuilds) {
+  int nodes_seen = 0;
+  for (const auto& e : std::filesystem::directory_iterator(std::string(SATSIM_SOURCE_DIR_DEFAULT) + "/scenarios")) {
+    if (e.path().extension() != ".yaml") continue;
+    const Scenario sc = LoadScenario(e.path().string());
+    const auto declared = nodes::DeclareAllNodes(sc);
+    const auto built = nodes::MakeAllNodes(sc);
+    ASSERT_EQ(declared.size(), built.size());
+    for (size_t i = 0; i < built.size(); ++i, ++nodes_seen) {
+      EXPECT_EQ(built[i]->Declaration().Difference(declared[i]), "") << e.path().filename() << ": " << declared[i].name;
+      EXPECT_EQ(built[i]->every_step(), declared[i].every_step) << declared[i].name;
+    }
+  }
+  EXPECT_GT(nodes_seen, 20);
+}
+
+namespace {
+// A node that asks its table for a port with another type than the table gives it.
+class MistypedNode final : public Node {
+ public:
+  explicit MistypedNode(const PortTable& table) : Node("mistyped", 1) { DeclareInput<msg::FswStatus>(table, "truth"); }
+  int64_t Step(const StepContext&) override { return kNever; }
+};
+}  // namespace
+
+TEST(Ports, ANodeCannotDeclareAPortItsTableDoesNotHaveOrWithAnotherType) {
+  const PortTable table = {InPort<msg::PlantTruth>("truth", "satsim/plant/truth")};
+  try {
+    MistypedNode node(table);
+    FAIL() << "a mistyped port was accepted";
+  } catch (const std::logic_error& e) {
+    EXPECT_NE(std::string(e.what()).find("port 'truth' is declared as 'in truth satsim/plant/truth"), std::string::npos)
+        << e.what();
+  }
+  EXPECT_THROW(MistypedNode node(PortTable{}), std::logic_error);
+}
+
+// The wiring applies to the declaration as to the built node, and a host refuses a local node that does
+// not match the declaration it was given (a process built from another scenario file, say).
+TEST(Ports, TheWiringIsInTheDeclarationAndAHostRefusesANodeThatDiffersFromIt) {
+  const Scenario sc = LoadScenario(std::string(SATSIM_SOURCE_DIR_DEFAULT) + "/scenarios/tumble.yaml");
+  Scenario wired = sc;
+  const NodeSpec* mag = nullptr;
+  for (auto& n : wired.nodes) {
+    if (n.kind != "magnetometer") continue;
+    // (a YAML node is a handle, and assigning to one writes through it: rebind this one to a copy)
+    n.config.reset(YAML::Clone(n.config));
+    n.config["wiring"]["meas"] = "satsim/dev/mag_b/meas";
+    mag = &n;
+  }
+  ASSERT_NE(mag, nullptr);
+  const NodeDeclaration d = nodes::DeclareNode(*mag, wired);
+  bool rebound = false;
+  for (const auto& p : d.ports) rebound = rebound || (p.port == "meas" && p.topic == "satsim/dev/mag_b/meas");
+  EXPECT_TRUE(rebound);
+  EXPECT_EQ(nodes::MakeNode(*mag, wired)->Declaration().Difference(d), "");
+  // The host of the unwired scenario is given the wired magnetometer: refused, naming the port.
+  std::vector<NodeDeclaration> declared = nodes::DeclareAllNodes(sc);
+  std::vector<std::unique_ptr<Node>> local;
+  local.push_back(nodes::MakeNode(*mag, wired));
+  InProcessBus bus;
+  try {
+    Host host(sc, declared, std::move(local), bus, {"devices", ""});
+    FAIL() << "a node unlike its declaration was accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("differs from its declaration"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("satsim/dev/mag_b/meas"), std::string::npos) << e.what();
   }
 }

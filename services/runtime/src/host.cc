@@ -52,11 +52,11 @@ bool Host::NeedsDonesOf(const std::string& reader_process, const std::string& wr
   if (reader_process == clock_process_ || writer_process == clock_process_) return true;
   for (const auto& c : entries_) {
     if (c.process != reader_process) continue;
-    for (const auto& in : c.node->inputs()) {
-      auto it = producers_.find(in->topic());
+    for (const auto& topic : c.input_topics) {
+      auto it = producers_.find(topic);
       if (it == producers_.end()) continue;
       for (int p : it->second) {
-        if (entries_[p].process == writer_process && !EveryStep(p, in->topic())) return true;
+        if (entries_[p].process == writer_process && !EveryStep(p, topic)) return true;
       }
     }
   }

@@ -112,8 +112,8 @@ int Host::ClockFinishStep(const msg::StepBegin& sb) {
       std::vector<int> blamed;
       for (int m : missing) {
         bool waits_on_missing = false;
-        for (const auto& in : entries_[m].node->inputs()) {
-          for (int p : producers_[in->topic()]) {
+        for (const auto& topic : entries_[m].input_topics) {
+          for (int p : producers_[topic]) {
             if (std::find(missing.begin(), missing.end(), p) != missing.end() && RequiredStep(p, m, k) >= 0 &&
                 RequiredStep(p, m, k) == static_cast<int64_t>(k)) {
               waits_on_missing = true;
@@ -203,7 +203,7 @@ int Host::ClockFinishStep(const msg::StepBegin& sb) {
   for (const auto& e : entries_) {
     const DoneState& st = states[e.name];
     if (st.lost) continue;
-    const bool due = paced_ ? st.next_time_ns <= t_next : st.next_time_ns == t_next || e.node->every_step();
+    const bool due = paced_ ? st.next_time_ns <= t_next : st.next_time_ns == t_next || e.declaration.every_step;
     if (e.order == IndexOf(scenario_.ClockNode().name) || due) next_active.push_back(e.name);
   }
   lock.unlock();

@@ -43,7 +43,9 @@ struct Host::Entry {
   bool lookahead = false;
   LossPolicy on_loss = LossPolicy::kHalt;
   bool local = false;
-  Node* node = nullptr;
+  Node* node = nullptr;          // (local nodes only)
+  NodeDeclaration declaration;   // its ports as wired, every_step: known for every node
+  std::vector<std::string> input_topics;
 };
 
 struct Host::DoneState {

@@ -4,40 +4,75 @@ namespace satsim::runtime {
 
 using namespace host_detail;
 
+Host::Host(const Scenario& scenario, std::vector<NodeDeclaration> declarations,
+           std::vector<std::unique_ptr<Node>> local_nodes, Bus& bus, const HostOptions& options)
+    : scenario_(scenario), bus_(bus), options_(options) {
+  Setup(std::move(declarations), std::move(local_nodes));
+}
+
 Host::Host(const Scenario& scenario, std::vector<std::unique_ptr<Node>> nodes, const std::set<std::string>& local,
            Bus& bus, const HostOptions& options)
-    : scenario_(scenario), bus_(bus), options_(options), nodes_(std::move(nodes)) {
-  paced_ = scenario.mode == TimeMode::kPaced;
+    : scenario_(scenario), bus_(bus), options_(options) {
+  std::vector<NodeDeclaration> declarations;
+  std::vector<std::unique_ptr<Node>> local_nodes;
+  for (auto& n : nodes) {
+    declarations.push_back(n->Declaration());
+    if (local.count(n->name())) local_nodes.push_back(std::move(n));
+  }
+  Setup(std::move(declarations), std::move(local_nodes));
+}
+
+void Host::Setup(std::vector<NodeDeclaration> declarations, std::vector<std::unique_ptr<Node>> local_nodes) {
+  nodes_ = std::move(local_nodes);
+  paced_ = scenario_.mode == TimeMode::kPaced;
   begin_sink_ = std::make_unique<BeginSink>(bus_, *this);
-  clock_name_ = scenario.ClockNode().name;
-  clock_process_ = scenario.ClockNode().process;
+  clock_name_ = scenario_.ClockNode().name;
+  clock_process_ = scenario_.ClockNode().process;
   done_sink_ = std::make_unique<DoneSink>(bus_, *this);
-  for (size_t i = 0; i < nodes_.size(); ++i) {
-    const NodeSpec* spec = scenario.FindNode(nodes_[i]->name());
-    if (!spec) throw std::invalid_argument("node '" + nodes_[i]->name() + "' is not in the scenario");
+  std::map<std::string, Node*> built;
+  for (const auto& n : nodes_) {
+    if (!built.emplace(n->name(), n.get()).second) throw std::invalid_argument("node '" + n->name() + "' is built twice");
+  }
+  for (size_t i = 0; i < declarations.size(); ++i) {
+    const NodeSpec* spec = scenario_.FindNode(declarations[i].name);
+    if (!spec) throw std::invalid_argument("node '" + declarations[i].name + "' is not in the scenario");
     Entry e;
     e.name = spec->name;
     e.process = spec->process;
     e.order = static_cast<int>(i);
     e.lookahead = spec->lookahead;
     e.on_loss = spec->on_loss;
-    e.local = local.count(e.name) > 0;
-    e.node = nodes_[i].get();
+    auto b = built.find(e.name);
+    e.local = b != built.end();
+    e.node = e.local ? b->second : nullptr;
+    if (e.local) {
+      const std::string differs = e.node->Declaration().Difference(declarations[i]);
+      if (!differs.empty()) {
+        throw std::invalid_argument("node '" + e.name + "' as built differs from its declaration: " + differs);
+      }
+      built.erase(b);
+    }
+    e.declaration = std::move(declarations[i]);
     if (e.local && spec->name == clock_name_) is_clock_ = true;
     index_[e.name] = e.order;
-    entries_.push_back(e);
-    done_sink_->states[e.name];
-    reports_[e.name];
-    for (const auto& out : nodes_[i]->outputs()) {
-      producers_[out->topic()].push_back(e.order);
-      if (out->rate() == OutputRate::kEveryStep) every_step_.insert({e.order, out->topic()});
+    for (const auto& port : e.declaration.ports) {
+      if (port.direction == PortDecl::kIn) {
+        e.input_topics.push_back(port.topic);
+        consumer_processes_[port.topic].insert(e.process);
+      } else {
+        producers_[port.topic].push_back(e.order);
+        if (port.rate == OutputRate::kEveryStep) every_step_.insert({e.order, port.topic});
+      }
     }
-    for (const auto& in : nodes_[i]->inputs()) consumer_processes_[in->topic()].insert(e.process);
+    entries_.push_back(std::move(e));
+    done_sink_->states[entries_.back().name];
+    reports_[entries_.back().name];
   }
+  if (!built.empty()) throw std::invalid_argument("node '" + built.begin()->first + "' is built but not declared");
   for (const auto& e : entries_) {
-    for (const auto& in : e.node->inputs()) {
-      for (int p : producers_[in->topic()]) {
-        if (p == e.order) throw std::invalid_argument("node '" + e.name + "' reads its own output " + in->topic());
+    for (const auto& topic : e.input_topics) {
+      for (int p : producers_[topic]) {
+        if (p == e.order) throw std::invalid_argument("node '" + e.name + "' reads its own output " + topic);
       }
     }
   }

@@ -2,6 +2,7 @@
 #pragma once
 
 #include <memory>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -12,14 +13,25 @@
 
 namespace satsim::nodes {
 
-// Builds a node (validating its configuration: errors name file, line, field and range).
+// A node as its kind declares it: its ports (with the scenario's wiring applied) and whether it runs at
+// every step, learnt without building the node (docs/runtime.md, "Declared ports"). Throws ScenarioError
+// for an unknown kind or a bad wiring; the node's other fields are checked when it is built.
+runtime::NodeDeclaration DeclareNode(const runtime::NodeSpec& spec, const runtime::Scenario& scenario);
+std::vector<runtime::NodeDeclaration> DeclareAllNodes(const runtime::Scenario& scenario);
+// Builds a node (validating its configuration: errors name file, line, field and range), wired.
 std::unique_ptr<runtime::Node> MakeNode(const runtime::NodeSpec& spec, const runtime::Scenario& scenario);
 // Builds every node of the scenario, in execution order.
 std::vector<std::unique_ptr<runtime::Node>> MakeAllNodes(const runtime::Scenario& scenario);
+// Builds the named nodes only, in execution order (a process's own nodes; the others it declares).
+std::vector<std::unique_ptr<runtime::Node>> MakeNodes(const runtime::Scenario& scenario,
+                                                      const std::set<std::string>& names);
 // The executable that hosts nodes of this kind: satsim-plant, satsim-devices, satsim-fsw, satsim-ground.
 std::string ExecutableForKind(const std::string& kind);
 std::vector<std::string> KnownKinds();
-// Validates the whole scenario: top level, every node, process grouping. Throws ScenarioError.
+// Validates the scenario's structure from the kinds' declarations, building no node: kinds, wiring, one
+// type per topic, process grouping. Returns every node's declaration. Throws ScenarioError.
+std::vector<runtime::NodeDeclaration> ValidateWiring(const runtime::Scenario& scenario);
+// ValidateWiring, then every node's own fields (each node is built once, and dropped). Throws ScenarioError.
 void ValidateScenario(const runtime::Scenario& scenario);
 
 // A reader of a node's own fields (the common fields name, kind, process, lookahead, on_loss are known).

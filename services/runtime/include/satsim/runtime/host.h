@@ -55,7 +55,13 @@ struct NodeReport {
 
 class Host {
  public:
-  // `nodes`: every node of the scenario, constructed, in execution order; `local`: the names run here.
+  // `declarations`: every node of the scenario as its kind declares it (ports as wired, every_step), in
+  // execution order; `local_nodes`: the nodes this host runs, built. Only they are built: what the host
+  // knows of the others (whom to wait for, who reads what) comes from their declarations.
+  Host(const Scenario& scenario, std::vector<NodeDeclaration> declarations,
+       std::vector<std::unique_ptr<Node>> local_nodes, Bus& bus, const HostOptions& options);
+  // `nodes`: every node of the scenario, built, in execution order; `local`: the names run here (the
+  // others are only read for their declarations). The in-process runner's and the tests' form.
   Host(const Scenario& scenario, std::vector<std::unique_ptr<Node>> nodes, const std::set<std::string>& local,
        Bus& bus, const HostOptions& options);
   ~Host();
@@ -124,7 +130,8 @@ class Host {
   Bus& bus_;
   HostOptions options_;
   bool recorders_added_ = false;
-  std::vector<std::unique_ptr<Node>> nodes_;
+  void Setup(std::vector<NodeDeclaration> declarations, std::vector<std::unique_ptr<Node>> local_nodes);
+  std::vector<std::unique_ptr<Node>> nodes_;   // the local nodes
   std::vector<Entry> entries_;
   std::map<std::string, int> index_;
   std::map<std::string, std::vector<int>> producers_;    // topic -> producer node indices

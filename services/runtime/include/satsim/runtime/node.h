@@ -202,6 +202,49 @@ class AnyOutput final : public OutputBase {
   const Node& owner_;
 };
 
+// ---------------------------------------------------------------------------------- declarations
+// A port as its node kind declares it, and a node's declaration: what the validation, the launcher, the
+// recorder and the hosts of other processes know of a node without building it (docs/runtime.md,
+// "Declared ports"). A kind's table is the one source: its node declares its ports from it
+// (DeclareInput<T>(table, "port")), and the registry checks that a built node matches its declaration.
+struct PortDecl {
+  enum Direction { kIn, kOut };
+  std::string port;
+  Direction direction = kIn;
+  std::string topic;               // the default topic (the scenario's `wiring` may rebind it)
+  const TypeOps* ops = nullptr;
+  QosKind qos = QosKind::kData;
+  OutputRate rate = OutputRate::kAsWritten;   // (outputs)
+  bool operator==(const PortDecl& o) const {
+    return port == o.port && direction == o.direction && topic == o.topic && ops == o.ops && qos == o.qos &&
+           rate == o.rate;
+  }
+  bool operator!=(const PortDecl& o) const { return !(*this == o); }
+  std::string ToString() const;   // "in truth satsim/plant/truth PlantTruth data"
+};
+using PortTable = std::vector<PortDecl>;
+
+template <class T>
+PortDecl InPort(std::string port, std::string topic, QosKind qos = QosKind::kData) {
+  return {std::move(port), PortDecl::kIn, std::move(topic), &MessageTraits<T>::Ops(), qos, OutputRate::kAsWritten};
+}
+template <class T>
+PortDecl OutPort(std::string port, std::string topic, QosKind qos = QosKind::kData,
+                 OutputRate rate = OutputRate::kAsWritten) {
+  return {std::move(port), PortDecl::kOut, std::move(topic), &MessageTraits<T>::Ops(), qos, rate};
+}
+// Appends b's ports to a (a device kind's table: the common device ports, then its own).
+PortTable Join(PortTable a, const PortTable& b);
+
+struct NodeDeclaration {
+  std::string name;
+  PortTable ports;
+  bool every_step = false;   // runs at every step of the run (Node::RunEveryStep)
+  // The first difference from `o` in words, "" when they declare the same (the order of ports aside):
+  // what the registry's check of a built node against its kind's declaration reports.
+  std::string Difference(const NodeDeclaration& o) const;
+};
+
 // ------------------------------------------------------------------------------------------ node
 class Node {
  public:
@@ -227,6 +270,8 @@ class Node {
 
   const std::vector<std::unique_ptr<InputBase>>& inputs() const { return inputs_; }
   const std::vector<std::unique_ptr<OutputBase>>& outputs() const { return outputs_; }
+  // What this node declared (its ports as bound now, and whether it runs at every step).
+  NodeDeclaration Declaration() const;
   const StepContext& context() const { return context_; }
   void SetContext(const StepContext& ctx) { context_ = ctx; }
   // Whether the node runs at every step of the run (besides the times it asks for): set in its
@@ -254,6 +299,18 @@ class Node {
     outputs_.push_back(std::move(p));
     return ref;
   }
+  // A port of the kind's table (PortDecl): its topic, QoS and rate come from the table; asking for a
+  // port the table lacks, or with another type or direction, is a programming error (std::logic_error).
+  template <class T>
+  Input<T>& DeclareInput(const PortTable& table, const std::string& port) {
+    const PortDecl& d = FindDecl(table, port, PortDecl::kIn, MessageTraits<T>::Ops());
+    return DeclareInput<T>(port, d.topic, d.qos);
+  }
+  template <class T>
+  Output<T>& DeclareOutput(const PortTable& table, const std::string& port) {
+    const PortDecl& d = FindDecl(table, port, PortDecl::kOut, MessageTraits<T>::Ops());
+    return DeclareOutput<T>(port, d.topic, d.qos, d.rate);
+  }
   AnyOutput& DeclareAnyOutput(const std::string& port, const std::string& topic, const TypeOps& ops, QosKind qos) {
     auto p = std::make_unique<AnyOutput>(*this, port, topic, ops, qos);
     AnyOutput& ref = *p;
@@ -262,6 +319,8 @@ class Node {
   }
 
  private:
+  static const PortDecl& FindDecl(const PortTable& table, const std::string& port, PortDecl::Direction direction,
+                                  const TypeOps& ops);
   std::string name_;
   uint16_t spacecraft_id_;
   uint16_t instance_id_ = 1;
