@@ -57,6 +57,10 @@ class ReplayNode final : public Node {
           for (const auto& n : nodes) wanted = wanted || src->second.count(n);
         }
         if (!wanted) continue;
+        if (!IsQosKindName(t.qos)) {
+          r.Fail("file", "records topic " + t.name + " with QoS kind '" + t.qos.substr(0, 32) +
+                             "', which is not clock, command, state or data");
+        }
         const TypeOps* ops = FindTypeOps(t.type_name);
         if (!ops) r.Fail("file", "records topic " + t.name + " of type " + t.type_name + ", unknown to this build");
         Stream s;

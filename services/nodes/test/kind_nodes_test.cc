@@ -638,6 +638,33 @@ TEST(KindReplay, ReplaysTheSelectedNodesSamplesAtTheirRecordedTimes) {
   }
 }
 
+// A crafted recording whose topic claims a QoS kind that does not exist is refused, naming it.
+TEST(KindReplay, ARecordedTopicWithAnUnknownQosKindIsRefused) {
+  Scenario sc = Load(Header("kind_replay_qos", 5) + R"(
+  - name: replay
+    kind: replay
+    file: crafted.db
+)", "replay");
+  {
+    recorder::RecordingWriter w((std::filesystem::path(sc.file).parent_path() / "crafted.db").string());
+    recorder::TopicRow t;
+    t.name = topics::kMagnetometerMeas;
+    t.type_name = "satsim::msg::MagnetometerMeasurement";
+    t.qos = "best_guess";
+    const int64_t id = w.AddTopic(t);
+    const auto bytes = ToCdr(msg::MagnetometerMeasurement());
+    w.Add(id, 0, 0, "magnetometer", 0, bytes.data(), bytes.size());
+    w.Close();
+  }
+  try {
+    nodes::MakeNode(sc.nodes[0], sc);
+    FAIL() << "a recording with an unknown QoS kind was accepted";
+  } catch (const ScenarioError& e) {
+    EXPECT_NE(std::string(e.what()).find("QoS kind 'best_guess'"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("nodes.replay.file"), std::string::npos) << e.what();
+  }
+}
+
 // ------------------------------------------------------------------------------ magnetometer_bridge
 // The bridge to the (fake) serial-line unit, run by the node: without noise, each published field is the
 // plant's field at that step quantized by the unit's count (|error| <= lsb/2 per axis), one per period.

@@ -4,6 +4,12 @@
 
 namespace satsim::runtime {
 
+// A QoS kind misspelt in topics.h fails the build here, naming the row.
+#define SATSIM_TOPIC_QOS_CHECK(k, topic, type, qos, prefix) \
+  static_assert(IsQosKindName(#qos), "topics.h: " #k " has a QoS kind '" #qos "' that is not clock, command, state or data");
+SATSIM_TOPICS(SATSIM_TOPIC_QOS_CHECK)
+#undef SATSIM_TOPIC_QOS_CHECK
+
 const std::vector<TopicRow>& TopicTable() {
   static const std::vector<TopicRow> rows = {
 #define SATSIM_TOPIC_ROW(k, topic, type, qos, prefix) \

@@ -8,6 +8,7 @@
 #include <memory>
 #include <mutex>
 #include <string>
+#include <string_view>
 
 namespace satsim::runtime {
 
@@ -50,6 +51,9 @@ inline const char* QosKindName(QosKind q) {
     default: return "state";
   }
 }
+// Whether a name is one of the QoS kinds' (topics.h's table is checked against it at compile time).
+constexpr bool IsQosKindName(std::string_view s) { return s == "clock" || s == "command" || s == "state" || s == "data"; }
+// The kind of a name (IsQosKindName); any other name is data.
 inline QosKind QosKindFromName(const std::string& s) {
   if (s == "clock") return QosKind::kClock;
   if (s == "command") return QosKind::kCommand;
