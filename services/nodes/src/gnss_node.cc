@@ -3,7 +3,7 @@
 #include <stdexcept>
 
 #include "device_node.h"
-#include "device_nodes.h"
+#include "device_kinds.h"
 #include "satsim/astro/constants.h"
 #include "satsim/devices/gnss.h"
 

@@ -19,7 +19,7 @@
 #include <filesystem>
 #include <stdexcept>
 
-#include "device_nodes.h"
+#include "device_kinds.h"
 #include "satsim/devices/serial_frame.h"
 #include "satsim/nodes/registry.h"
 #include "satsim/runtime/topics.h"

@@ -7,7 +7,7 @@
 #include <set>
 #include <stdexcept>
 
-#include "device_nodes.h"
+#include "device_kinds.h"
 #include "fsw_monitor_node.h"
 #include "magnetometer_node.h"
 #include "plant_node.h"

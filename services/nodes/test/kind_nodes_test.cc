@@ -32,7 +32,7 @@ using Eigen::Vector3d;
 
 namespace {
 
-constexpr double kDeg = M_PI / 180;
+using constants::kDeg;
 constexpr int64_t kSecond = 1'000'000'000;
 
 // Stands in for every node the scenario leaves out: writes what `act` writes at each of its steps and

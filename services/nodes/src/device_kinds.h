@@ -1,4 +1,5 @@
-// Emulated device nodes (docs/hardware.md gives each one's topics, rates, units and frames).
+// The device kinds: their factories and port tables (the common base, DeviceNode, is device_node.h;
+// docs/hardware.md gives each one's topics, rates, units and frames).
 //
 // Ports of kind `attitude_sensor` (port, direction, default topic, type; the topic's rate, docs/icd.md):
 //   failure         in   satsim/dev/failure         DeviceFailureCommand  on command
