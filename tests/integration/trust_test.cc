@@ -66,11 +66,13 @@ TEST(Trust, TwoRunsOfOneScenarioOnOneDomainEachGiveTheirSoloResult) {
 // measurements signed with the same node names) into run B's partition while B runs.
 TEST(Trust, AReplayOfAnotherRunIntoARunningRunIsRefusedAndTheRunCompletesAsAlone) {
   const std::string dir = TestDir("trust_replay");
-  const std::string scenario = SafeModeCut(dir, 1500);
+  // Long enough that the replay (its start-up, discovery and matching take seconds on a busy machine) is
+  // still writing while B runs: samples that arrive after B's last step are refused by no one's loop.
+  const std::string scenario = SafeModeCut(dir, 6000);
   const Result ra = RunSatsim({"run", scenario, "--out", dir + "/a", "--no-plots"}, 46, dir + "/a.txt");
   ExpectCompleted(ra, dir + "/a");
   Launcher b({"run", scenario, "--out", dir + "/b", "--no-plots", "--run-id", "trusttestrunb"}, 46, dir + "/b.txt");
-  ASSERT_TRUE(WaitForStep(dir + "/b", 50, 60)) << ReadFile(dir + "/b.txt");
+  ASSERT_TRUE(WaitForStep(dir + "/b", 20, 60)) << ReadFile(dir + "/b.txt");
   // As fast as it goes, into B's partition: it ends long before B.
   // (Topics that B reads, each waiting for B's readers: a write before the match would reach nobody.)
   Launcher replay({dir + "/a/record.db", "--run-id", "trusttestrunb", "--fast", "--wait-readers", "1", "--topics",
