@@ -34,6 +34,7 @@ find_package(CLI11 REQUIRED)
 find_package(nlohmann_json REQUIRED)
 find_package(Threads REQUIRED)
 find_package(SQLite3 REQUIRED)
+find_package(OpenSSL REQUIRED)   # DDS Security: certificates and signed documents (services/security)
 find_program(FASTDDSGEN fastddsgen REQUIRED)
 
 add_compile_options(-Wall -Wextra -Wno-unused-parameter)

@@ -10,7 +10,7 @@ PACKAGES=(
   libfastrtps-dev libfastcdr-dev fastddsgen fastdds-tools
   libeigen3-dev libsundials-dev libspdlog-dev libyaml-cpp-dev libcli11-dev nlohmann-json3-dev
   libsqlite3-dev sqlite3 libgtest-dev libgmock-dev libbenchmark-dev gnuplot-nox
-  iproute2 procps mmdebstrap zlib1g-dev
+  iproute2 procps mmdebstrap zlib1g-dev libssl-dev openssl
   clang libclang-rt-14-dev libomp-14-dev
 )
 

@@ -24,10 +24,18 @@ target_include_directories(satsim_runtime PUBLIC runtime/include)
 target_link_libraries(satsim_runtime PUBLIC satsim_idl satsim_astro spdlog::spdlog yaml-cpp nlohmann_json::nlohmann_json
   Eigen3::Eigen Threads::Threads fastcdr)
 
+# DDS Security's files (docs/security.md): certificates, keys, signed documents, the identity folders. No DDS.
+add_library(satsim_security security/src/pki.cc security/src/documents.cc security/src/identity.cc security/src/init.cc)
+target_include_directories(satsim_security PUBLIC security/include)
+target_link_libraries(satsim_security PUBLIC satsim_runtime OpenSSL::Crypto yaml-cpp)
+if(SATSIM_BUILD_TESTS)
+  satsim_add_test(security_test SOURCES security/test/security_test.cc LIBS satsim_security)
+endif()
+
 # The DDS adapter: the bus behind the same interface, the type support, the recording tap.
 if(SATSIM_WITH_DDS)
   add_library(satsim_dds runtime/src/dds_bus.cc runtime/src/dds_types.cc runtime/src/raw_type.cc)
-  target_link_libraries(satsim_dds PUBLIC satsim_runtime fastrtps fastcdr)
+  target_link_libraries(satsim_dds PUBLIC satsim_runtime satsim_security fastrtps fastcdr)
   target_compile_definitions(satsim_dds PRIVATE
     SATSIM_INSTALLED_PROFILE="${SATSIM_PROFILE_INSTALLED}" SATSIM_SOURCE_PROFILE="${SATSIM_PROFILE_SRC}")
 endif()
@@ -62,9 +70,10 @@ add_library(satsim_nodes
   nodes/src/maintenance_setup.cc
   nodes/src/orbit_fsw_node.cc
   nodes/src/ground_station_node.cc
-  nodes/src/maintenance_evaluator_node.cc)
+  nodes/src/maintenance_evaluator_node.cc
+  nodes/src/security_roles.cc)
 target_include_directories(satsim_nodes PUBLIC nodes/include)
-target_link_libraries(satsim_nodes PUBLIC satsim_runtime satsim_plant satsim_devices satsim_fsw satsim_ground satsim_recording)
+target_link_libraries(satsim_nodes PUBLIC satsim_runtime satsim_security satsim_plant satsim_devices satsim_fsw satsim_ground satsim_recording)
 
 add_executable(satsim-export apps/export_main.cc)
 target_link_libraries(satsim-export PRIVATE satsim_recording CLI11::CLI11)
@@ -79,7 +88,8 @@ target_link_libraries(satsim-fake-magnetometer PRIVATE satsim_devices CLI11::CLI
 
 # The launcher; without DDS it runs scenarios in one process only (`satsim run --inprocess`).
 add_executable(satsim apps/satsim_main.cc apps/launcher/supervisor.cc apps/launcher/verdict.cc
-  apps/launcher/docker_mode.cc apps/launcher/reaper.cc apps/launcher/recording_commands.cc)
+  apps/launcher/docker_mode.cc apps/launcher/reaper.cc apps/launcher/recording_commands.cc
+  apps/launcher/security_setup.cc)
 target_include_directories(satsim PRIVATE apps)
 target_link_libraries(satsim PRIVATE satsim_nodes satsim_recording CLI11::CLI11)
 target_compile_definitions(satsim PRIVATE SATSIM_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
@@ -90,7 +100,7 @@ if(SATSIM_BUILD_TESTS)
     SOURCES runtime/test/scenario_test.cc runtime/test/host_test.cc runtime/test/topic_table_test.cc runtime/test/raw_sample_test.cc
     LIBS satsim_nodes)
   satsim_add_test(nodes_test SOURCES nodes/test/plant_node_test.cc nodes/test/device_nodes_test.cc nodes/test/ports_test.cc
-    nodes/test/kind_nodes_test.cc
+    nodes/test/kind_nodes_test.cc nodes/test/security_roles_test.cc
     LIBS satsim_nodes)
   # (the bridge's unit under test is the fake magnetometer program)
   target_compile_definitions(nodes_test PRIVATE SATSIM_BIN_DIR="${CMAKE_BINARY_DIR}/bin")
@@ -115,6 +125,6 @@ if(SATSIM_WITH_DDS)
   target_link_libraries(satsim-replay PRIVATE satsim_dds satsim_recording CLI11::CLI11)
 
   if(SATSIM_BUILD_TESTS)
-    satsim_add_test(dds_test SOURCES runtime/test/dds_profile_test.cc LIBS satsim_dds)
+    satsim_add_test(dds_test SOURCES runtime/test/dds_profile_test.cc runtime/test/dds_security_test.cc LIBS satsim_dds)
   endif()
 endif()

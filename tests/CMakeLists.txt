@@ -18,7 +18,8 @@ if(SATSIM_WITH_DDS)
     integration/ground_cli_test.cc
     integration/maintenance_test.cc
     integration/trust_test.cc
-    integration/wiring_test.cc)
+    integration/wiring_test.cc
+    integration/security_test.cc)
   target_link_libraries(integration_test PRIVATE satsim_recording satsim_idl yaml-cpp nlohmann_json::nlohmann_json
     GTest::gtest GTest::gtest_main)
   target_compile_definitions(integration_test PRIVATE

@@ -257,13 +257,18 @@ std::string FindRun(const runtime::DdsOptions& base, const std::string& name, do
     std::this_thread::sleep_for(std::chrono::milliseconds(250));
     runs.clear();
     for (const auto& c : probe.Discovered()) {
+      // (Secured: only participants the handshake authenticated; participant announcements are plain.)
+      if (!probe.identity().empty() && c.identity.empty()) continue;
       if (c.satsim && c.scenario == name && !c.run_id.empty()) runs.insert(c.run_id);
     }
     if (!runs.empty() && Clock::now() + std::chrono::duration<double>(wait_s / 2) > deadline) break;
   }
   if (runs.empty()) {
     throw std::runtime_error("no run of scenario '" + name + "' on domain " + std::to_string(base.domain_id) +
-                             " within " + std::to_string(static_cast<int>(wait_s)) + " s: is it running?");
+                             " within " + std::to_string(static_cast<int>(wait_s)) + " s: is it running?" +
+                             (probe.identity().empty() ? " (a secured run, docs/security.md, is visible only to an "
+                                                         "authenticated participant: --identity DIR/operator)"
+                                                       : ""));
   }
   if (runs.size() > 1) {
     std::string list;
@@ -275,7 +280,7 @@ std::string FindRun(const runtime::DdsOptions& base, const std::string& name, do
 }
 
 int Uplink(const std::string& plan_path, std::string scenario_path, bool wait_executed, double timeout_s,
-           std::string run_id) {
+           std::string run_id, const std::string& identity) {
   std::ifstream in(plan_path);
   if (!in) throw std::runtime_error("cannot read " + plan_path);
   std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
@@ -303,6 +308,9 @@ int Uplink(const std::string& plan_path, std::string scenario_path, bool wait_ex
   dds.discovery = sc.dds.discovery;
   dds.server_host = sc.dds.server_host;
   dds.server_port = sc.dds.server_port;
+  dds.identity_dir = identity;   // (else $SATSIM_IDENTITY; docs/security.md)
+  const char* env_identity = std::getenv("SATSIM_IDENTITY");
+  const bool secured = !identity.empty() || (env_identity && *env_identity);
   if (run_id.empty()) {
     if (const char* env = std::getenv("SATSIM_RUN_ID"); env && *env) run_id = env;
   }
@@ -313,10 +321,18 @@ int Uplink(const std::string& plan_path, std::string scenario_path, bool wait_ex
   dds.run_id = run_id;
   runtime::DdsBus bus(dds);
   AckSink sink;
-  auto reader = bus.CreateReader(topics::kTelecommandAck, runtime::MessageTraits<msg::TelecommandAck>::Ops(),
-                                 runtime::QosKind::kCommand, &sink);
-  auto writer = bus.CreateWriter(topics::kGroundUplink, runtime::MessageTraits<msg::Telecommand>::Ops(),
-                                 runtime::QosKind::kCommand);
+  std::unique_ptr<runtime::BusReader> reader;
+  std::unique_ptr<runtime::BusWriter> writer;
+  try {
+    reader = bus.CreateReader(topics::kTelecommandAck, runtime::MessageTraits<msg::TelecommandAck>::Ops(),
+                              runtime::QosKind::kCommand, &sink);
+    writer = bus.CreateWriter(topics::kGroundUplink, runtime::MessageTraits<msg::Telecommand>::Ops(),
+                              runtime::QosKind::kCommand);
+  } catch (const std::exception& e) {
+    // A secured domain's access control: this identity (the observer's, say) may not uplink.
+    std::fprintf(stderr, "satsim-ground uplink: cannot reach the FSW: %s\n", e.what());
+    return 2;
+  }
   using Clock = std::chrono::steady_clock;
   const auto deadline = Clock::now() + std::chrono::duration<double>(timeout_s);
   while ((writer->matched() < 1 || reader->matched() < 1) && Clock::now() < deadline) {
@@ -327,6 +343,10 @@ int Uplink(const std::string& plan_path, std::string scenario_path, bool wait_ex
                  "(%s on %s, acks on %s): is a simulation of %s running?\n", run_id.c_str(), dds.domain_id, timeout_s,
                  writer->matched() < 1 ? "nobody reads" : "somebody reads", topics::kGroundUplink, topics::kTelecommandAck,
                  sc.file.c_str());
+    if (!secured) {
+      std::fprintf(stderr, "satsim-ground uplink: (a secured run, docs/security.md, answers only an authenticated "
+                           "operator: --identity DIR/operator)\n");
+    }
     return 2;
   }
   std::printf("uplink: %zu telecommands of %s to %s (domain %d)\n", tcs.size(), plan_path.c_str(), sc.name.c_str(),
@@ -399,9 +419,12 @@ int main(int argc, char** argv) {
     std::string run_id;
     u->add_option("--run-id", run_id,
                   "the run to send to (default: $SATSIM_RUN_ID, else the one run of the scenario found on the domain)");
+    std::string identity;
+    u->add_option("--identity", identity,
+                  "a secured run (docs/security.md): the operator's identity folder (default: $SATSIM_IDENTITY)");
     CLI11_PARSE(app, argc, argv);
     try {
-      return Uplink(plan, scenario, wait_executed, timeout_s, run_id);
+      return Uplink(plan, scenario, wait_executed, timeout_s, run_id, identity);
     } catch (const std::exception& e) {
       std::fprintf(stderr, "satsim-ground: %s\n", e.what());
       return 2;

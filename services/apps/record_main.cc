@@ -186,6 +186,10 @@ int main(int argc, char** argv) {
                "close the recording once every process's final tap batch is in, without waiting for SIGTERM "
                "(docker-compose, where no launcher stops the recorder)")
       ->needs("--taps");
+  std::string identity;
+  app.add_option("--identity", identity,
+                 "a secured run (docs/security.md): the identity folder to join with (default: $SATSIM_IDENTITY, else "
+                 "the scenario's dds.security_dir/recorder)");
   std::string status_file;
   app.add_option("--status", status_file,
                  "write the recorder's end here as JSON (result completed|failed, reason, messages, lost_samples), "
@@ -268,7 +272,13 @@ int main(int argc, char** argv) {
     dds.server_port = sc.dds.server_port;
     dds.paced = sc.mode == runtime::TimeMode::kPaced;
     dds.best_effort_readers = best_effort;   // the run never waits for the recorder (docs/recording.md)
+    dds.identity_dir = identity;
+    const char* env_identity = std::getenv("SATSIM_IDENTITY");
+    if (identity.empty() && (!env_identity || !*env_identity) && !sc.dds.security_dir.empty()) {
+      dds.identity_dir = sc.dds.security_dir + "/recorder";
+    }
     runtime::DdsBus bus(dds);
+    writer.SetMeta("security", bus.identity().empty() ? "unsecured" : "secured");
     Queue queue;
     std::vector<std::unique_ptr<RecordingSink>> sinks;
     std::vector<std::unique_ptr<runtime::BusReader>> readers;
@@ -417,6 +427,16 @@ int main(int argc, char** argv) {
     drain();
     lost += tap_sink.lost();
     writer.SetMeta("lost_samples", std::to_string(lost));
+    if (!bus.identity().empty()) {
+      // Which identities took part: the subjects of the run's participants, as authenticated (no key, no path).
+      std::set<std::string> subjects = {bus.identity()};
+      for (const auto& c : bus.Discovered()) {
+        if (c.run_id == run_id && !c.identity.empty()) subjects.insert(c.identity);
+      }
+      std::string list;
+      for (const auto& s : subjects) list += (list.empty() ? "" : "; ") + s;
+      writer.SetMeta("security_identities", list);
+    }
     if (taps) {
       // A process that ended without its final batch (killed, say): what it wrote last is not here.
       std::string unfinished;

@@ -41,6 +41,10 @@ int main(int argc, char** argv) {
   std::string run_id;
   app.add_option("--run-id", run_id,
                  "the run whose partition the replay joins (default: $SATSIM_RUN_ID, else the recording's own run id)");
+  std::string identity;
+  app.add_option("--identity", identity,
+                 "a secured domain (docs/security.md): the identity folder to join with (default: $SATSIM_IDENTITY); "
+                 "it must be allowed to write every topic replayed (--topics chooses them)");
   CLI11_PARSE(app, argc, argv);
   runtime::InitLogging("satsim-replay");
   try {
@@ -68,6 +72,7 @@ int main(int argc, char** argv) {
       run_id = env && *env ? env : rec.Meta("run_id");
     }
     dds.run_id = run_id;
+    dds.identity_dir = identity;
     runtime::DdsBus bus(dds);
     std::map<int64_t, std::unique_ptr<runtime::BusWriter>> writers;
     std::map<int64_t, std::string> names;

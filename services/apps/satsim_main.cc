@@ -22,11 +22,13 @@
 #include <fstream>
 #include <map>
 #include <set>
+#include <sstream>
 #include <thread>
 
 #include "launcher/docker_mode.h"
 #include "launcher/reaper.h"
 #include "launcher/recording_commands.h"
+#include "launcher/security_setup.h"
 #include "launcher/supervisor.h"
 #include "launcher/verdict.h"
 #include "satsim/nodes/registry.h"
@@ -35,6 +37,7 @@
 #include "satsim/runtime/host.h"
 #include "satsim/runtime/inprocess_bus.h"
 #include "satsim/runtime/log.h"
+#include "satsim/security/identity.h"
 
 using namespace satsim;
 namespace fs = std::filesystem;
@@ -47,6 +50,9 @@ void OnSignal(int sig) { g_signal = sig; }
 
 int RunInProcess(const runtime::Scenario& sc, const std::string& dir) {
   runtime::InitLogging("satsim:inprocess", dir + "/logs/inprocess.log", spdlog::level::info);
+  if (!sc.dds.security_dir.empty()) {
+    spdlog::info("in one process: no DDS participant, dds.security_dir ({}) is not used", sc.dds.security_dir);
+  }
   runtime::InProcessBus bus;
   std::set<std::string> all;
   for (const auto& n : sc.nodes) all.insert(n.name);
@@ -77,22 +83,31 @@ int RunInProcess(const runtime::Scenario& sc, const std::string& dir) {
   return rc;
 }
 
-// The discovery server's configuration for this run: UDP on the scenario's host and port only.
-std::string WriteDiscoveryServerProfile(const runtime::Scenario& sc, const std::string& dir) {
+// The discovery server's configuration for this run: UDP on `host`:`port` only (docker: every address of
+// its container, which is on the run's own network), with its identity on a secured run.
+std::string WriteDiscoveryServerProfile(const runtime::Scenario& sc, const std::string& dir, const std::string& host,
+                                        int port) {
   fs::create_directories(dir + "/dds");
   const std::string path = dir + "/dds/discovery_server.xml";
-  std::ofstream f(path);
+  std::string security;
+  if (!sc.dds.security_dir.empty()) {
+    security = "        <propertiesPolicy><properties>\n";
+    for (const auto& [name, value] : security::LoadIdentity(sc.dds.security_dir + "/discovery").properties) {
+      security += "          <property><name>" + name + "</name><value>" + value + "</value></property>\n";
+    }
+    security += "        </properties></propertiesPolicy>\n";
+  }
+  const bool any = host == "0.0.0.0";
+  std::ostringstream f;
   f << R"(<?xml version="1.0" encoding="UTF-8" ?>
-<!-- Written by satsim for this run: the Fast DDS discovery server on )" << sc.dds.server_host << ":"
-    << sc.dds.server_port << R"( only. -->
+<!-- Written by satsim for this run: the Fast DDS discovery server on )" << host << ":" << port << R"( only. -->
 <dds>
   <profiles xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">
     <transport_descriptors>
       <transport_descriptor>
         <transport_id>satsim_udp_server</transport_id>
         <type>UDPv4</type>
-        <interfaceWhiteList><address>)" << sc.dds.server_host << R"(</address></interfaceWhiteList>
-      </transport_descriptor>
+)" << (any ? "" : "        <interfaceWhiteList><address>" + host + "</address></interfaceWhiteList>\n") << R"(      </transport_descriptor>
     </transport_descriptors>
     <participant profile_name="satsim_discovery_server" is_default_profile="true">
       <rtps>
@@ -102,18 +117,17 @@ std::string WriteDiscoveryServerProfile(const runtime::Scenario& sc, const std::
         <builtin>
           <discovery_config><discoveryProtocol>SERVER</discoveryProtocol></discovery_config>
           <metatrafficUnicastLocatorList>
-            <locator><udpv4><address>)" << sc.dds.server_host << "</address><port>" << sc.dds.server_port
-    << R"(</port></udpv4></locator>
+            <locator><udpv4><address>)" << host << "</address><port>" << port << R"(</port></udpv4></locator>
           </metatrafficUnicastLocatorList>
         </builtin>
-        <defaultUnicastLocatorList>
-          <locator><udpv4><address>)" << sc.dds.server_host << R"(</address></udpv4></locator>
-        </defaultUnicastLocatorList>
-      </rtps>
+)" << (any ? "" : "        <defaultUnicastLocatorList>\n          <locator><udpv4><address>" + host +
+                      "</address></udpv4></locator>\n        </defaultUnicastLocatorList>\n")
+    << security << R"(      </rtps>
     </participant>
   </profiles>
 </dds>
 )";
+  runtime::WriteFileAtomically(path, f.str());
   return path;
 }
 
@@ -122,6 +136,20 @@ int RunDistributed(const runtime::Scenario& sc, const std::string& dir_arg, cons
                    bool docker_mode, double grace_s) {
   const std::string dir = docker_mode ? fs::absolute(dir_arg).lexically_normal().string() : dir_arg;
   runtime::InitLogging("satsim", dir + "/logs/launcher.log", spdlog::level::info);
+  // DDS Security: every identity the run needs checked before anything starts (docs/security.md).
+  const std::string secdir = sc.dds.security_dir;
+  std::map<std::string, std::string> identities;
+  if (!secdir.empty()) {
+    identities = CheckSecurityDir(sc, secdir, record, docker_mode || sc.dds.discovery == "server");
+    std::printf("[satsim] secured run: %zu identities from %s\n", identities.size(), secdir.c_str());
+    std::fflush(stdout);
+    spdlog::info("secured run: identities of {} from {}", fmt::join(sc.Processes(), ", "), secdir);
+  }
+  // Each process gets its own identity (SATSIM_IDENTITY), and only that; unsecured runs none.
+  const auto identity_for = [&](const std::string& role) {
+    if (secdir.empty()) unsetenv("SATSIM_IDENTITY");
+    else setenv("SATSIM_IDENTITY", (secdir + "/" + role).c_str(), 1);
+  };
   // (Declared before the docker state: stopped after it has cleaned up.)
   struct ReaperGuard {
     pid_t pid = -1;
@@ -133,6 +161,7 @@ int RunDistributed(const runtime::Scenario& sc, const std::string& dir_arg, cons
     docker.run_id = "satsim-" + RunId();
     docker.network = docker.run_id;
     docker.dir = dir;
+    docker.security_dir = secdir;
     docker.mounts = {fs::path(scenario_path).parent_path().string(), dir};
     for (const auto& n : sc.nodes) {   // files a node names (a replay's recording) outside those folders
       if (n.config["file"]) {
@@ -180,13 +209,17 @@ int RunDistributed(const runtime::Scenario& sc, const std::string& dir_arg, cons
   if (docker.on) {   // containers always discover through a server: no multicast, no fixed addresses
     server.process = "discovery-server";
     server.executable = "fast-discovery-server";
-    server.pid = start("discovery", "/usr/bin/fast-discovery-server", {"-i", "0", "-p", "11811"},
-                       dir + "/logs/discovery-server.log");
+    // (Unsecured: its command-line form. Secured: a profile with its identity, in the run's folder.)
+    const std::vector<std::string> args =
+        secdir.empty() ? std::vector<std::string>{"-i", "0", "-p", "11811"}
+                       : std::vector<std::string>{"-x", WriteDiscoveryServerProfile(sc, dir, "0.0.0.0", 11811)};
+    identity_for("discovery");
+    server.pid = start("discovery", "/usr/bin/fast-discovery-server", args, dir + "/logs/discovery-server.log");
     spdlog::info("started the discovery server container {}", docker.Container("discovery"));
   } else if (sc.dds.discovery == "server" && !(external && std::string(external) == "1")) {
     server.process = "discovery-server";
     server.executable = "fast-discovery-server";
-    const std::string xml = WriteDiscoveryServerProfile(sc, dir);
+    const std::string xml = WriteDiscoveryServerProfile(sc, dir, sc.dds.server_host, sc.dds.server_port);
     server.pid = Spawn("/usr/bin/fast-discovery-server", {"-x", xml}, dir + "/logs/discovery-server.log");
     spdlog::info("started the discovery server on {}:{} (pid {})", sc.dds.server_host, sc.dds.server_port, server.pid);
   }
@@ -206,6 +239,7 @@ int RunDistributed(const runtime::Scenario& sc, const std::string& dir_arg, cons
     } else {
       unsetenv("SATSIM_RECORD_TAP");
     }
+    identity_for("recorder");
     recorder.pid = start("recorder", "satsim-record", rec_args, dir + "/logs/recorder.log");
     spdlog::info("started satsim-record (pid {}): {}/record.db", recorder.pid, dir);
   } else {
@@ -226,6 +260,7 @@ int RunDistributed(const runtime::Scenario& sc, const std::string& dir_arg, cons
   }
   const auto start_time = Clock::now();
   for (auto& c : children) {
+    identity_for(c.process);
     c.pid = start(c.process, c.executable, {"--scenario", scenario_path, "--process", c.process, "--out", dir},
                   dir + "/logs/" + c.process + ".log");
     spdlog::info("started {} for process '{}' (pid {}, nodes: {})", c.executable, c.process, c.pid,
@@ -379,6 +414,9 @@ int RunDistributed(const runtime::Scenario& sc, const std::string& dir_arg, cons
   o.ok = error.empty() && all_clean;
   o.error = error;
   const std::string mode = docker.on ? "docker" : "distributed";
+  if (!secdir.empty()) {   // (names and subjects only: no key, no path inside an identity folder)
+    o.security = {{"secured", true}, {"security_dir", secdir}, {"identities", identities}};
+  }
   if (!WriteSummary(sc, dir, mode, o)) o.ok = false;
   PrintSummary(sc, dir, mode, o);
   if (o.ok) return 0;
@@ -407,6 +445,21 @@ int main(int argc, char** argv) {
   auto* inprocess_flag = run->get_option("--inprocess");
   run->add_flag("--docker", docker_mode, "every process in its own container (docker/build-images.sh builds the images)")
       ->excludes(inprocess_flag);
+  std::string security_dir;
+  auto* security_opt = run->add_option("--security", security_dir,
+                                       "a secured run (DDS Security, docs/security.md): the folder of `satsim security "
+                                       "init`; overrides the scenario's dds.security_dir");
+  security_opt->excludes(inprocess_flag);
+  auto* security = app.add_subcommand("security", "DDS Security: certificates, identities and permissions (docs/security.md)");
+  security->require_subcommand(1);
+  auto* sec_init = security->add_subcommand(
+      "init", "make (or complete) a security folder: two CAs, an identity and permissions per role of the scenarios, "
+              "the operator's and the observer's");
+  std::string sec_init_dir;
+  std::vector<std::string> sec_init_scenarios;
+  sec_init->add_option("dir", sec_init_dir, "the security folder (created; an existing one keeps its CAs)")->required();
+  sec_init->add_option("--scenario", sec_init_scenarios,
+                       "a scenario whose roles to add (repeatable; default: every scenario in the source tree's scenarios/)");
   std::string info_file;
   auto* info = app.add_subcommand("info", "topics, types, counts, time span and rates of a recording");
   info->add_option("file", info_file, "recording (record.db)")->required();
@@ -437,9 +490,25 @@ int main(int argc, char** argv) {
   if (*reap) return RunReaper(reap_parent, reap_task);
   if (*info) return PrintInfo(info_file);
   if (*plot) return PlotFromRecording(plot_dir, plot_scenario);
+  if (*sec_init) {
+    if (sec_init_scenarios.empty()) {
+      const fs::path dir = fs::path(SATSIM_SOURCE_DIR) / "scenarios";
+      std::error_code ec;
+      for (const auto& e : fs::directory_iterator(dir, ec)) {
+        if (e.path().extension() == ".yaml") sec_init_scenarios.push_back(e.path().string());
+      }
+      std::sort(sec_init_scenarios.begin(), sec_init_scenarios.end());
+      if (ec || sec_init_scenarios.empty()) {
+        std::fprintf(stderr, "satsim security init: no scenario in %s: give --scenario\n", dir.c_str());
+        return 2;
+      }
+    }
+    return SecurityInit(sec_init_dir, sec_init_scenarios);
+  }
   runtime::Scenario sc;
   try {
     sc = runtime::LoadScenario(scenario_path);
+    if (!security_dir.empty()) sc.dds.security_dir = fs::absolute(security_dir).lexically_normal().string();
     nodes::ValidateScenario(sc);
     runtime::EffectiveDomainId(sc);
   } catch (const std::exception& e) {

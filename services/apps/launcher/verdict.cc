@@ -105,6 +105,7 @@ bool WriteSummary(const runtime::Scenario& sc, const std::string& dir, const std
   j["metrics"] = FlatMetrics(o.nodes);
   if (!o.recording.is_null()) j["recording"] = o.recording;
   if (o.refused_foreign_samples > 0) j["refused_foreign_samples"] = o.refused_foreign_samples;
+  j["security"] = o.security.is_null() ? nlohmann::json{{"secured", false}} : o.security;
   try {
     runtime::WriteFileAtomically(dir + "/summary.json", j.dump(2) + "\n");
     return true;

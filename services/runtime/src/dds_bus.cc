@@ -2,6 +2,7 @@
 
 #include <fastdds/dds/domain/DomainParticipant.hpp>
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+#include <fastrtps/config.h>
 #include <fastdds/dds/domain/DomainParticipantListener.hpp>
 #include <fastdds/dds/publisher/DataWriter.hpp>
 #include <fastdds/dds/publisher/Publisher.hpp>
@@ -29,11 +30,13 @@
 #include <condition_variable>
 #include <cstdlib>
 #include <mutex>
+#include <set>
 #include <stdexcept>
 #include <thread>
 #include <vector>
 
 #include "dds_tap.h"
+#include "satsim/security/identity.h"
 #include "satsim/runtime/dds_types.h"
 #include "satsim/runtime/message_traits.h"
 #include "satsim/runtime/topics.h"
@@ -112,6 +115,9 @@ DdsOptions WithEnvironment(DdsOptions o) {
       }
       o.server_port = static_cast<int>(p);
     }
+  }
+  if (o.identity_dir.empty()) {
+    if (const char* v = std::getenv("SATSIM_IDENTITY"); v && *v) o.identity_dir = v;
   }
   if (!o.run_id.empty()) {
     CheckRunId(o.run_id, "the run id");
@@ -220,7 +226,40 @@ class DdsBus::Watcher final : public DomainParticipantListener {
     ParticipantClaim c;
     c.name = info.info.m_participantName.to_string();
     c.satsim = ParseClaim(text, &c);
+#if HAVE_SECURITY
+    // The subject its identity token claims ("/O=satsim/CN=fsw"): believed only once the handshake has
+    // authenticated it (onParticipantAuthentication).
+    for (const auto& p : info.info.identity_token_.properties()) {
+      if (p.name() == "dds.cert.sn") claimed_[prefix] = Rfc2253(p.value());
+    }
+    if (authenticated_.count(prefix)) c.identity = claimed_[prefix];
+#endif
     known_[prefix] = c;
+  }
+#if HAVE_SECURITY
+  void onParticipantAuthentication(DomainParticipant*, eprosima::fastrtps::rtps::ParticipantAuthenticationInfo&& info) override {
+    if (info.status != eprosima::fastrtps::rtps::ParticipantAuthenticationInfo::AUTHORIZED_PARTICIPANT) return;
+    std::array<uint8_t, 12> prefix;
+    std::copy(info.guid.guidPrefix.value, info.guid.guidPrefix.value + 12, prefix.begin());
+    std::lock_guard<std::mutex> lock(mutex_);
+    authenticated_.insert(prefix);
+    auto it = known_.find(prefix);
+    if (it != known_.end() && claimed_.count(prefix)) it->second.identity = claimed_[prefix];
+  }
+#endif
+  // OpenSSL's one-line subject "/O=satsim/CN=fsw" as RFC 2253 "CN=fsw,O=satsim" (the last component first).
+  static std::string Rfc2253(const std::string& oneline) {
+    std::vector<std::string> parts;
+    for (size_t p = 0; p < oneline.size();) {
+      const size_t q = oneline.find('/', p + 1);
+      const std::string part = oneline.substr(p + 1, q == std::string::npos ? std::string::npos : q - p - 1);
+      if (!part.empty()) parts.push_back(part);
+      if (q == std::string::npos) break;
+      p = q;
+    }
+    std::string out;
+    for (auto it = parts.rbegin(); it != parts.rend(); ++it) out += (out.empty() ? "" : ",") + *it;
+    return out;
   }
   void SetOwn(const std::array<uint8_t, 12>& prefix, const ParticipantClaim& c) {
     std::lock_guard<std::mutex> lock(mutex_);
@@ -250,6 +289,8 @@ class DdsBus::Watcher final : public DomainParticipantListener {
  private:
   mutable std::mutex mutex_;
   std::map<std::array<uint8_t, 12>, ParticipantClaim> known_;
+  std::map<std::array<uint8_t, 12>, std::string> claimed_;    // (secured) the subject each identity token claims
+  std::set<std::array<uint8_t, 12>> authenticated_;           // (secured) the participants the handshake authenticated
   std::array<uint8_t, 12> own_prefix_{};
   ParticipantClaim own_;
 };
@@ -397,11 +438,22 @@ DdsBus::DdsBus(const DdsOptions& given) : options_(WithEnvironment(given)) {
   // Who we are, for the others: the run, the process, the scenario.
   const std::string claim = ClaimText(options);
   qos.user_data().data_vec(std::vector<eprosima::fastrtps::rtps::octet>(claim.begin(), claim.end()));
+  if (!options.identity_dir.empty()) {
+    // Every file checked first (security::LoadIdentity names the one that fails); then Fast DDS's builtin
+    // plugins get them. The key's content never passes through here: the plugin reads the file.
+    const security::Identity id = security::LoadIdentity(options.identity_dir);
+    for (const auto& [name, value] : id.properties) qos.properties().properties().emplace_back(name, value);
+    identity_ = id.subject;
+  }
   watcher_ = std::make_unique<Watcher>();
   // (StatusMask::none(): the listener hears participant discovery only; data goes to the readers' own.)
   participant_ = factory->create_participant(options.domain_id, qos, watcher_.get(), StatusMask::none());
-  if (!participant_) throw std::runtime_error("cannot create the DDS participant (domain " +
-                                              std::to_string(options.domain_id) + ")");
+  if (!participant_) {
+    throw std::runtime_error("cannot create the DDS participant (domain " + std::to_string(options.domain_id) + ")" +
+                             (identity_.empty() ? std::string()
+                                                : " with the identity " + identity_ + " of " + options.identity_dir +
+                                                      ": Fast DDS's security plugins refused it (its log says why)"));
+  }
   {
     std::array<uint8_t, 12> own;
     const auto& g = participant_->guid().guidPrefix.value;
@@ -412,6 +464,7 @@ DdsBus::DdsBus(const DdsOptions& given) : options_(WithEnvironment(given)) {
     c.run_id = options.run_id;
     c.process = options.process;
     c.scenario = options.scenario;
+    c.identity = identity_;
     watcher_->SetOwn(own, c);
   }
   // The run's partition: endpoints of other runs (or of no run) never match ours.
@@ -424,8 +477,8 @@ DdsBus::DdsBus(const DdsOptions& given) : options_(WithEnvironment(given)) {
   publisher_ = participant_->create_publisher(pq);
   subscriber_ = participant_->create_subscriber(sq);
   if (!publisher_ || !subscriber_) throw std::runtime_error("cannot create the DDS publisher/subscriber of run " + options.run_id);
-  spdlog::debug("DDS participant '{}' on domain {} ({} discovery)", options.participant_name, options.domain_id,
-                options.discovery);
+  spdlog::debug("DDS participant '{}' on domain {} ({} discovery{})", options.participant_name, options.domain_id,
+                options.discovery, identity_.empty() ? "" : ", secured as " + identity_);
   if (!options.tap_process.empty()) {
     // Reliable, kept until acknowledged: the recorder reads every batch (and the loop never waits for it).
     auto w = CreateWriter(std::string(topics::kRecordTap) + "/" + options.tap_process,
@@ -461,6 +514,12 @@ DdsBus::~DdsBus() {
   }
 }
 
+std::string DdsBus::Refusal(const char* what) const {
+  if (identity_.empty()) return "";
+  return std::string(": the identity ") + identity_ + " may not " + what + " it (" + options_.identity_dir +
+         "/permissions.xml lists what it may)";
+}
+
 Topic* DdsBus::GetTopic(const std::string& name, const TypeOps& type) {
   auto it = topics_.find(name);
   if (it != topics_.end()) {
@@ -482,7 +541,7 @@ Topic* DdsBus::GetTopic(const std::string& name, const TypeOps& type) {
     }
   }
   Topic* t = participant_->create_topic(name, type.type_name, TOPIC_QOS_DEFAULT);
-  if (!t) throw std::runtime_error("cannot create DDS topic " + name);
+  if (!t) throw std::runtime_error("cannot create DDS topic " + name + Refusal("read or write"));
   topics_[name] = t;
   return t;
 }
@@ -490,7 +549,7 @@ Topic* DdsBus::GetTopic(const std::string& name, const TypeOps& type) {
 std::unique_ptr<BusWriter> DdsBus::CreateWriter(const std::string& topic, const TypeOps& type, QosKind qos) {
   Topic* t = GetTopic(topic, type);
   DataWriter* w = publisher_->create_datawriter(t, WriterQos(qos, options_.paced), nullptr, StatusMask::none());
-  if (!w) throw std::runtime_error("cannot create DDS writer on " + topic);
+  if (!w) throw std::runtime_error("cannot create DDS writer on " + topic + Refusal("write"));
   if (!tap_) return std::make_unique<DdsWriter>(publisher_, w);
   return std::make_unique<DdsWriter>(publisher_, w, tap_.get(), tap_->AddTopic(topic, type.type_name, qos));
 }
@@ -507,7 +566,7 @@ std::unique_ptr<BusReader> DdsBus::CreateReader(const std::string& topic, const 
     rq.expects_inline_qos(true);   // keyed topics read raw: the key hash comes inline
   }
   DataReader* r = subscriber_->create_datareader(t, rq, reader.get(), StatusMask::data_available());
-  if (!r) throw std::runtime_error("cannot create DDS reader on " + topic);
+  if (!r) throw std::runtime_error("cannot create DDS reader on " + topic + Refusal("read"));
   reader->Attach(subscriber_, r);
   return reader;
 }

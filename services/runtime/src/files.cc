@@ -1,6 +1,7 @@
 #include "satsim/runtime/files.h"
 
 #include <fcntl.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <cctype>
@@ -82,10 +83,17 @@ void OutputFile::Close() {
   if (rc != 0) throw IoError(close_err ? close_err : EIO, path_);
 }
 
-void WriteFileAtomically(const std::string& path, const std::string& content, bool sync) {
+void WriteFileAtomically(const std::string& path, const std::string& content, bool sync, unsigned mode) {
   const std::string tmp = path + ".tmp." + std::to_string(getpid());
-  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0600);
   if (fd < 0) throw IoError(errno, path);   // (the temporary file beside it could not be made)
+  // The mode is set before any byte is written (not subject to the umask): a key is never readable by others.
+  if (::fchmod(fd, static_cast<mode_t>(mode)) != 0) {
+    const int err = errno;
+    ::close(fd);
+    ::unlink(tmp.c_str());
+    throw IoError(err, path);
+  }
   size_t done = 0;
   while (done < content.size()) {
     const ssize_t n = ::write(fd, content.data() + done, content.size() - done);

@@ -144,6 +144,14 @@ Scenario LoadScenario(const std::string& path) {
   s.dds.discovery = dds.Choice("discovery", {"peers", "server"}, "peers");
   s.dds.server_host = dds.String("server_host", "127.0.0.1");
   s.dds.server_port = static_cast<int>(dds.Integer("server_port", 1024, 65535, 11811));
+  // DDS Security (docs/security.md): the folder `satsim security init` made, relative to the scenario file.
+  if (const std::string sec = dds.String("security_dir", ""); !sec.empty()) {
+    try {
+      s.dds.security_dir = ScenarioRelativePath(path, sec, "dds.security_dir");
+    } catch (const ScenarioError& e) {
+      dds.Fail("security_dir", e.what());
+    }
+  }
   dds.Finish();
 
   std::set<std::string> names;

@@ -80,6 +80,9 @@ struct ParticipantClaim {
   std::string run_id;    // the run it belongs to
   std::string process;   // the scenario process it hosts ("" for tools: recorder, replay, uplink)
   std::string scenario;  // the scenario's name
+  // DDS Security (docs/security.md): the subject of the certificate it authenticated with
+  // ("CN=fsw,O=satsim"); "" on an unsecured domain.
+  std::string identity;
 };
 
 class SampleSink {

@@ -46,6 +46,10 @@ struct DdsOptions {
   // the recorder then costs the loop one batch per period instead of one delivery per sample.
   std::string tap_process;
   double tap_period_s = 0.05;
+  // DDS Security (docs/security.md): the identity folder this participant authenticates with (see
+  // security/identity.h); empty: $SATSIM_IDENTITY, else an unsecured participant. The folder is checked
+  // before the participant is made: a missing or broken file is an error naming it.
+  std::string identity_dir;
 };
 
 // The profile file in force: $SATSIM_DDS_PROFILE, else the one installed beside the binaries,
@@ -71,12 +75,17 @@ class DdsBus final : public Bus {
   // (participant discovery is not partitioned): what `satsim-ground uplink` looks for a run in.
   std::vector<ParticipantClaim> Discovered() const;
   const std::string& run_id() const { return options_.run_id; }
+  // The subject of this participant's certificate ("CN=fsw,O=satsim"), "" when unsecured.
+  const std::string& identity() const { return identity_; }
   class Tap;   // the recording tap (dds_bus.cc)
   class Watcher;   // participant discovery (dds_bus.cc)
 
  private:
   eprosima::fastdds::dds::Topic* GetTopic(const std::string& name, const TypeOps& type);
+  // Why a secured writer or reader could not be made, for its error (Fast DDS only logs it).
+  std::string Refusal(const char* what) const;
   DdsOptions options_;
+  std::string identity_;
   eprosima::fastdds::dds::DomainParticipant* participant_ = nullptr;
   eprosima::fastdds::dds::Publisher* publisher_ = nullptr;
   eprosima::fastdds::dds::Subscriber* subscriber_ = nullptr;

@@ -49,7 +49,8 @@ class OutputFile {
 
 // Writes `content` to `path` whole or not at all: a temporary file beside it, written, flushed, synced
 // and renamed over `path` (synced first unless `sync` is false: a file rewritten often, like progress).
-// Throws IoError naming the file.
-void WriteFileAtomically(const std::string& path, const std::string& content, bool sync = true);
+// The file gets `mode` whatever the umask (0600 for a private key). Throws IoError naming the file.
+void WriteFileAtomically(const std::string& path, const std::string& content, bool sync = true,
+                         unsigned mode = 0644);
 
 }  // namespace satsim::runtime

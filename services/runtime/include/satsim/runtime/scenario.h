@@ -43,6 +43,9 @@ struct DdsSettings {
   std::string discovery = "peers";   // peers | server
   std::string server_host = "127.0.0.1";
   int server_port = 11811;
+  // DDS Security (docs/security.md): the folder of `satsim security init` (absolute; in the file, relative
+  // to the scenario file), "" for an unsecured run. `satsim run --security DIR` overrides it.
+  std::string security_dir;
 };
 
 struct Scenario {

@@ -1,0 +1,57 @@
+#include "satsim/nodes/security_roles.h"
+
+#include <map>
+
+#include "satsim/nodes/registry.h"
+#include "satsim/runtime/topics.h"
+
+namespace satsim::nodes {
+
+std::vector<security::RoleTopics> SecurityRoles(const runtime::Scenario& scenario) {
+  const std::vector<runtime::NodeDeclaration> declarations = ValidateWiring(scenario);
+  const std::vector<std::string> processes = scenario.Processes();
+  const std::string clock_process = scenario.ClockNode().process;
+  const auto done_topic = [](const std::string& p) { return std::string(topics::kStepDone) + "/" + p; };
+  std::map<std::string, security::RoleTopics> by_process;
+  std::set<std::string> every_topic = {topics::kStepBegin, topics::kRecorderReady};
+  for (const auto& p : processes) {
+    if (p == "recorder" || p == "operator" || p == "observer" || p == "discovery") {
+      throw runtime::ScenarioError(scenario.file + ": process '" + p + "' has the name of a satsim security role "
+                                   "(recorder, operator, observer, discovery): rename it");
+    }
+    security::RoleTopics& r = by_process[p];
+    r.role = p;
+    r.publish = {done_topic(p), std::string(topics::kRecordTap) + "/" + p};
+    if (p == clock_process) r.publish.insert(topics::kStepBegin);
+    // The clock topics: step_begin, and the step_done topics (the host reads those it needs, the clock's
+    // process its own too).
+    r.subscribe.insert(topics::kStepBegin);
+    for (const auto& q : processes) r.subscribe.insert(done_topic(q));
+    if (p == clock_process) r.subscribe.insert(topics::kRecorderReady);
+    every_topic.insert(r.publish.begin(), r.publish.end());
+  }
+  for (size_t i = 0; i < declarations.size(); ++i) {
+    const runtime::NodeSpec& spec = scenario.nodes[i];
+    security::RoleTopics& r = by_process[spec.process];
+    r.description += (r.description.empty() ? "process " + spec.process + ": nodes " : ", ") + spec.name;
+    for (const auto& port : declarations[i].ports) {
+      (port.direction == runtime::PortDecl::kOut ? r.publish : r.subscribe).insert(port.topic);
+      every_topic.insert(port.topic);
+    }
+  }
+  std::vector<security::RoleTopics> roles;
+  for (const auto& p : processes) roles.push_back(by_process[p]);
+  security::RoleTopics recorder{"recorder", "satsim-record: reads every topic, writes only its READY",
+                                {topics::kRecorderReady}, every_topic};
+  security::RoleTopics op{"operator", "a person uplinking telecommands (satsim-ground uplink)",
+                          {topics::kTelecommand, topics::kGroundUplink}, every_topic};
+  security::RoleTopics observer{"observer", "a person or tool that reads every topic and writes nothing", {}, every_topic};
+  roles.push_back(recorder);
+  roles.push_back(op);
+  roles.push_back(observer);
+  // The discovery server (dds.discovery: server, and every docker run): it relays discovery, no topic.
+  roles.push_back({"discovery", "the Fast DDS discovery server: authenticates, relays discovery, no topic", {}, {}});
+  return roles;
+}
+
+}  // namespace satsim::nodes
