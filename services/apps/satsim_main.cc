@@ -37,7 +37,6 @@
 #include "satsim/runtime/host.h"
 #include "satsim/runtime/inprocess_bus.h"
 #include "satsim/runtime/log.h"
-#include "satsim/security/identity.h"
 
 using namespace satsim;
 namespace fs = std::filesystem;
@@ -83,31 +82,22 @@ int RunInProcess(const runtime::Scenario& sc, const std::string& dir) {
   return rc;
 }
 
-// The discovery server's configuration for this run: UDP on `host`:`port` only (docker: every address of
-// its container, which is on the run's own network), with its identity on a secured run.
-std::string WriteDiscoveryServerProfile(const runtime::Scenario& sc, const std::string& dir, const std::string& host,
-                                        int port) {
+// The discovery server's configuration for this run: UDP on the scenario's host and port only.
+std::string WriteDiscoveryServerProfile(const runtime::Scenario& sc, const std::string& dir) {
   fs::create_directories(dir + "/dds");
   const std::string path = dir + "/dds/discovery_server.xml";
-  std::string security;
-  if (!sc.dds.security_dir.empty()) {
-    security = "        <propertiesPolicy><properties>\n";
-    for (const auto& [name, value] : security::LoadIdentity(sc.dds.security_dir + "/discovery").properties) {
-      security += "          <property><name>" + name + "</name><value>" + value + "</value></property>\n";
-    }
-    security += "        </properties></propertiesPolicy>\n";
-  }
-  const bool any = host == "0.0.0.0";
   std::ostringstream f;
   f << R"(<?xml version="1.0" encoding="UTF-8" ?>
-<!-- Written by satsim for this run: the Fast DDS discovery server on )" << host << ":" << port << R"( only. -->
+<!-- Written by satsim for this run: the Fast DDS discovery server on )" << sc.dds.server_host << ":"
+    << sc.dds.server_port << R"( only. -->
 <dds>
   <profiles xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">
     <transport_descriptors>
       <transport_descriptor>
         <transport_id>satsim_udp_server</transport_id>
         <type>UDPv4</type>
-)" << (any ? "" : "        <interfaceWhiteList><address>" + host + "</address></interfaceWhiteList>\n") << R"(      </transport_descriptor>
+        <interfaceWhiteList><address>)" << sc.dds.server_host << R"(</address></interfaceWhiteList>
+      </transport_descriptor>
     </transport_descriptors>
     <participant profile_name="satsim_discovery_server" is_default_profile="true">
       <rtps>
@@ -117,17 +107,19 @@ std::string WriteDiscoveryServerProfile(const runtime::Scenario& sc, const std::
         <builtin>
           <discovery_config><discoveryProtocol>SERVER</discoveryProtocol></discovery_config>
           <metatrafficUnicastLocatorList>
-            <locator><udpv4><address>)" << host << "</address><port>" << port << R"(</port></udpv4></locator>
+            <locator><udpv4><address>)" << sc.dds.server_host << "</address><port>" << sc.dds.server_port
+    << R"(</port></udpv4></locator>
           </metatrafficUnicastLocatorList>
         </builtin>
-)" << (any ? "" : "        <defaultUnicastLocatorList>\n          <locator><udpv4><address>" + host +
-                      "</address></udpv4></locator>\n        </defaultUnicastLocatorList>\n")
-    << security << R"(      </rtps>
+        <defaultUnicastLocatorList>
+          <locator><udpv4><address>)" << sc.dds.server_host << R"(</address></udpv4></locator>
+        </defaultUnicastLocatorList>
+      </rtps>
     </participant>
   </profiles>
 </dds>
 )";
-  runtime::WriteFileAtomically(path, f.str());
+  runtime::WriteFileAtomically(path, f.str());   // (checked: a full disk is an error, not a broken server)
   return path;
 }
 
@@ -161,7 +153,6 @@ int RunDistributed(const runtime::Scenario& sc, const std::string& dir_arg, cons
     docker.run_id = "satsim-" + RunId();
     docker.network = docker.run_id;
     docker.dir = dir;
-    docker.security_dir = secdir;
     docker.mounts = {fs::path(scenario_path).parent_path().string(), dir};
     for (const auto& n : sc.nodes) {   // files a node names (a replay's recording) outside those folders
       if (n.config["file"]) {
@@ -209,17 +200,13 @@ int RunDistributed(const runtime::Scenario& sc, const std::string& dir_arg, cons
   if (docker.on) {   // containers always discover through a server: no multicast, no fixed addresses
     server.process = "discovery-server";
     server.executable = "fast-discovery-server";
-    // (Unsecured: its command-line form. Secured: a profile with its identity, in the run's folder.)
-    const std::vector<std::string> args =
-        secdir.empty() ? std::vector<std::string>{"-i", "0", "-p", "11811"}
-                       : std::vector<std::string>{"-x", WriteDiscoveryServerProfile(sc, dir, "0.0.0.0", 11811)};
-    identity_for("discovery");
-    server.pid = start("discovery", "/usr/bin/fast-discovery-server", args, dir + "/logs/discovery-server.log");
+    server.pid = start("discovery", "/usr/bin/fast-discovery-server", {"-i", "0", "-p", "11811"},
+                       dir + "/logs/discovery-server.log");
     spdlog::info("started the discovery server container {}", docker.Container("discovery"));
   } else if (sc.dds.discovery == "server" && !(external && std::string(external) == "1")) {
     server.process = "discovery-server";
     server.executable = "fast-discovery-server";
-    const std::string xml = WriteDiscoveryServerProfile(sc, dir, sc.dds.server_host, sc.dds.server_port);
+    const std::string xml = WriteDiscoveryServerProfile(sc, dir);
     server.pid = Spawn("/usr/bin/fast-discovery-server", {"-x", xml}, dir + "/logs/discovery-server.log");
     spdlog::info("started the discovery server on {}:{} (pid {})", sc.dds.server_host, sc.dds.server_port, server.pid);
   }

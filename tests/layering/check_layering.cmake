@@ -14,12 +14,13 @@ set(RULES
   "devices|devices astro link"
   "fsw|fsw astro link"
   "groundstation|ground astro link"
-  "services/runtime|runtime astro"
+  "services/runtime|runtime astro security"
   "services/recorder|recorder runtime"
+  "services/security|security runtime"
 )
 # Library folders: not even their tests may include the middleware or the services.
 set(LIBRARIES astro link plant devices fsw groundstation)
-set(MIDDLEWARE "fastdds/" "fastrtps/" "fastcdr/" "satsim/runtime/" "satsim/nodes/" "satsim/recorder/")
+set(MIDDLEWARE "fastdds/" "fastrtps/" "fastcdr/" "satsim/runtime/" "satsim/nodes/" "satsim/recorder/" "satsim/security/")
 
 set(violations "")
 set(checked 0)

@@ -16,12 +16,6 @@ std::vector<std::string> Docker::RunArgs(const std::string& process, const std::
     a.push_back("-v");
     a.push_back(m + ":" + m);
   }
-  if (!security_dir.empty()) {
-    a.push_back("--mount");
-    a.push_back("type=tmpfs,destination=" + security_dir + ",tmpfs-mode=0755");
-    a.push_back("-v");
-    a.push_back(security_dir + "/" + process + ":" + security_dir + "/" + process + ":ro");
-  }
   // The run's SATSIM_* settings (domain, recorders, log level) go in; the image sets its own profile.
   for (char** e = environ; *e; ++e) {
     const std::string kv = *e;

@@ -16,9 +16,6 @@ struct Docker {
   std::string network;
   std::vector<std::string> mounts;   // absolute host folders mounted at the same path
   std::string dir;                   // the run's folder (logs)
-  // DDS Security (docs/security.md): the run's security folder, hidden in every container (an empty tmpfs
-  // over it, should another mount hold it), and only the container's own identity mounted read-only.
-  std::string security_dir;
   bool cleaned = false;
   ~Docker() { CleanUp(); }
 

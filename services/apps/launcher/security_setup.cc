@@ -52,11 +52,17 @@ int SecurityInit(const std::string& dir, const std::vector<std::string>& scenari
 
 std::map<std::string, std::string> CheckSecurityDir(const runtime::Scenario& sc, const std::string& dir, bool record,
                                                     bool discovery_server) {
+  if (discovery_server) {
+    // Fast DDS 2.9 gives an authenticated participant a GUID prefix derived from its certificate, so a
+    // secured discovery server is not at the well-known prefix its clients are given, and they never find it.
+    throw std::runtime_error("security: a secured run discovers peer to peer only (dds.discovery: peers, not --docker): "
+                             "Fast DDS 2.9 moves an authenticated discovery server's GUID prefix away from the one its "
+                             "clients are configured with (docs/security.md)");
+  }
   std::map<std::string, std::string> subjects;
   for (const auto& role : nodes::SecurityRoles(sc)) {
-    const bool process = role.role != "recorder" && role.role != "operator" && role.role != "observer" &&
-                         role.role != "discovery";
-    if (!process && !(record && role.role == "recorder") && !(discovery_server && role.role == "discovery")) continue;
+    const bool process = role.role != "recorder" && role.role != "operator" && role.role != "observer";
+    if (!process && !(record && role.role == "recorder")) continue;
     security::Identity id;
     try {
       id = security::LoadIdentity(dir + "/" + role.role);

@@ -14,10 +14,10 @@ namespace satsim::launcher {
 // Prints what it made; returns the exit code.
 int SecurityInit(const std::string& dir, const std::vector<std::string>& scenario_paths);
 
-// Every identity the run needs (each process; the recorder's when `record`; the discovery server's when
-// the run has one) loads and verifies, and its
+// Every identity the run needs (each process; the recorder's when `record`) loads and verifies, and its
 // permissions allow what the scenario declares. Throws std::runtime_error naming the file and the topic.
-// Returns role -> certificate subject.
+// A run that discovers through a server (`discovery_server`: server discovery, docker mode) is refused:
+// Fast DDS 2.9 cannot secure it (docs/security.md). Returns role -> certificate subject.
 std::map<std::string, std::string> CheckSecurityDir(const runtime::Scenario& sc, const std::string& dir, bool record,
                                                     bool discovery_server);
 

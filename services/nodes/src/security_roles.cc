@@ -15,9 +15,9 @@ std::vector<security::RoleTopics> SecurityRoles(const runtime::Scenario& scenari
   std::map<std::string, security::RoleTopics> by_process;
   std::set<std::string> every_topic = {topics::kStepBegin, topics::kRecorderReady};
   for (const auto& p : processes) {
-    if (p == "recorder" || p == "operator" || p == "observer" || p == "discovery") {
+    if (p == "recorder" || p == "operator" || p == "observer") {
       throw runtime::ScenarioError(scenario.file + ": process '" + p + "' has the name of a satsim security role "
-                                   "(recorder, operator, observer, discovery): rename it");
+                                   "(recorder, operator, observer): rename it");
     }
     security::RoleTopics& r = by_process[p];
     r.role = p;
@@ -49,8 +49,6 @@ std::vector<security::RoleTopics> SecurityRoles(const runtime::Scenario& scenari
   roles.push_back(recorder);
   roles.push_back(op);
   roles.push_back(observer);
-  // The discovery server (dds.discovery: server, and every docker run): it relays discovery, no topic.
-  roles.push_back({"discovery", "the Fast DDS discovery server: authenticates, relays discovery, no topic", {}, {}});
   return roles;
 }
 

@@ -48,7 +48,7 @@ runtime::DdsOptions Options(const std::string& name, const std::string& identity
   runtime::DdsOptions o;
   o.domain_id = TestDomain();
   o.participant_name = name;
-  o.run_id = "securitytest";
+  o.run_id = "securitytest" + std::to_string(getpid());   // (ctest -j: another test case is another run)
   o.identity_dir = identity;
   return o;
 }

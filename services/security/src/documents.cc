@@ -123,7 +123,7 @@ std::string PermissionsXml(const RoleTopics& topics, const std::string& subject_
          "    <grant name=\"satsim_" + Escape(topics.role) + "\">\n"
          "      <subject_name>" + Escape(subject_name) + "</subject_name>\n"
          "      <validity><not_before>" + not_before + "</not_before><not_after>" + not_after + "</not_after></validity>\n" +
-         (topics.publish.empty() && topics.subscribe.empty() ? "" : rule) +
+         rule +   // (also with no topic: the domain is allowed, or the participant could not even be made)
          "      <default>DENY</default>\n"
          "    </grant>\n"
          "  </permissions>\n"

@@ -153,9 +153,11 @@ TEST(Documents, PermissionsListExactlyTheRolesTopicsAndDenyTheRest) {
   const RoleTopics back = ReadPermissionsTopics(xml);
   EXPECT_EQ(back.publish, r.publish);
   EXPECT_EQ(back.subscribe, r.subscribe);
-  // A role that may do nothing has no allow rule at all.
+  // A role that may use no topic (the discovery server) may still join the domains, and nothing more.
   const std::string none = PermissionsXml(Role("nobody", {}, {}), "CN=nobody,O=satsim", "2026-01-01T00:00:00", "2031-01-01T00:00:00");
-  EXPECT_EQ(none.find("<allow_rule>"), std::string::npos);
+  EXPECT_NE(none.find("<allow_rule>"), std::string::npos);
+  EXPECT_EQ(none.find("<publish>"), std::string::npos);
+  EXPECT_EQ(none.find("<subscribe>"), std::string::npos);
   EXPECT_TRUE(ReadPermissionsTopics(none).publish.empty());
   EXPECT_THROW(ReadPermissionsTopics("<dds/>"), SecurityError);
 }

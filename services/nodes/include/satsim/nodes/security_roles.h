@@ -13,8 +13,7 @@ namespace satsim::nodes {
 // recording tap; its nodes' inputs and the clock topics it follows), plus:
 //   recorder  reads every topic of the run, writes only the recorder's READY;
 //   operator  writes the telecommand and ground-uplink topics, reads every topic;
-//   observer  reads every topic, writes nothing;
-//   discovery the discovery server (server discovery, docker runs): no topic at all.
+//   observer  reads every topic, writes nothing.
 // Throws ScenarioError for a scenario whose wiring does not validate.
 std::vector<security::RoleTopics> SecurityRoles(const runtime::Scenario& scenario);
 
