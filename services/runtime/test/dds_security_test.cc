@@ -139,10 +139,15 @@ TEST(DdsSecurity, AnUnauthenticatedParticipantAndAnotherCasIdentityMatchNothing)
     for (const auto& got : k->got) EXPECT_NE(got.sequence_number(), 42u) << "the sender's sample reached an outsider";
   }
   // Their participant announcements are seen (SPDP is plain by the standard), never authenticated.
+  // (Another test case may run beside this one with its own CA's "sender": any one authenticated will do.)
+  bool sender_authenticated = false;
   for (const auto& c : receiver.Discovered()) {
-    if (c.name == "plain" || c.name.rfind("intruder", 0) == 0) EXPECT_EQ(c.identity, "") << c.name;
-    if (c.name == "sender") EXPECT_EQ(c.identity, "CN=sender,O=satsim");
+    if (c.name == "plain" || c.name.rfind("intruder", 0) == 0) {
+      EXPECT_EQ(c.identity, "") << c.name;
+    }
+    if (c.name == "sender" && c.identity == "CN=sender,O=satsim") sender_authenticated = true;
   }
+  EXPECT_TRUE(sender_authenticated);
 }
 
 TEST(DdsSecurity, AnIdentityCannotWriteATopicItsPermissionsDoNotList) {
