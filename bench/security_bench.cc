@@ -71,7 +71,6 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "security init failed: see %s/init.txt\n", tmp.c_str());
     return 1;
   }
-  int rc = 0;
   for (const auto& scenario : scenarios) {
     std::vector<double> plain_rate, secured_rate, plain_out, secured_out;
     for (int round = 0; round < rounds; ++round) {
@@ -95,5 +94,5 @@ int main(int argc, char** argv) {
     std::fflush(stdout);
   }
   fs::remove_all(tmp);
-  return rc;
+  return 0;
 }

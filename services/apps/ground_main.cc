@@ -309,8 +309,6 @@ int Uplink(const std::string& plan_path, std::string scenario_path, bool wait_ex
   dds.server_host = sc.dds.server_host;
   dds.server_port = sc.dds.server_port;
   dds.identity_dir = identity;   // (else $SATSIM_IDENTITY; docs/security.md)
-  const char* env_identity = std::getenv("SATSIM_IDENTITY");
-  const bool secured = !identity.empty() || (env_identity && *env_identity);
   if (run_id.empty()) {
     if (const char* env = std::getenv("SATSIM_RUN_ID"); env && *env) run_id = env;
   }
@@ -343,7 +341,7 @@ int Uplink(const std::string& plan_path, std::string scenario_path, bool wait_ex
                  "(%s on %s, acks on %s): is a simulation of %s running?\n", run_id.c_str(), dds.domain_id, timeout_s,
                  writer->matched() < 1 ? "nobody reads" : "somebody reads", topics::kGroundUplink, topics::kTelecommandAck,
                  sc.file.c_str());
-    if (!secured) {
+    if (bus.identity().empty()) {
       std::fprintf(stderr, "satsim-ground uplink: (a secured run, docs/security.md, answers only an authenticated "
                            "operator: --identity DIR/operator)\n");
     }

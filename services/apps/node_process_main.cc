@@ -76,10 +76,7 @@ int SATSIM_NODE_MAIN(int argc, char** argv) {
     dds.paced = scenario.mode == runtime::TimeMode::kPaced;
     // DDS Security (docs/security.md): $SATSIM_IDENTITY (the launcher's choice), else the scenario's
     // dds.security_dir/<process>.
-    const char* identity = std::getenv("SATSIM_IDENTITY");
-    if ((!identity || !*identity) && !scenario.dds.security_dir.empty()) {
-      dds.identity_dir = scenario.dds.security_dir + "/" + process;
-    }
+    if (!scenario.dds.security_dir.empty()) dds.default_identity_dir = scenario.dds.security_dir + "/" + process;
     // The launcher's recorder reads a tap of every process in lockstep runs (docs/recording.md).
     if (const char* tap = std::getenv("SATSIM_RECORD_TAP"); tap && std::string(tap) == "1") dds.tap_process = process;
     int rc = 0;

@@ -273,10 +273,7 @@ int main(int argc, char** argv) {
     dds.paced = sc.mode == runtime::TimeMode::kPaced;
     dds.best_effort_readers = best_effort;   // the run never waits for the recorder (docs/recording.md)
     dds.identity_dir = identity;
-    const char* env_identity = std::getenv("SATSIM_IDENTITY");
-    if (identity.empty() && (!env_identity || !*env_identity) && !sc.dds.security_dir.empty()) {
-      dds.identity_dir = sc.dds.security_dir + "/recorder";
-    }
+    if (!sc.dds.security_dir.empty()) dds.default_identity_dir = sc.dds.security_dir + "/recorder";
     runtime::DdsBus bus(dds);
     writer.SetMeta("security", bus.identity().empty() ? "unsecured" : "secured");
     Queue queue;

@@ -117,7 +117,8 @@ DdsOptions WithEnvironment(DdsOptions o) {
     }
   }
   if (o.identity_dir.empty()) {
-    if (const char* v = std::getenv("SATSIM_IDENTITY"); v && *v) o.identity_dir = v;
+    const char* v = std::getenv("SATSIM_IDENTITY");
+    o.identity_dir = v && *v ? v : o.default_identity_dir;
   }
   if (!o.run_id.empty()) {
     CheckRunId(o.run_id, "the run id");

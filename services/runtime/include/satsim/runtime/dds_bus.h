@@ -50,6 +50,9 @@ struct DdsOptions {
   // security/identity.h); empty: $SATSIM_IDENTITY, else an unsecured participant. The folder is checked
   // before the participant is made: a missing or broken file is an error naming it.
   std::string identity_dir;
+  // The identity folder when neither identity_dir nor $SATSIM_IDENTITY names one: a scenario process's
+  // dds.security_dir/<role> (empty: unsecured).
+  std::string default_identity_dir;
 };
 
 // The profile file in force: $SATSIM_DDS_PROFILE, else the one installed beside the binaries,
