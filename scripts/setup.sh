@@ -8,9 +8,10 @@ cd "$(dirname "$0")/.."
 PACKAGES=(
   cmake make g++ pkg-config
   libfastrtps-dev libfastcdr-dev fastddsgen fastdds-tools
+  cyclonedds-dev cyclonedds-tools
   libeigen3-dev libsundials-dev libspdlog-dev libyaml-cpp-dev libcli11-dev nlohmann-json3-dev
   libsqlite3-dev sqlite3 libgtest-dev libgmock-dev libbenchmark-dev gnuplot-nox
-  iproute2 procps mmdebstrap zlib1g-dev libssl-dev openssl
+  iproute2 procps mmdebstrap zlib1g-dev libssl-dev openssl python3-yaml
   clang libclang-rt-14-dev libomp-14-dev
 )
 

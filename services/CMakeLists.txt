@@ -10,6 +10,7 @@ add_library(satsim_runtime
   runtime/src/files.cc
   runtime/src/config.cc
   runtime/src/scenario.cc
+  runtime/src/pacing.cc
   runtime/src/run_id.cc
   runtime/src/topic_table.cc
   runtime/src/message_types.cc
@@ -66,7 +67,7 @@ add_library(satsim_nodes
   nodes/src/safe_mode_evaluator_node.cc
   nodes/src/cmg_slew_node.cc
   nodes/src/cmg_slew_evaluator_node.cc
-  nodes/src/replay_node.cc
+  nodes/src/replay_node.cc nodes/src/observer_node.cc
   nodes/src/maintenance_setup.cc
   nodes/src/orbit_fsw_node.cc
   nodes/src/ground_station_node.cc

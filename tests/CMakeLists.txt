@@ -9,6 +9,7 @@ add_dependencies(inprocess_test satsim)
 gtest_discover_tests(inprocess_test DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
 
 if(SATSIM_WITH_DDS)
+  add_subdirectory(interop)
   # Integration tests: real processes over DDS, started through the launcher.
   add_executable(integration_test integration/harness.cc integration/tumble_test.cc integration/failure_test.cc
     integration/bridge_test.cc
@@ -19,13 +20,15 @@ if(SATSIM_WITH_DDS)
     integration/maintenance_test.cc
     integration/trust_test.cc
     integration/wiring_test.cc
-    integration/security_test.cc)
+    integration/security_test.cc
+    integration/interop_test.cc)
   target_link_libraries(integration_test PRIVATE satsim_recording satsim_idl yaml-cpp nlohmann_json::nlohmann_json
     GTest::gtest GTest::gtest_main)
   target_compile_definitions(integration_test PRIVATE
     SATSIM_SOURCE_DIR_DEFAULT="${CMAKE_SOURCE_DIR}" SATSIM_BIN_DIR_DEFAULT="${CMAKE_BINARY_DIR}/bin")
   set_target_properties(integration_test PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
-  add_dependencies(integration_test satsim satsim-plant satsim-devices satsim-fsw satsim-ground satsim-fake-magnetometer satsim-record satsim-replay satsim-export)
+  add_dependencies(integration_test satsim satsim-plant satsim-devices satsim-fsw satsim-ground satsim-fake-magnetometer satsim-record satsim-replay satsim-export
+    satsim-cyclone-observer satsim-cyclone-magnetometer)
   # Each test runs several processes: serial, so that two cores are not oversubscribed.
   gtest_discover_tests(integration_test DISCOVERY_TIMEOUT 60
     PROPERTIES RUN_SERIAL TRUE TIMEOUT 300)

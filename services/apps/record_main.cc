@@ -56,13 +56,17 @@ std::atomic<bool> g_run_started{false};   // the first StepBegin has arrived
 
 class RecordingSink final : public runtime::SampleSink {
  public:
-  RecordingSink(int64_t topic_id, Queue* q, bool step_begin) : topic_id_(topic_id), queue_(q), step_begin_(step_begin) {}
+  // `only_from`: store only the samples these nodes wrote (a tapped run's reader of an external node's topic,
+  // which the tapped processes' writes reach through their taps); empty: all.
+  RecordingSink(int64_t topic_id, Queue* q, bool step_begin, std::set<std::string> only_from = {})
+      : topic_id_(topic_id), queue_(q), step_begin_(step_begin), only_from_(std::move(only_from)) {}
   void OnSample(const void* sample) override {
     if (step_begin_) g_run_started = true;
     const auto& raw = *static_cast<const runtime::RawSample*>(sample);
+    const runtime::SampleHeader h = runtime::RawHeader(raw);
+    if (!only_from_.empty() && !only_from_.count(h.source_node)) return;
     recorder::MessageRow row;
     row.topic_id = topic_id_;
-    const runtime::SampleHeader h = runtime::RawHeader(raw);
     row.sim_time_ns = h.sim_time_ns;
     row.step = h.step;
     row.source_node = h.source_node;
@@ -77,6 +81,7 @@ class RecordingSink final : public runtime::SampleSink {
   int64_t topic_id_;
   Queue* queue_;
   bool step_begin_;
+  std::set<std::string> only_from_;
 };
 
 // The taps' batches, stored as they arrive (on the DDS thread that delivers them, under the writer's lock:
@@ -243,15 +248,33 @@ int main(int argc, char** argv) {
     topics[topics::kStepBegin] = {&runtime::MessageTraits<msg::StepBegin>::Ops(), runtime::QosKind::kClock};
     writers_of[topics::kStepBegin] = 1;
     for (const auto& p : sc.Processes()) {
+      // (In paced mode an external process speaks no step protocol: docs/hardware.md.)
+      if (sc.mode == runtime::TimeMode::kPaced && sc.IsExternalProcess(p)) continue;
       const std::string t = std::string(topics::kStepDone) + "/" + p;
       topics[t] = {&runtime::MessageTraits<msg::StepDone>::Ops(), runtime::QosKind::kClock};
       writers_of[t] = 1;
     }
-    for (const auto& node : nodes::ValidateWiring(sc)) {
+    // External nodes' writes (docs/hardware.md) come through no tap: with --taps their topics are read too.
+    // An external program need not create a writer for an output no node of the scenario reads (a device's
+    // failure status, say): the recorder waits at start-up only for those that the run itself waits for.
+    std::map<std::string, std::set<std::string>> external_writers;   // topic -> the external nodes writing it
+    const std::vector<runtime::NodeDeclaration> declared = nodes::ValidateWiring(sc);
+    std::set<std::string> consumed;
+    for (const auto& node : declared) {
+      for (const auto& p : node.ports) {
+        if (p.direction == runtime::PortDecl::kIn) consumed.insert(p.topic);
+      }
+    }
+    for (const auto& node : declared) {
+      const runtime::NodeSpec* spec = sc.FindNode(node.name);
       for (const auto& p : node.ports) {
         if (p.direction != runtime::PortDecl::kOut) continue;
         topics[p.topic] = {p.ops, p.qos};
-        ++writers_of[p.topic];
+        if (!(spec && spec->external && !consumed.count(p.topic))) ++writers_of[p.topic];
+        if (spec && spec->external) external_writers[p.topic].insert(node.name);
+      }
+      if (spec && spec->external && sc.mode == runtime::TimeMode::kLockstep) {
+        external_writers[std::string(topics::kStepDone) + "/" + spec->process].insert(node.name);
       }
     }
     recorder::RecordingWriter writer(out);
@@ -285,16 +308,26 @@ int main(int argc, char** argv) {
       recorder::TopicRow t{0, name, tq.first->type_name, recorder::TypeDescription(tq.first->type_name), runtime::QosKindName(tq.second)};
       const int64_t id = writer.AddTopic(t);
       topic_ids[name] = id;
-      if (taps) continue;
-      sinks.push_back(std::make_unique<RecordingSink>(id, &queue, name == topics::kStepBegin));
+      std::set<std::string> only_from;
+      if (taps) {
+        const auto ext = external_writers.find(name);
+        if (ext == external_writers.end()) continue;
+        only_from = ext->second;
+      }
+      sinks.push_back(std::make_unique<RecordingSink>(id, &queue, name == topics::kStepBegin, only_from));
       readers.push_back(bus.CreateReader(name, tq.first->raw_ops(), tq.second, sinks.back().get()));
       reader_topics.push_back(name);
+    }
+    std::vector<std::string> tapped;   // the processes with a tap: satsim's own
+    for (const auto& p : sc.Processes()) {
+      if (!sc.IsExternalProcess(p)) tapped.push_back(p);
     }
     // The writer is shared by the main loop and the taps' DDS thread: every use of it holds this lock.
     std::mutex writer_mutex;
     TapSink tap_sink(&writer, &writer_mutex, &topic_ids);
     if (taps) {
       for (const auto& p : sc.Processes()) {
+        if (sc.IsExternalProcess(p)) continue;
         const std::string name = std::string(topics::kRecordTap) + "/" + p;
         readers.push_back(bus.CreateReader(name, runtime::MessageTraits<msg::TapBatch>::Ops(), runtime::QosKind::kCommand,
                                            &tap_sink));
@@ -378,7 +411,7 @@ int main(int argc, char** argv) {
           spdlog::info("{} messages recorded", writer.messages());
           last_log = Clock::now();
         }
-        taps_done = taps && tap_sink.Unfinished(sc.Processes()).empty();
+        taps_done = taps && tap_sink.Unfinished(tapped).empty();
       }
       if (g_stop) {
         if (stop_at == Clock::time_point{}) stop_at = Clock::now();
@@ -437,7 +470,7 @@ int main(int argc, char** argv) {
     if (taps) {
       // A process that ended without its final batch (killed, say): what it wrote last is not here.
       std::string unfinished;
-      for (const auto& p : tap_sink.Unfinished(sc.Processes())) unfinished += (unfinished.empty() ? "" : " ") + p;
+      for (const auto& p : tap_sink.Unfinished(tapped)) unfinished += (unfinished.empty() ? "" : " ") + p;
       writer.SetMeta("taps_unfinished", unfinished);
       if (!unfinished.empty()) {
         spdlog::warn("the taps of process(es) {} sent no final batch: the recording may lack their last samples",

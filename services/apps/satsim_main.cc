@@ -235,6 +235,20 @@ int RunDistributed(const runtime::Scenario& sc, const std::string& dir_arg, cons
   }
   std::vector<Child> children;
   for (const auto& process : sc.Processes()) {
+    if (sc.IsExternalProcess(process)) {
+      // Started by someone else: the clock waits for it (runtime.external_wait_s) and names it if it is missing.
+      std::string names;
+      for (const auto& n : sc.nodes) {
+        if (n.process == process) names += (names.empty() ? "" : ", ") + n.name;
+      }
+      std::printf("[satsim] waiting up to %.0f s for the external process '%s' (nodes: %s): domain %d, partition %s, "
+                  "USER_DATA satsim.run=%s;process=%s;scenario=%s (docs/hardware.md)\n",
+                  sc.StartupWaitS(), process.c_str(), names.c_str(), runtime::EffectiveDomainId(sc),
+                  runtime::RunPartition(RunId()).c_str(), RunId().c_str(), process.c_str(), sc.name.c_str());
+      std::fflush(stdout);
+      spdlog::info("process '{}' is external (nodes: {}): not started here", process, names);
+      continue;
+    }
     Child c;
     c.process = process;
     for (const auto& n : sc.nodes) {
@@ -390,6 +404,9 @@ int RunDistributed(const runtime::Scenario& sc, const std::string& dir_arg, cons
     if (c.exit_code != 0) all_clean = false;
     if (error.empty() && c.exit_code != 0 && st.is_object()) error = st.value("reason", "");
   }
+  for (const auto& n : sc.nodes) {   // (its program's own status is its own: satsim knows it joined and kept time)
+    if (n.external) o.nodes[n.name] = {{"process", n.process}, {"status", "external"}, {"exit_status", "not started by satsim"}};
+  }
   if (error.empty() && !all_clean) error = "a process ended with a non-zero status";
   if (record) {
     const bool fine_before = error.empty();
@@ -530,6 +547,18 @@ int main(int argc, char** argv) {
     runtime::CheckRunId(run_id, "--run-id");
   } catch (const std::exception& e) {
     std::fprintf(stderr, "satsim: %s\n", e.what());
+    return 2;
+  }
+  // External nodes (docs/hardware.md) join over DDS: a run in one process or in containers cannot host them.
+  if (sc.HasExternalNodes() && (inprocess || docker_mode)) {
+    std::string ext;
+    for (const auto& n : sc.nodes) {
+      if (n.external) ext += (ext.empty() ? "'" : ", '") + n.name + "'";
+    }
+    std::fprintf(stderr, "satsim: node(s) %s are external (a program satsim does not start joins the run over DDS "
+                         "on this host): %s cannot host them; run without %s\n",
+                 ext.c_str(), inprocess ? "a run in one process" : "a docker run (its own network)",
+                 inprocess ? "--inprocess" : "--docker");
     return 2;
   }
   setenv("SATSIM_RUN_ID", run_id.c_str(), 1);

@@ -2,7 +2,10 @@
 // serial protocol, in place of the emulator, with the FSW unchanged, over real processes.
 #include <gtest/gtest.h>
 
+#include <unistd.h>
+
 #include <cmath>
+#include <filesystem>
 
 #include "harness.h"
 
@@ -10,8 +13,10 @@ using namespace satsim::test;
 
 namespace {
 
-std::string BridgeVariant(const std::string& dir, const std::string& hardware) {
-  return ScenarioVariant("scenarios/tumble.yaml", dir + "/bridge.yaml", [&](YAML::Node& r) {
+// tumble.yaml cut to 600 s with the bridge in place of the emulated magnetometer: to `hardware` (a program on a
+// socket pair), or, when `tty` is given, to the unit on that serial line.
+std::string BridgeVariant(const std::string& dir, const std::string& hardware, const std::string& tty = "") {
+  return ScenarioVariant("scenarios/tumble.yaml", dir + (tty.empty() ? "/bridge.yaml" : "/bridge_tty.yaml"), [&](YAML::Node& r) {
     r["scenario"]["duration_s"] = 600;
     YAML::Node m = NodeNamed(r, "magnetometer");
     YAML::Node b;
@@ -24,6 +29,13 @@ std::string BridgeVariant(const std::string& dir, const std::string& hardware) {
     b["hardware_args"].push_back("50");
     b["hardware_args"].push_back("--seed");
     b["hardware_args"].push_back("7");
+    if (!tty.empty()) {
+      b.remove("hardware");
+      b.remove("hardware_args");
+      b["tty"] = tty;
+      b["baud"] = 115200;
+      b["framing"] = "8N1";
+    }
     for (size_t i = 0; i < r["nodes"].size(); ++i) {
       if (r["nodes"][i]["name"].as<std::string>() == "magnetometer") r["nodes"][i] = b;
     }
@@ -62,4 +74,34 @@ TEST(Bridge, MissingHardwareFailsTheRunWithAClearError) {
   const auto s = ReadJson(dir + "/out/summary.json");
   const std::string all = b.output + s.dump();
   EXPECT_NE(all.find("magnetometer hardware"), std::string::npos) << all;
+}
+
+// The same unit on a real serial line: the fake magnetometer serves a pseudo-terminal (the path a USB-serial
+// adapter gives), the bridge opens it with termios. Same unit, same seed: the run is the socket pair's, exactly.
+TEST(Bridge, TheSameRunOverASerialLine) {
+  const std::string dir = TestDir("bridge_tty");
+  const Result b = RunSatsim({"run", BridgeVariant(dir, "satsim-fake-magnetometer"), "--out", dir + "/socketpair"}, 69,
+                             dir + "/socketpair.txt");
+  ASSERT_EQ(b.exit_code, 0) << b.output;
+  const std::string link = dir + "/magnetometer.tty";
+  Launcher unit({"--pty", link, "--noise-nT", "50", "--seed", "7"}, 69, dir + "/unit.txt", "satsim-fake-magnetometer");
+  for (int i = 0; i < 100 && !std::filesystem::exists(link); ++i) usleep(20000);
+  ASSERT_TRUE(std::filesystem::exists(link)) << ReadFile(dir + "/unit.txt");
+  const Result t = RunSatsim({"run", BridgeVariant(dir, "", link), "--out", dir + "/tty"}, 69, dir + "/tty.txt");
+  ASSERT_EQ(t.exit_code, 0) << t.output;
+  const Result u = unit.Wait(30);   // the bridge closed the line: the unit powers off
+  EXPECT_EQ(u.exit_code, 0) << u.output;
+  EXPECT_NE(u.output.find("601 frames answered"), std::string::npos) << u.output;
+  EXPECT_NE(ReadFile(dir + "/tty/logs/devices.log").find("on the serial line"), std::string::npos);
+  const auto sb = ReadJson(dir + "/socketpair/summary.json");
+  const auto st = ReadJson(dir + "/tty/summary.json");
+  EXPECT_EQ(st["metrics"]["bridge_samples"], 601);
+  EXPECT_EQ(st["metrics"]["bridge_crc_errors"], 0);
+  EXPECT_EQ(st["metrics"]["fsw_final_w_perp_degps"], sb["metrics"]["fsw_final_w_perp_degps"]);
+  EXPECT_TRUE(ReadFile(dir + "/socketpair/truth.csv") == ReadFile(dir + "/tty/truth.csv"));
+  // A line that is not there: the run fails at start-up, naming the path.
+  const Result m = RunSatsim({"run", BridgeVariant(dir, "", dir + "/no-such-tty"), "--out", dir + "/missing"}, 69,
+                             dir + "/missing.txt");
+  EXPECT_NE(m.exit_code, 0);
+  EXPECT_NE((m.output + ReadFile(dir + "/missing/summary.json")).find(dir + "/no-such-tty"), std::string::npos) << m.output;
 }

@@ -40,6 +40,7 @@ void MergeStatus(const nlohmann::json& st, const std::string& process, const std
   out.steps = std::max<uint64_t>(out.steps, st.value("steps", 0));
   out.loop_wall_s = std::max(out.loop_wall_s, st.value("loop_wall_s", 0.0));
   out.refused_foreign_samples += st.value("refused_foreign_samples", uint64_t{0});
+  if (st.contains("pacing")) out.pacing = st["pacing"];   // (the clock's)
 }
 
 nlohmann::json FlatMetrics(const nlohmann::json& nodes) {
@@ -104,6 +105,7 @@ bool WriteSummary(const runtime::Scenario& sc, const std::string& dir, const std
   j["nodes"] = o.nodes;
   j["metrics"] = FlatMetrics(o.nodes);
   if (!o.recording.is_null()) j["recording"] = o.recording;
+  if (!o.pacing.is_null()) j["pacing"] = o.pacing;
   if (o.refused_foreign_samples > 0) j["refused_foreign_samples"] = o.refused_foreign_samples;
   j["security"] = o.security.is_null() ? nlohmann::json{{"secured", false}} : o.security;
   try {
@@ -122,6 +124,12 @@ void PrintSummary(const runtime::Scenario& sc, const std::string& dir, const std
   std::printf("  %.1f s of sim time in %llu steps, %.2f s wall (%.0fx real time); step loop %.0f steps/s\n",
               sc.duration_ns * 1e-9, static_cast<unsigned long long>(o.steps), o.wall_s,
               o.wall_s > 0 ? sc.duration_ns * 1e-9 / o.wall_s : 0.0, o.loop_wall_s > 0 ? o.steps / o.loop_wall_s : 0.0);
+  if (o.pacing.is_object() && o.pacing.contains("lateness_p50_ms")) {
+    std::printf("  paced: %llu steps late by p50 %.3f ms, p99 %.3f ms, max %.3f ms; %llu over 1 ms\n",
+                static_cast<unsigned long long>(o.pacing.value("steps", uint64_t{0})), o.pacing.value("lateness_p50_ms", 0.0),
+                o.pacing.value("lateness_p99_ms", 0.0), o.pacing.value("lateness_max_ms", 0.0),
+                static_cast<unsigned long long>(o.pacing.value("late_over_1ms", uint64_t{0})));
+  }
   for (auto& [name, n] : o.nodes.items()) {
     std::printf("  node %-14s %-10s %8llu steps  %s\n", name.c_str(), n.value("status", "").c_str(),
                 static_cast<unsigned long long>(n.value("steps", 0)), n.value("exit_status", "").c_str());

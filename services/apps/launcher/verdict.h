@@ -24,6 +24,7 @@ struct Outcome {
   nlohmann::json recording = nullptr;
   uint64_t refused_foreign_samples = 0;   // step-protocol samples from writers outside the run
   nlohmann::json security = nullptr;      // a secured run: its folder and the identities' subjects
+  nlohmann::json pacing = nullptr;        // paced mode: the clock's lateness against the wall clock
 };
 
 // Every node's metrics (nodes.<name>.metrics), flat, for summary.json's `metrics`: a key given by one node

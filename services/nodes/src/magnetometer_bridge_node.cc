@@ -2,9 +2,10 @@
 // devices/serial_frame.h. Each period the bridge sends the unit the field to apply (a STIMULUS frame, the
 // way a simulator drives a Helmholtz cage around a real magnetometer), waits for the unit's MEASUREMENT
 // frame with the same sequence number, converts counts to tesla and publishes it on the magnetometer
-// topic, exactly as the emulator would. The unit here is a program started by the bridge with a socket
-// pair on its stdin/stdout (in the lab: a serial port). A unit that does not answer within
-// answer_timeout_s fails the step with a clear error.
+// topic, exactly as the emulator would. The unit is on a serial line (`tty`: a path such as /dev/ttyUSB0,
+// opened with termios: raw, `baud`, `framing`), or a program the bridge starts with a socket pair on its
+// stdin/stdout (`hardware`). A unit that does not answer within answer_timeout_s fails the step with a
+// clear error.
 #include <fcntl.h>
 #include <poll.h>
 #include <signal.h>
@@ -21,6 +22,7 @@
 
 #include "device_kinds.h"
 #include "satsim/devices/serial_frame.h"
+#include "satsim/devices/serial_port.h"
 #include "satsim/nodes/registry.h"
 #include "satsim/runtime/topics.h"
 
@@ -47,9 +49,20 @@ class MagnetometerBridgeNode final : public Node {
   MagnetometerBridgeNode(const NodeSpec& spec, const Scenario& sc) : Node(spec.name, sc.spacecraft_id) {
     ConfigReader r = NodeConfig(spec, sc);
     period_ns_ = static_cast<int64_t>(std::llround(1e9 / r.Number("rate_hz", 1e-3, 1000.0, 1.0)));
-    hardware_ = r.String("hardware", "satsim-fake-magnetometer");
-    if (r.Has("hardware_args")) {
-      for (const auto& a : r.node()["hardware_args"]) args_.push_back(a.as<std::string>());
+    tty_ = r.String("tty", "");
+    if (!tty_.empty()) {
+      if (r.Has("hardware") || r.Has("hardware_args")) r.Fail("tty", "and hardware are exclusive: the unit is on a line or a program");
+      const int baud = static_cast<int>(r.Integer("baud", 50, 4000000, 115200));
+      try {
+        serial_ = devices::ParseFraming(r.String("framing", "8N1"), baud);
+      } catch (const std::invalid_argument& e) {
+        r.Fail("framing", e.what());
+      }
+    } else {
+      hardware_ = r.String("hardware", "satsim-fake-magnetometer");
+      if (r.Has("hardware_args")) {
+        for (const auto& a : r.node()["hardware_args"]) args_.push_back(a.as<std::string>());
+      }
     }
     lsb_ = r.Number("lsb_nT", 1e-6, 1e6, 1.0) * 1e-9;
     timeout_ms_ = static_cast<int>(r.Number("answer_timeout_s", 0.01, 60.0, 2.0) * 1000);
@@ -60,7 +73,7 @@ class MagnetometerBridgeNode final : public Node {
   }
 
   ~MagnetometerBridgeNode() override {
-    if (fd_ >= 0) ::close(fd_);
+    link_ = devices::SerialPort();
     if (child_ > 0) {
       ::kill(child_, SIGTERM);
       ::waitpid(child_, nullptr, 0);
@@ -68,6 +81,12 @@ class MagnetometerBridgeNode final : public Node {
   }
 
   void Initialize(const InitContext&) override {
+    if (!tty_.empty()) {
+      link_ = devices::SerialPort::Open(tty_, serial_);
+      spdlog::info("{}: magnetometer on the serial line {} ({} baud, {}{}{})", name(), tty_, serial_.baud, serial_.data_bits,
+                   serial_.parity, serial_.stop_bits);
+      return;
+    }
     int sv[2];
     if (::socketpair(AF_UNIX, SOCK_STREAM | SOCK_CLOEXEC, 0, sv) != 0) throw std::runtime_error("socketpair failed");
     const std::string exe = ResolveNextToSelf(hardware_);
@@ -87,7 +106,7 @@ class MagnetometerBridgeNode final : public Node {
       ::_exit(127);
     }
     ::close(sv[1]);
-    fd_ = sv[0];
+    link_ = devices::SerialPort::Adopt(sv[0], "the socket pair to " + exe);
     spdlog::info("{}: magnetometer hardware '{}' started (pid {})", name(), exe, child_);
   }
 
@@ -99,8 +118,10 @@ class MagnetometerBridgeNode final : public Node {
     st.sim_time_ns = ctx.t_ns;
     st.b_B = Eigen::Vector3d(env->b_B().data());
     const auto bytes = serial_frame::Encode(serial_frame::EncodeStimulus(st));
-    if (::send(fd_, bytes.data(), bytes.size(), MSG_NOSIGNAL) != static_cast<ssize_t>(bytes.size())) {
-      throw std::runtime_error("magnetometer hardware link is down (send failed)");
+    try {
+      link_.WriteAll(bytes.data(), bytes.size(), timeout_ms_);
+    } catch (const std::runtime_error& e) {
+      throw std::runtime_error(std::string("magnetometer hardware link is down: ") + e.what());
     }
     const serial_frame::Measurement m = AwaitMeasurement(st.seq);
     msg::MagnetometerMeasurement out;
@@ -133,13 +154,14 @@ class MagnetometerBridgeNode final : public Node {
         throw std::runtime_error("magnetometer hardware did not answer frame " + std::to_string(seq) + " within " +
                                  std::to_string(timeout_ms_) + " ms");
       }
-      pollfd p{fd_, POLLIN, 0};
-      if (::poll(&p, 1, static_cast<int>(left.count())) > 0) {
-        uint8_t buf[256];
-        const ssize_t n = ::recv(fd_, buf, sizeof buf, 0);
-        if (n <= 0) throw std::runtime_error("magnetometer hardware closed the link");
-        decoder_.Feed(buf, static_cast<size_t>(n));
+      uint8_t buf[256];
+      size_t n = 0;
+      try {
+        n = link_.Read(buf, sizeof buf, static_cast<int>(left.count()));
+      } catch (const std::runtime_error& e) {
+        throw std::runtime_error(std::string("magnetometer hardware closed the link: ") + e.what());
       }
+      decoder_.Feed(buf, n);
     }
   }
 
@@ -149,7 +171,9 @@ class MagnetometerBridgeNode final : public Node {
   double lsb_ = 1e-9;
   int timeout_ms_ = 2000;
   uint16_t device_id_ = 0;
-  int fd_ = -1;
+  std::string tty_;
+  devices::SerialSettings serial_;
+  devices::SerialPort link_;
   pid_t child_ = -1;
   uint32_t seq_ = 0;
   uint64_t samples_ = 0, stale_ = 0;

@@ -14,6 +14,7 @@
 #include "maintenance_nodes.h"
 #include "safe_mode_nodes.h"
 #include "cmg_slew_nodes.h"
+#include "observer_node.h"
 #include "replay_node.h"
 
 namespace satsim::nodes {
@@ -80,6 +81,7 @@ const std::map<std::string, Kind>& Kinds() {
       {"maintenance_evaluator",
        {"satsim-plant", MakeMaintenanceEvaluatorNode, Fixed(MaintenanceEvaluatorPorts, /*every_step=*/true)}},
       {"fsw_monitor", {"satsim-fsw", MakeFswMonitorNode, Fixed(FswMonitorPorts)}},
+      {"observer", {"(external)", MakeObserverNode, DeclareObserverNode}},
   };
   return kinds;
 }
@@ -98,7 +100,7 @@ const Kind& KindOf(const NodeSpec& spec, const Scenario& scenario) {
 
 ConfigReader NodeConfig(const NodeSpec& spec, const Scenario& scenario) {
   ConfigReader r(spec.config, "nodes." + spec.name, scenario.file);
-  for (const char* k : {"name", "kind", "process", "lookahead", "on_loss", "wiring", "instance"}) r.Has(k);
+  for (const char* k : {"name", "kind", "process", "lookahead", "on_loss", "wiring", "instance", "external"}) r.Has(k);
   return r;
 }
 
@@ -230,7 +232,10 @@ std::vector<runtime::NodeDeclaration> ValidateWiring(const Scenario& scenario) {
 
 void ValidateScenario(const Scenario& scenario) {
   ValidateWiring(scenario);
-  for (const auto& spec : scenario.nodes) MakeNode(spec, scenario);   // each node's own fields, ranges
+  for (const auto& spec : scenario.nodes) {
+    // Each node's own fields and ranges; an external node's fields are its program's (satsim builds it never).
+    if (!spec.external) MakeNode(spec, scenario);
+  }
 }
 
 }  // namespace satsim::nodes

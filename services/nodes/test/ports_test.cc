@@ -61,6 +61,7 @@ const std::map<std::string, std::string>& HeaderOfKind() {
       {"maintenance_evaluator", "maintenance_nodes.h"},
       {"fsw_monitor", "fsw_monitor_node.h"},
       {"replay", "replay_node.h"},
+      {"observer", "observer_node.h"},
   };
   return m;
 }
@@ -111,7 +112,8 @@ TEST(Ports, EveryKindsHeaderDocumentsExactlyItsPorts) {
     const auto documented = DocumentedPorts(h->second, kind, &found);
     EXPECT_TRUE(found) << h->second << " has no table '// Ports of kind `" << kind << "`'";
     // replay's ports are the recording's; magnetometer_bridge needs its hardware: no repository scenario has them.
-    if (kind == "replay" || kind == "magnetometer_bridge") continue;
+    // (observer: its ports are the topics it lists, and it is external: the interop test has one.)
+    if (kind == "replay" || kind == "magnetometer_bridge" || kind == "observer") continue;
     ASSERT_TRUE(declared.count(kind)) << "no repository scenario has a node of kind '" << kind << "'";
     std::string want;
     for (const auto& r : declared[kind]) want += "\n  " + r;

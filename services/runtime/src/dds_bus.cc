@@ -531,12 +531,16 @@ Topic* DdsBus::GetTopic(const std::string& name, const TypeOps& type) {
   }
   if (participant_->find_type(type.type_name).empty()) {
     TypeSupport ts(MakeDdsType(type));
-    // Announce the type information (XTypes type identifiers) but not the full type object: Fast DDS
-    // 2.9's discovery server crashes (SIGSEGV in TypeObjectFactory::build_dynamic_type) when it
-    // receives the type objects of types with sequences. Tools that need a type's structure get it
-    // from the generated code (idl/satsim.idl).
+    // No type object and no type information in the endpoint announcements: matching is by type name (the
+    // DDS 1.4 rule), and every vendor accepts the announcement. Fast DDS 2.9's TYPE_INFORMATION parameter is
+    // not XTypes 1.3-conformant (Cyclone DDS rejects every endpoint that carries it: docs/icd.md), and its
+    // discovery server crashes on the type objects of types with sequences. Tools that need a type's
+    // structure get it from idl/satsim.idl.
+    // (SATSIM_DDS_TYPE_INFORMATION=1 announces it as Fast DDS does by default: only to measure what turning it
+    // off costs, docs/icd.md; another vendor's program then matches nothing.)
     ts->auto_fill_type_object(false);
-    ts->auto_fill_type_information(true);
+    const char* ti = std::getenv("SATSIM_DDS_TYPE_INFORMATION");
+    ts->auto_fill_type_information(ti && std::string(ti) == "1");
     if (ts.register_type(participant_) != ReturnCode_t::RETCODE_OK) {
       throw std::runtime_error(std::string("cannot register DDS type ") + type.type_name);
     }
@@ -563,9 +567,8 @@ std::unique_ptr<BusReader> DdsBus::CreateReader(const std::string& topic, const 
     rq.reliability().kind = BEST_EFFORT_RELIABILITY_QOS;
   }
   auto reader = std::make_unique<DdsReader>(*this, type, sink, rq.reliability().kind == BEST_EFFORT_RELIABILITY_QOS);
-  if (type.raw) {
-    rq.expects_inline_qos(true);   // keyed topics read raw: the key hash comes inline
-  }
+  // (Raw readers ask for no inline QoS: a keyed raw sample's instance comes from its key field, RawTopicType::
+  // getKey, and other vendors' writers ignore a reader that expects inline QoS.)
   DataReader* r = subscriber_->create_datareader(t, rq, reader.get(), StatusMask::data_available());
   if (!r) throw std::runtime_error("cannot create DDS reader on " + topic + Refusal("read"));
   reader->Attach(subscriber_, r);

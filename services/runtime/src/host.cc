@@ -41,15 +41,20 @@ int Host::IndexOf(const std::string& name) const {
 
 std::string Host::Describe(const std::string& node) const {
   const int i = IndexOf(node);
-  return i < 0 ? "'" + node + "'" : "'" + node + "' (process " + entries_[i].process + ")";
+  if (i < 0) return "'" + node + "'";
+  return "'" + node + "' (" + (entries_[i].external ? "external process " : "process ") + entries_[i].process + ")";
 }
 
 std::string Host::DoneTopic(const std::string& process) { return std::string(topics::kStepDone) + "/" + process; }
 
 // Whether a process needs the StepDone messages of another: the clock needs everyone's, everyone
 // needs the clock process's (its other nodes, and LOST notices), and a consumer needs its producers'.
+// An external process (docs/hardware.md) reads only its producers' (the plant's StepDone rides on StepBegin),
+// and in paced mode no external process writes or reads any.
 bool Host::NeedsDonesOf(const std::string& reader_process, const std::string& writer_process) const {
-  if (reader_process == clock_process_ || writer_process == clock_process_) return true;
+  const bool external_reader = scenario_.IsExternalProcess(reader_process);
+  if (paced_ && (external_reader || scenario_.IsExternalProcess(writer_process))) return false;
+  if (reader_process == clock_process_ || (writer_process == clock_process_ && !external_reader)) return true;
   for (const auto& c : entries_) {
     if (c.process != reader_process) continue;
     for (const auto& topic : c.input_topics) {
@@ -65,7 +70,7 @@ bool Host::NeedsDonesOf(const std::string& reader_process, const std::string& wr
 
 
 bool Host::WaitBegin(uint64_t k, msg::StepBegin& out) {
-  const double timeout_s = (k == 0 ? std::max(20.0, 4 * scenario_.node_timeout_s) : 2 * scenario_.node_timeout_s);
+  const double timeout_s = (k == 0 ? scenario_.StartupWaitS() : 2 * scenario_.node_timeout_s);
   const auto deadline = Clock::now() + std::chrono::duration<double>(timeout_s);
   std::unique_lock<std::mutex> lock(bus_.mutex());
   while (true) {
@@ -254,7 +259,7 @@ int Host::Run() {
     // READY says: every endpoint of this process is matched. A VOLATILE reader that matches a
     // writer after a sample was written never gets that sample, so READY is repeated until the
     // clock announces step 0 (the clock's reader may match our writer a little later than we match it).
-    const auto deadline = Clock::now() + std::chrono::duration<double>(std::max(20.0, 4 * scenario_.node_timeout_s));
+    const auto deadline = Clock::now() + std::chrono::duration<double>(scenario_.StartupWaitS());
     while (true) {
       for (auto& e : entries_) {
         if (e.local) PublishDone(e.name, 0, 0, 0, msg::NODE_READY, "", &e);
@@ -280,6 +285,7 @@ int Host::Run() {
       Finish("aborted", abort_reason_);
       return 1;
     }
+    if (paced_) pacing_.Add(std::chrono::duration<double>(Clock::now() - paced_start_).count());
   }
   uint64_t k = 0;
   while (true) {
@@ -359,6 +365,7 @@ void Host::WriteStatus(int exit_code) const {
   j["loop_wall_s"] = loop_wall_s();
   j["refused_foreign_samples"] = refused_foreign_samples();
   j["sim_time_ns"] = last_time_ns_;   // the last step this host saw announced
+  if (is_clock_ && paced_) j["pacing"] = pacing_.Summary();   // (docs/runtime.md: hardware in the loop)
   j["result"] = result_;
   for (const auto& e : entries_) {
     if (!e.local) continue;

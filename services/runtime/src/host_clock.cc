@@ -157,7 +157,7 @@ int Host::ClockFinishStep(const msg::StepBegin& sb) {
   } else {
     for (const auto& e : entries_) {
       DoneState& st = states[e.name];
-      if (st.lost || e.local) continue;
+      if (st.lost || e.local || e.external) continue;   // (an external node owes no step-done in paced mode)
       if (Clock::now() - st.last_heard > std::chrono::duration<double>(scenario_.node_timeout_s)) {
         const std::string msg = "node " + Describe(e.name) + " silent for more than " +
                                 std::to_string(scenario_.node_timeout_s) + " s (paced mode)";
@@ -212,6 +212,9 @@ int Host::ClockFinishStep(const msg::StepBegin& sb) {
     const auto wall = paced_start_ + std::chrono::duration_cast<Clock::duration>(
                                          std::chrono::duration<double>(t_next * 1e-9 / scenario_.pace));
     std::this_thread::sleep_until(wall);
+    if (!ClockBeginStep(k + 1, t_next, t_k, next_active)) return 1;
+    pacing_.Add(std::chrono::duration<double>(Clock::now() - wall).count());
+    return -1;
   }
   if (!ClockBeginStep(k + 1, t_next, t_k, next_active)) return 1;
   return -1;

@@ -43,6 +43,7 @@ struct Host::Entry {
   bool lookahead = false;
   LossPolicy on_loss = LossPolicy::kHalt;
   bool local = false;
+  bool external = false;         // run by a program satsim did not start (docs/hardware.md)
   Node* node = nullptr;          // (local nodes only)
   NodeDeclaration declaration;   // its ports as wired, every_step: known for every node
   std::vector<std::string> input_topics;

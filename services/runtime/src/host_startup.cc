@@ -42,6 +42,7 @@ void Host::Setup(std::vector<NodeDeclaration> declarations, std::vector<std::uni
     e.order = static_cast<int>(i);
     e.lookahead = spec->lookahead;
     e.on_loss = spec->on_loss;
+    e.external = spec->external;
     auto b = built.find(e.name);
     e.local = b != built.end();
     e.node = e.local ? b->second : nullptr;
@@ -96,7 +97,10 @@ void Host::CreateEndpoints() {
   if (is_clock_) {
     auto w = bus_.CreateWriter(topics::kStepBegin, MessageTraits<msg::StepBegin>::Ops(), QosKind::kClock);
     begin_writer_ = w.get();
-    expected_writers_.push_back({std::move(w), static_cast<int>(processes.size()), topics::kStepBegin});
+    // (In paced mode an external process need not read the clock: docs/hardware.md.)
+    int readers = 0;
+    for (const auto& p : processes) readers += paced_ && scenario_.IsExternalProcess(p) ? 0 : 1;
+    expected_writers_.push_back({std::move(w), readers, topics::kStepBegin});
   }
   if (is_clock_ && options_.recorders > 0) {
     recorder_ready_sink_ = std::make_unique<RecorderReadySink>(bus_);
@@ -139,6 +143,22 @@ void Host::CreateEndpoints() {
   }
 }
 
+// What a start-up failure should say of the scenario's external processes (none: "").
+std::string Host::ExternalHint() const {
+  std::string hint;
+  for (const auto& p : scenario_.Processes()) {
+    if (!scenario_.IsExternalProcess(p)) continue;
+    std::string nodes;
+    for (const auto& e : entries_) {
+      if (e.process == p) nodes += (nodes.empty() ? "" : ", ") + e.name;
+    }
+    hint += (hint.empty() ? "" : ", ") + ("external process '" + p + "' (nodes: " + nodes + ")");
+  }
+  if (hint.empty()) return "";
+  return "; satsim does not start the " + hint + ": its program must join within runtime.external_wait_s = " +
+         std::to_string(static_cast<int>(scenario_.external_wait_s)) + " s (docs/hardware.md)";
+}
+
 bool Host::WaitMatched() {
   // A recorder (satsim-record) reads every topic: wait for it too, so that it misses nothing. (A tapped
   // bus's recorder reads the tap instead; its READY says it has matched every process's tap.)
@@ -146,7 +166,7 @@ bool Host::WaitMatched() {
     for (auto& s : expected_writers_) s.expected += options_.recorders;
     recorders_added_ = true;
   }
-  const auto deadline = Clock::now() + std::chrono::duration<double>(std::max(20.0, 4 * scenario_.node_timeout_s));
+  const auto deadline = Clock::now() + std::chrono::duration<double>(scenario_.StartupWaitS());
   auto next_report = Clock::now() + std::chrono::seconds(5);
   // Matched counts come from DDS: never ask for them while holding the bus mutex, which DDS
   // listener threads take inside their callbacks (lock-order inversion otherwise). Poll instead.
@@ -173,7 +193,7 @@ bool Host::WaitMatched() {
     }
     if (Clock::now() > deadline) {
       abort_reason_ = Blame("DDS discovery did not complete: unmatched endpoints" + missing +
-                            " (is every process of the scenario running, on the same domain and run?)");
+                            " (is every process of the scenario running, on the same domain and run?)" + ExternalHint());
       return false;
     }
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
@@ -181,11 +201,12 @@ bool Host::WaitMatched() {
 }
 
 bool Host::WaitReady() {
-  const auto deadline = Clock::now() + std::chrono::duration<double>(std::max(20.0, 4 * scenario_.node_timeout_s));
+  const auto deadline = Clock::now() + std::chrono::duration<double>(scenario_.StartupWaitS());
   std::unique_lock<std::mutex> lock(bus_.mutex());
   while (true) {
     std::string missing;
     for (const auto& e : entries_) {
+      if (paced_ && e.external) continue;   // (paced: an external node speaks no step protocol)
       if (!done_sink_->states[e.name].ready) missing += (missing.empty() ? "" : ", ") + Describe(e.name);
     }
     if (recorder_ready_sink_ && static_cast<int>(recorder_ready_sink_->ready.size()) < options_.recorders) {
@@ -197,7 +218,7 @@ bool Host::WaitReady() {
       return false;
     }
     if (Clock::now() > deadline) {
-      abort_reason_ = BlameLocked("start-up: no ready signal from " + missing);
+      abort_reason_ = BlameLocked("start-up: no ready signal from " + missing + ExternalHint());
       return false;
     }
     bus_.cv().wait_for(lock, std::chrono::milliseconds(50));

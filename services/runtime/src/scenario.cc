@@ -84,6 +84,21 @@ std::vector<std::string> Scenario::Processes() const {
   return out;
 }
 
+bool Scenario::IsExternalProcess(const std::string& process) const {
+  for (const auto& s : nodes) {
+    if (s.process == process) return s.external;
+  }
+  return false;
+}
+
+bool Scenario::HasExternalNodes() const {
+  return std::any_of(nodes.begin(), nodes.end(), [](const NodeSpec& n) { return n.external; });
+}
+
+double Scenario::StartupWaitS() const {
+  return std::max({20.0, 4 * node_timeout_s, HasExternalNodes() ? external_wait_s : 0.0});
+}
+
 Scenario LoadScenario(const std::string& path) {
   Scenario s;
   s.file = path;
@@ -135,6 +150,7 @@ Scenario LoadScenario(const std::string& path) {
   s.pace = rt.Number("pace", 1e-3, 1e4, 1.0);
   s.paced_step_s = rt.Number("paced_step_s", 1e-3, 3600.0, 1.0);
   s.node_timeout_s = rt.Number("node_timeout_s", 0.1, 3600.0, 5.0);
+  s.external_wait_s = rt.Number("external_wait_s", 1.0, 86400.0, 120.0);
   rt.Finish();
 
   ConfigReader dds = top.OptionalChild("dds");
@@ -172,6 +188,7 @@ Scenario LoadScenario(const std::string& path) {
                                                                                    : LossPolicy::kHalt;
     const int64_t instance = n.Integer("instance", 1, 255, 1);
     spec.instance = static_cast<uint16_t>(instance);
+    spec.external = n.Bool("external", false);
     if (spec.kind == "plant") {
       ++plants;
       if (spec.lookahead) n.Fail("lookahead", "cannot be set on the plant: it owns time");
@@ -191,6 +208,20 @@ Scenario LoadScenario(const std::string& path) {
   }
   if (replayed_plant && s.nodes.front().lookahead) top.Fail("nodes", "the first (replay) node owns time: no lookahead");
   if (s.nodes.size() > 60) top.Fail("nodes", "has more than 60 nodes");
+  // External nodes (docs/hardware.md): never the clock, and a process is either all external or not at all
+  // (satsim starts a process or does not).
+  for (size_t i = 0; i < s.nodes.size(); ++i) {
+    const NodeSpec& spec = s.nodes[i];
+    if (i == 0 && spec.external) node_readers[i].Fail("external", "cannot be true for the " + spec.kind + ": it owns time");
+    for (size_t j = 0; j < i; ++j) {
+      if (s.nodes[j].process == spec.process && s.nodes[j].external != spec.external) {
+        node_readers[i].Fail("external", std::string("= ") + (spec.external ? "true" : "false") + " but node '" +
+                                             s.nodes[j].name + "' of the same process '" + spec.process + "' is " +
+                                             (spec.external ? "not external" : "external") +
+                                             " (satsim starts a whole process or none of it)");
+      }
+    }
+  }
   for (size_t i = 0; i < s.nodes.size(); ++i) {
     const NodeSpec& spec = s.nodes[i];
     if (auto [at, fresh] = unit_of.emplace(std::make_pair(spec.kind, int64_t{spec.instance}), spec.name); !fresh) {

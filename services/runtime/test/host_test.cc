@@ -297,3 +297,17 @@ TEST(Host, ExternalInputsTakeSamplesFromOutsideTheScenario) {
   EXPECT_EQ(cp->console_seen, 2u);
   EXPECT_EQ(cp->plain_seen, 0u);
 }
+
+// Paced mode's lateness figures (docs/runtime.md): nearest-rank percentiles of known values.
+TEST(Pacing, LatenessPercentilesByNearestRank) {
+  PacingRecord p;
+  EXPECT_EQ(p.Summary()["steps"], 0);
+  EXPECT_FALSE(p.Summary().contains("lateness_p50_ms"));
+  for (int i = 100; i >= 1; --i) p.Add(i * 1e-3);   // 1..100 ms, in any order
+  const auto s = p.Summary();
+  EXPECT_EQ(s["steps"], 100);
+  EXPECT_NEAR(s["lateness_p50_ms"].get<double>(), 50.0, 1e-9);
+  EXPECT_NEAR(s["lateness_p99_ms"].get<double>(), 99.0, 1e-9);
+  EXPECT_NEAR(s["lateness_max_ms"].get<double>(), 100.0, 1e-9);
+  EXPECT_EQ(s["late_over_1ms"], 99);   // 1 ms exactly is not over
+}

@@ -23,6 +23,7 @@
 
 #include "satsim/runtime/bus.h"
 #include "satsim/runtime/node.h"
+#include "satsim/runtime/pacing.h"
 #include "satsim/runtime/scenario.h"
 
 namespace satsim::runtime {
@@ -93,6 +94,7 @@ class Host {
   using Clock = std::chrono::steady_clock;
   void CreateEndpoints();
   bool WaitMatched();
+  std::string ExternalHint() const;
   bool WaitReady();
   bool WaitBegin(uint64_t k, msg::StepBegin& out);
   bool InputsComplete(const Entry& e, uint64_t k, std::string* missing) const;
@@ -165,6 +167,7 @@ class Host {
   Clock::time_point last_progress_{};
   bool progress_failed_ = false;
   Clock::time_point paced_start_{};
+  PacingRecord pacing_;   // (the clock, paced mode) each step's lateness against the wall clock
   Clock::time_point loop_start_{}, loop_end_{};
 };
 

@@ -19,6 +19,9 @@ struct NodeSpec {
   bool lookahead = false;   // outputs take effect at the next step (runs in parallel with its consumers)
   LossPolicy on_loss = LossPolicy::kHalt;
   uint16_t instance = 1;   // which unit of its kind (1..255; two nodes of one kind on a spacecraft differ)
+  // Run by someone else (a driver for a real unit, another vendor's DDS program: docs/hardware.md): satsim
+  // does not start its process, waits for it to join the run, and treats it as any other node.
+  bool external = false;
   YAML::Node config;     // the whole node mapping; the node's factory reads its own fields
 
   NodeSpec() = default;
@@ -33,6 +36,7 @@ struct NodeSpec {
     lookahead = o.lookahead;
     on_loss = o.on_loss;
     instance = o.instance;
+    external = o.external;
     config.reset(o.config);
     return *this;
   }
@@ -59,6 +63,7 @@ struct Scenario {
   double pace = 1.0;             // paced mode: sim seconds per wall second
   double paced_step_s = 1.0;     // paced mode: the clock's step
   double node_timeout_s = 5.0;   // a node silent this long (wall time) is lost
+  double external_wait_s = 120.0;   // how long start-up waits for the external nodes' processes to join
   DdsSettings dds;
   std::vector<NodeSpec> nodes;   // in execution order
   std::vector<std::string> plots;   // gnuplot scripts (absolute paths) the launcher runs after the run
@@ -69,6 +74,11 @@ struct Scenario {
   // 'replay' of a recording standing in for the plant.
   const NodeSpec& ClockNode() const;
   std::vector<std::string> Processes() const;   // in order of first appearance
+  // Whether a process hosts external nodes (all of its nodes are then external; LoadScenario checks it).
+  bool IsExternalProcess(const std::string& process) const;
+  bool HasExternalNodes() const;
+  // How long start-up waits for every process to match and be ready (wall time).
+  double StartupWaitS() const;
 };
 
 // Loads and validates the top level of a scenario; throws ScenarioError naming file, line and field.
