@@ -4,6 +4,7 @@
 # MINUTES of wall time, quiet and then under two CPU hogs (one busy loop per core); prints summary.json's
 # `pacing` of each (lateness of every step against the wall clock: p50, p99, max, steps over 1 ms).
 #   bench/pacing.sh [MINUTES=10] [BUILD_DIR=build] [PACED_STEP_S=0.05]
+# PACING_RUNS="quiet hogs" (the default) chooses the runs.
 set -euo pipefail
 minutes=${1:-10}
 build=$(cd "${2:-build}" && pwd)
@@ -16,7 +17,11 @@ scenario=$work/paced.yaml
 python3 - "$src/scenarios/tumble.yaml" "$scenario" "$duration" "$step" "$work/magnetometer.tty" <<'PY'
 import sys, yaml
 src, out, duration, step, tty = sys.argv[1], sys.argv[2], int(sys.argv[3]), float(sys.argv[4]), sys.argv[5]
-s = yaml.safe_load(open(src))
+class Loader(yaml.SafeLoader):   # (dates stay text: the scenario wants ISO 8601 as written)
+    pass
+Loader.yaml_implicit_resolvers = {k: [r for r in v if r[0] != "tag:yaml.org,2002:timestamp"]
+                                  for k, v in yaml.SafeLoader.yaml_implicit_resolvers.items()}
+s = yaml.load(open(src), Loader=Loader)
 s["scenario"]["duration_s"] = duration
 s["scenario"].pop("plots", None)
 s["runtime"] = {"mode": "paced", "pace": 1.0, "paced_step_s": step, "node_timeout_s": 5}
@@ -43,8 +48,16 @@ print(f"{sys.argv[2]:>6}: {p['steps']} steps of {s['sim_duration_s']:.0f} s, lat
 PY
 }
 echo "paced at pace 1.0, step ${step} s, ${minutes} min per run, magnetometer bridged on a pty; in $work" >&2
-run quiet
-hogs=()
-for _ in 1 2; do ( while :; do :; done ) & hogs+=($!); done
-trap 'kill ${hogs[*]} 2>/dev/null || true' EXIT
-run hogs
+for r in ${PACING_RUNS:-quiet hogs}; do
+  case $r in
+    quiet) run quiet ;;
+    hogs)
+      hogs=()
+      for _ in 1 2; do ( while :; do :; done ) & hogs+=($!); done
+      trap 'kill ${hogs[*]} 2>/dev/null || true' EXIT
+      run hogs
+      kill "${hogs[@]}" 2>/dev/null || true
+      trap - EXIT ;;
+    *) echo "PACING_RUNS: unknown run '$r' (quiet, hogs)" >&2; exit 2 ;;
+  esac
+done

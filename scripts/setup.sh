@@ -8,7 +8,7 @@ cd "$(dirname "$0")/.."
 PACKAGES=(
   cmake make g++ pkg-config
   libfastrtps-dev libfastcdr-dev fastddsgen fastdds-tools
-  cyclonedds-dev cyclonedds-tools
+  cyclonedds-dev cyclonedds-tools gpsd-clients
   libeigen3-dev libsundials-dev libspdlog-dev libyaml-cpp-dev libcli11-dev nlohmann-json3-dev
   libsqlite3-dev sqlite3 libgtest-dev libgmock-dev libbenchmark-dev gnuplot-nox
   iproute2 procps mmdebstrap zlib1g-dev libssl-dev openssl python3-yaml

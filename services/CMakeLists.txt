@@ -63,6 +63,7 @@ add_library(satsim_nodes
   nodes/src/solar_array_drive_node.cc
   nodes/src/thruster_node.cc
   nodes/src/magnetometer_bridge_node.cc
+  nodes/src/gnss_nmea_bridge_node.cc
   nodes/src/safe_mode_node.cc
   nodes/src/safe_mode_evaluator_node.cc
   nodes/src/cmg_slew_node.cc

@@ -22,7 +22,7 @@ if(SATSIM_WITH_DDS)
     integration/wiring_test.cc
     integration/security_test.cc
     integration/interop_test.cc)
-  target_link_libraries(integration_test PRIVATE satsim_recording satsim_idl yaml-cpp nlohmann_json::nlohmann_json
+  target_link_libraries(integration_test PRIVATE satsim_recording satsim_idl Eigen3::Eigen yaml-cpp nlohmann_json::nlohmann_json
     GTest::gtest GTest::gtest_main)
   target_compile_definitions(integration_test PRIVATE
     SATSIM_SOURCE_DIR_DEFAULT="${CMAKE_SOURCE_DIR}" SATSIM_BIN_DIR_DEFAULT="${CMAKE_BINARY_DIR}/bin")

@@ -103,4 +103,32 @@ std::string Epoch::ToIsoUtc() const {
   return buf;
 }
 
+int64_t Epoch::UnixTimeNs(int64_t t_ns) const {
+  // day_j2000_ counts days from 2000-01-01 12:00 UTC, which is POSIX time 946,728,000 s.
+  const int64_t whole_s = day_j2000_ * 86400 + 946728000;
+  return whole_s * 1000000000 + static_cast<int64_t>(std::llround(sec_of_day_ * 1e9)) + t_ns;
+}
+
+CivilUtc CivilFromUnixNs(int64_t unix_ns) {
+  constexpr int64_t kNsPerDay = 86400LL * 1000000000LL;
+  int64_t days = unix_ns / kNsPerDay, rest = unix_ns % kNsPerDay;
+  if (rest < 0) rest += kNsPerDay, days -= 1;
+  int64_t y;
+  unsigned m, d;
+  CivilFromDays(days - 10957, y, m, d);   // (CivilFromDays counts from 2000-01-01)
+  return {static_cast<int>(y), static_cast<int>(m), static_cast<int>(d), rest};
+}
+
+int64_t UnixNsFromCivil(const CivilUtc& c) {
+  if (c.month < 1 || c.month > 12 || c.day < 1 || c.day > 31 || c.ns_of_day < 0 || c.ns_of_day >= 86400LL * 1000000000LL) {
+    throw std::invalid_argument("no such UTC date and time");
+  }
+  const int64_t days = DaysFromCivil(c.year, static_cast<unsigned>(c.month), static_cast<unsigned>(c.day));
+  int64_t y;
+  unsigned m, d;
+  CivilFromDays(days, y, m, d);
+  if (static_cast<int>(m) != c.month || static_cast<int>(d) != c.day) throw std::invalid_argument("no such day in that month");
+  return (days + 10957) * 86400LL * 1000000000LL + c.ns_of_day;
+}
+
 }  // namespace satsim::astro

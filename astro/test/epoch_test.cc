@@ -6,7 +6,10 @@
 
 #include "satsim/astro/constants.h"
 
+using satsim::astro::CivilFromUnixNs;
+using satsim::astro::CivilUtc;
 using satsim::astro::Epoch;
+using satsim::astro::UnixNsFromCivil;
 using satsim::constants::kPi;
 
 TEST(Epoch, J2000IsDayZero) {
@@ -45,4 +48,19 @@ TEST(Epoch, RejectsMalformedDates) {
   EXPECT_THROW(Epoch::FromIsoUtc("2023-02-29T00:00:00Z"), std::invalid_argument);
   EXPECT_THROW(Epoch::FromIsoUtc("yesterday"), std::invalid_argument);
   EXPECT_THROW(Epoch::FromIsoUtc("2026-01-01T00:00:00+03"), std::invalid_argument);
+}
+
+// POSIX time (the Unix epoch and a known date: 2026-03-20T12:00:00Z = 1,774,008,000 s, from the calendar) and back.
+TEST(Epoch, UnixTimeOfKnownDates) {
+  EXPECT_EQ(Epoch::FromIsoUtc("1970-01-01T00:00:00Z").UnixTimeNs(), 0);
+  EXPECT_EQ(Epoch::FromIsoUtc("2000-01-01T12:00:00Z").UnixTimeNs(), 946728000LL * 1000000000LL);
+  EXPECT_EQ(Epoch::FromIsoUtc("2026-03-20T12:00:00Z").UnixTimeNs(1500000000), 1774008001500000000LL);
+  const CivilUtc c = CivilFromUnixNs(1774008001500000000LL);
+  EXPECT_EQ(c.year, 2026);
+  EXPECT_EQ(c.month, 3);
+  EXPECT_EQ(c.day, 20);
+  EXPECT_EQ(c.ns_of_day, 43201500000000LL);
+  EXPECT_EQ(UnixNsFromCivil(c), 1774008001500000000LL);
+  EXPECT_EQ(CivilFromUnixNs(951782400LL * 1000000000LL).day, 29);   // 2000-02-29 (a leap day)
+  EXPECT_THROW(UnixNsFromCivil({2026, 2, 29, 0}), std::invalid_argument);
 }

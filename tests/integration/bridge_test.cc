@@ -7,7 +7,15 @@
 #include <cmath>
 #include <filesystem>
 
+#include <Eigen/Geometry>
+#include <cstring>
+#include <map>
+
+#include <fastdds/rtps/common/SerializedPayload.h>
+
 #include "harness.h"
+#include "recording.h"
+#include "satsimPubSubTypes.h"
 
 using namespace satsim::test;
 
@@ -104,4 +112,84 @@ TEST(Bridge, TheSameRunOverASerialLine) {
                              dir + "/missing.txt");
   EXPECT_NE(m.exit_code, 0);
   EXPECT_NE((m.output + ReadFile(dir + "/missing/summary.json")).find(dir + "/no-such-tty"), std::string::npos) << m.output;
+}
+
+// The GNSS receiver as NMEA 0183 on a serial line: the emulated receiver writes its fixes as sentences to a
+// pseudo-terminal (its DDS output moved to another topic), a gnss_nmea_bridge in its own process reads them
+// and publishes them on the GNSS topic to the safe-mode FSW. Every bridged fix equals the emulated one within
+// NMEA's resolution (1 mm, 1 mm/s, 1e-6 rad: the sentences' decimals), and the FSW does what it does on the
+// emulated receiver.
+TEST(Bridge, TheGnssReceiverSpeaksNmeaOnASerialLine) {
+  const std::string dir = TestDir("bridge_nmea");
+  const auto cut = [](YAML::Node& r) { r["scenario"]["duration_s"] = 600; r["scenario"].remove("plots"); };
+  const Result e = RunSatsim({"run", ScenarioVariant("scenarios/safe_mode_sso.yaml", dir + "/emulated.yaml", cut), "--out",
+                              dir + "/emulated"},
+                             69, dir + "/emulated.txt");
+  ASSERT_EQ(e.exit_code, 0) << e.output;
+  const std::string link = dir + "/gnss.tty";
+  const std::string bridged = ScenarioVariant("scenarios/safe_mode_sso.yaml", dir + "/nmea.yaml", [&](YAML::Node& r) {
+    cut(r);
+    YAML::Node g = NodeNamed(r, "gnss");
+    g["nmea"]["pty"] = link;
+    g["wiring"]["meas"] = "satsim/dev/gnss_emulated/meas";
+    YAML::Node b;
+    b["name"] = "gnss_receiver";
+    b["kind"] = "gnss_nmea_bridge";
+    b["process"] = "gnss_bridge";
+    b["rate_hz"] = 1;
+    b["tty"] = link;
+    b["baud"] = 115200;
+    YAML::Node nodes;
+    for (const auto& n : r["nodes"]) {
+      nodes.push_back(n);
+      if (n["name"].as<std::string>() == "gnss") nodes.push_back(b);
+    }
+    r["nodes"] = nodes;
+  });
+  const Result n = RunSatsim({"run", bridged, "--out", dir + "/nmea"}, 69, dir + "/nmea.txt");
+  ASSERT_EQ(n.exit_code, 0) << n.output;
+  const auto se = ReadJson(dir + "/emulated/summary.json");
+  const auto sn = ReadJson(dir + "/nmea/summary.json");
+  EXPECT_EQ(sn["metrics"]["nmea_fixes"], 601);
+  EXPECT_EQ(sn["metrics"]["nmea_sentences"], 6 * 601);
+  EXPECT_EQ(sn["metrics"]["nmea_checksum_errors"], 0);
+  EXPECT_EQ(sn["metrics"]["gnss_nmea_dropped"], 0);
+  EXPECT_EQ(sn["metrics"]["fsw_measurements_received"], se["metrics"]["fsw_measurements_received"]);
+  EXPECT_EQ(sn["metrics"]["fsw_final_stage"], se["metrics"]["fsw_final_stage"]);
+  // Fix by fix: the bridged GNSS topic against the emulated one, from the recording.
+  const satsim::recorder::RecordingReader db(dir + "/nmea/record.db");
+  std::map<std::string, int64_t> ids;
+  for (const auto& t : db.Topics()) ids[t.name] = t.id;
+  std::map<int64_t, satsim::msg::GnssMeasurement> emulated, received;
+  satsim::msg::GnssMeasurementPubSubType support;
+  for (auto [topic, into] : {std::pair{"satsim/dev/gnss_emulated/meas", &emulated}, std::pair{"satsim/dev/gnss/meas", &received}}) {
+    ASSERT_TRUE(ids.count(topic)) << topic;
+    db.ForEach(ids[topic], 0, INT64_MAX, [&](const satsim::recorder::MessageRow& row) {
+      eprosima::fastrtps::rtps::SerializedPayload_t p(static_cast<uint32_t>(row.payload.size()));
+      std::memcpy(p.data, row.payload.data(), row.payload.size());
+      p.length = static_cast<uint32_t>(row.payload.size());
+      satsim::msg::GnssMeasurement m;
+      ASSERT_TRUE(support.deserialize(&p, &m));
+      (*into)[m.fix_time_ns()] = m;
+    });
+  }
+  ASSERT_EQ(received.size(), 601u);
+  ASSERT_EQ(emulated.size(), 601u);
+  double dp = 0, dv = 0, dq = 0;
+  for (const auto& [t, r] : received) {
+    ASSERT_TRUE(emulated.count(t)) << t;
+    const auto& m = emulated.at(t);
+    EXPECT_EQ(r.valid(), m.valid());
+    for (int i = 0; i < 3; ++i) {
+      dp = std::max(dp, std::abs(r.p_EB_E()[i] - m.p_EB_E()[i]));
+      dv = std::max(dv, std::abs(r.v_EB_E()[i] - m.v_EB_E()[i]));
+    }
+    const Eigen::Quaterniond qr(r.q_EB()[0], r.q_EB()[1], r.q_EB()[2], r.q_EB()[3]);
+    const Eigen::Quaterniond qm(m.q_EB()[0], m.q_EB()[1], m.q_EB()[2], m.q_EB()[3]);
+    dq = std::max(dq, qr.angularDistance(qm));
+  }
+  EXPECT_LT(dp, 1e-3);
+  EXPECT_LT(dv, 1e-3);
+  EXPECT_LT(dq, 1e-6);
+  std::printf("bridged vs emulated fix: |dp| %.2e m, |dv| %.2e m/s, |dq| %.2e rad\n", dp, dv, dq);
 }

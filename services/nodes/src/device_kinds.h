@@ -46,6 +46,9 @@
 // Ports of kind `magnetometer_bridge` (port, direction, default topic, type; the topic's rate, docs/icd.md):
 //   environment  in   satsim/plant/environment      Environment              every step
 //   meas         out  satsim/dev/magnetometer/meas  MagnetometerMeasurement  as the hardware answers, at rate_hz
+//
+// Ports of kind `gnss_nmea_bridge` (port, direction, default topic, type; the topic's rate, docs/icd.md):
+//   meas  out  satsim/dev/gnss/meas  GnssMeasurement  each fix the receiver sends, at rate_hz
 #pragma once
 
 #include <memory>
@@ -73,4 +76,6 @@ const runtime::PortTable& ThrusterPorts();   // the kind's port table (above)
 namespace satsim::nodes {
 std::unique_ptr<runtime::Node> MakeMagnetometerBridgeNode(const runtime::NodeSpec& spec, const runtime::Scenario& scenario);
 const runtime::PortTable& MagnetometerBridgePorts();   // the kind's port table (above)
+std::unique_ptr<runtime::Node> MakeGnssNmeaBridgeNode(const runtime::NodeSpec& spec, const runtime::Scenario& scenario);
+const runtime::PortTable& GnssNmeaBridgePorts();
 }  // namespace satsim::nodes

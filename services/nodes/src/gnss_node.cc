@@ -1,11 +1,21 @@
-// The emulated GNSS node (docs/hardware.md: its topics, rate, units and frames).
+// The emulated GNSS node (docs/hardware.md: its topics, rate, units and frames). With `nmea:` it also speaks
+// as a real receiver does: each fix as NMEA 0183 sentences (devices/nmea.h) on a serial line or on a
+// pseudo-terminal it creates, for a gnss_nmea_bridge or any NMEA reader on the other end.
+#include <unistd.h>
+
 #include <cmath>
+#include <filesystem>
 #include <stdexcept>
+
+#include <spdlog/spdlog.h>
 
 #include "device_node.h"
 #include "device_kinds.h"
 #include "satsim/astro/constants.h"
+#include "satsim/astro/epoch.h"
 #include "satsim/devices/gnss.h"
+#include "satsim/devices/nmea.h"
+#include "satsim/devices/serial_port.h"
 
 namespace satsim::nodes {
 
@@ -42,11 +52,50 @@ class GnssNode final : public DeviceNode {
     every_step_ = r.Bool("every_step", false);
     if (every_step_ && r.Has("rate_hz")) r.Fail("rate_hz", "and every_step both given: give one");
     if (every_step_) RunEveryStep();
+    if (r.Has("nmea")) {
+      ConfigReader n = r.Child("nmea");
+      nmea_pty_ = n.String("pty", "");
+      nmea_tty_ = n.String("tty", "");
+      if (nmea_pty_.empty() == nmea_tty_.empty()) n.Fail("pty", "or tty: give exactly one (the line the sentences go to)");
+      try {
+        nmea_serial_ = devices::ParseFraming(n.String("framing", "8N1"), static_cast<int>(n.Integer("baud", 50, 4000000, 115200)));
+      } catch (const std::invalid_argument& e) {
+        n.Fail("framing", e.what());
+      }
+      nmea_satellites_ = static_cast<int>(n.Integer("satellites", 0, 99, 12));
+      nmea_dop_ = n.Number("dop", 0.1, 99.0, 1.0);
+      n.Finish();
+      epoch_unix_ns_ = astro::Epoch::FromIsoUtc(sc.epoch_utc).UnixTimeNs();
+    }
     r.Finish();
     model_ = std::make_unique<devices::GnssReceiver>(c_);
     truth_ = &DeclareInput<msg::PlantTruth>(GnssPorts(), "truth");
     env_ = &DeclareInput<msg::Environment>(GnssPorts(), "environment");
     out_ = &DeclareOutput<msg::GnssMeasurement>(GnssPorts(), "meas");
+  }
+
+  void Initialize(const InitContext&) override {
+    if (!nmea_tty_.empty()) {
+      nmea_line_ = devices::SerialPort::Open(nmea_tty_, nmea_serial_);
+    } else if (!nmea_pty_.empty()) {
+      devices::PtyPair pty = devices::OpenPtyPair();
+      std::error_code ec;
+      std::filesystem::remove(nmea_pty_, ec);
+      std::filesystem::create_symlink(pty.terminal_path, nmea_pty_, ec);
+      if (ec) throw std::runtime_error("cannot make " + nmea_pty_ + " a link to " + pty.terminal_path + ": " + ec.message());
+      nmea_line_ = std::move(pty.controller);
+      nmea_terminal_fd_ = pty.terminal_fd;   // (held open: the receiver talks whether anyone listens)
+      nmea_tty_ = nmea_pty_;
+    }
+    if (nmea_line_.is_open()) spdlog::info("{}: NMEA 0183 sentences on {}", name(), nmea_tty_);
+  }
+
+  ~GnssNode() override {
+    if (nmea_terminal_fd_ >= 0) ::close(nmea_terminal_fd_);
+    if (!nmea_pty_.empty()) {
+      std::error_code ec;
+      std::filesystem::remove(nmea_pty_, ec);
+    }
   }
 
   int64_t Step(const StepContext& ctx) override {
@@ -72,6 +121,7 @@ class GnssNode final : public DeviceNode {
     m.valid(f.valid);
     m.health(HealthToMsg(model_->health()));
     out_->Write(m);
+    if (nmea_line_.is_open()) WriteNmea(ctx.t_ns, f);
     ++fixes_;
     if (!f.valid) ++invalid_;
     return every_step_ ? kNever : ctx.t_ns + period_ns_;
@@ -81,10 +131,43 @@ class GnssNode final : public DeviceNode {
     FinalizeCommon(m);
     m["gnss_fixes"] = fixes_;
     m["gnss_invalid_fixes"] = invalid_;
+    if (!nmea_tty_.empty()) {
+      m["gnss_nmea_sentences"] = nmea_sentences_;
+      m["gnss_nmea_dropped"] = nmea_dropped_;
+    }
   }
 
  private:
+  // The fix as a receiver's sentences. A line nobody reads fills up: then sentences are dropped and counted,
+  // as a real receiver's output would be lost; the run goes on.
+  void WriteNmea(int64_t t_ns, const devices::GnssFix& f) {
+    devices::nmea::Fix n;
+    n.unix_ns = epoch_unix_ns_ + t_ns;
+    n.p_EB_E = f.p_EB_E;
+    n.v_EB_E = f.v_EB_E;
+    n.q_EB = f.q_EB;
+    n.valid = f.valid;
+    n.satellites = f.valid ? nmea_satellites_ : 0;
+    n.pdop = n.hdop = n.vdop = nmea_dop_;
+    for (const std::string& s : devices::nmea::EncodeEpoch(n)) {
+      try {
+        nmea_line_.WriteAll(reinterpret_cast<const uint8_t*>(s.data()), s.size(), 100);
+        ++nmea_sentences_;
+      } catch (const std::runtime_error& e) {
+        if (nmea_dropped_++ == 0) spdlog::warn("{}: NMEA sentences dropped from now on when the line is full: {}", name(), e.what());
+      }
+    }
+  }
+
   devices::GnssConfig c_;
+  std::string nmea_pty_, nmea_tty_;
+  devices::SerialSettings nmea_serial_;
+  devices::SerialPort nmea_line_;
+  int nmea_terminal_fd_ = -1;
+  int nmea_satellites_ = 12;
+  double nmea_dop_ = 1.0;
+  int64_t epoch_unix_ns_ = 0;
+  uint64_t nmea_sentences_ = 0, nmea_dropped_ = 0;
   std::unique_ptr<devices::GnssReceiver> model_;
   int64_t period_ns_;
   bool every_step_ = false;

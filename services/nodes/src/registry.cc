@@ -73,6 +73,7 @@ const std::map<std::string, Kind>& Kinds() {
       {"solar_array_drive", {"satsim-devices", MakeSolarArrayDriveNode, Fixed(SolarArrayDrivePorts)}},
       {"thruster", {"satsim-devices", MakeThrusterNode, EveryStepOption(ThrusterPorts)}},
       {"magnetometer_bridge", {"satsim-devices", MakeMagnetometerBridgeNode, Fixed(MagnetometerBridgePorts)}},
+      {"gnss_nmea_bridge", {"satsim-devices", MakeGnssNmeaBridgeNode, Fixed(GnssNmeaBridgePorts)}},
       {"fsw_safe_mode", {"satsim-fsw", MakeSafeModeNode, Fixed(SafeModePorts)}},
       {"safe_mode_evaluator", {"satsim-plant", MakeSafeModeEvaluatorNode, Fixed(SafeModeEvaluatorPorts)}},
       {"replay", {"satsim-plant", MakeReplayNode, DeclareReplay, /*ports_from_data=*/true}},

@@ -46,6 +46,7 @@ const std::map<std::string, std::string>& HeaderOfKind() {
       {"plant", "plant_node.h"},
       {"magnetometer", "magnetometer_node.h"},
       {"magnetometer_bridge", "device_kinds.h"},
+      {"gnss_nmea_bridge", "device_kinds.h"},
       {"attitude_sensor", "device_kinds.h"},
       {"gnss", "device_kinds.h"},
       {"magnetorquer", "device_kinds.h"},
@@ -113,7 +114,8 @@ TEST(Ports, EveryKindsHeaderDocumentsExactlyItsPorts) {
     EXPECT_TRUE(found) << h->second << " has no table '// Ports of kind `" << kind << "`'";
     // replay's ports are the recording's; magnetometer_bridge needs its hardware: no repository scenario has them.
     // (observer: its ports are the topics it lists, and it is external: the interop test has one.)
-    if (kind == "replay" || kind == "magnetometer_bridge" || kind == "observer") continue;
+    if (kind == "replay" || kind == "magnetometer_bridge" || kind == "observer" ||
+        kind == "gnss_nmea_bridge") continue;
     ASSERT_TRUE(declared.count(kind)) << "no repository scenario has a node of kind '" << kind << "'";
     std::string want;
     for (const auto& r : declared[kind]) want += "\n  " + r;

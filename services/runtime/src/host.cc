@@ -196,6 +196,7 @@ bool Host::RunNode(Entry& e, uint64_t k, int64_t t_ns, int64_t prev_t_ns, bool p
     return false;
   }
   ++report.steps;
+  e.own_next_ns = next;
   if (next_out) *next_out = next;
   if (publish_done) PublishDone(e.name, k, ctx.t_ns, next, msg::NODE_OK, "", &e);
   return true;
@@ -334,6 +335,9 @@ int Host::Run() {
     for (const auto& a : sb.active_nodes()) active.insert(a.to_string());
     for (auto& e : entries_) {
       if (!e.local || !active.count(e.name) || e.name == clock_name_) continue;
+      // Paced: the clock may name a node again before its last step-done has reached it; the node's own
+      // host knows the time it asked for and does not run it early.
+      if (paced_ && !e.declaration.every_step && sb.header().sim_time_ns() < e.own_next_ns) continue;
       if (!RunNode(e, k, sb.header().sim_time_ns(), sb.prev_time_ns(), true, nullptr)) {
         if (is_clock_ && abort_reason_.empty()) break;   // a failed node: the clock aborts below
         if (!is_clock_) {

@@ -44,6 +44,7 @@ struct Host::Entry {
   LossPolicy on_loss = LossPolicy::kHalt;
   bool local = false;
   bool external = false;         // run by a program satsim did not start (docs/hardware.md)
+  int64_t own_next_ns = 0;       // (local nodes) the next time the node asked for at its last step
   Node* node = nullptr;          // (local nodes only)
   NodeDeclaration declaration;   // its ports as wired, every_step: known for every node
   std::vector<std::string> input_topics;

@@ -25,6 +25,8 @@ class Epoch {
   // Greenwich mean sidereal angle [rad] in [0, 2 pi) (IAU 1982, UT1 = UTC).
   double Gmst(int64_t t_ns = 0) const;
   std::string ToIsoUtc() const;
+  // UTC as POSIX time (ns since 1970-01-01T00:00:00Z, no leap seconds) at sim time t_ns after the epoch.
+  int64_t UnixTimeNs(int64_t t_ns = 0) const;
 
  private:
   Epoch(int64_t day_j2000, double sec_of_day, int leap_seconds)
@@ -34,5 +36,14 @@ class Epoch {
   double sec_of_day_;
   int leap_seconds_;
 };
+
+// A UTC calendar date and time of day, and POSIX time (ns since 1970-01-01T00:00:00Z, no leap seconds).
+struct CivilUtc {
+  int year = 1970, month = 1, day = 1;
+  int64_t ns_of_day = 0;   // [ns] since midnight
+};
+CivilUtc CivilFromUnixNs(int64_t unix_ns);
+// Throws std::invalid_argument when the date does not exist.
+int64_t UnixNsFromCivil(const CivilUtc& c);
 
 }  // namespace satsim::astro
