@@ -7,12 +7,15 @@
 #include <string.h>
 
 /* Loopback only, like the project's Fast DDS profile: unicast discovery to 127.0.0.1 (participant indices
- * 0..64, the ports Fast DDS's initial peers use), no multicast. A short SPDP interval lets it catch a fast start. */
+ * 0..64, the ports Fast DDS's initial peers use), no multicast. A short SPDP interval lets it catch a fast start.
+ * A 2 s lease: satsim's writers wait at the end of the run for this participant's acknowledgement of their
+ * last samples, which it no longer sends once it has left; they stop waiting when its lease has run out
+ * (Cyclone's default lease, 10 s, kept every satsim process 10 s longer). */
 static const char* kLoopbackConfig =
     "<CycloneDDS><Domain id=\"any\"><General><Interfaces><NetworkInterface address=\"127.0.0.1\"/></Interfaces>"
     "<AllowMulticast>false</AllowMulticast></General>"
     "<Discovery><ParticipantIndex>auto</ParticipantIndex><MaxAutoParticipantIndex>64</MaxAutoParticipantIndex>"
-    "<Peers><Peer address=\"127.0.0.1\"/></Peers><SPDPInterval>100ms</SPDPInterval></Discovery>"
+    "<Peers><Peer address=\"127.0.0.1\"/></Peers><SPDPInterval>100ms</SPDPInterval><LeaseDuration>2s</LeaseDuration></Discovery>"
     "</Domain></CycloneDDS>";
 
 static const char* Partition(const satsim_ext* x, char* buf, size_t n) {
