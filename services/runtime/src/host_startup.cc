@@ -155,8 +155,9 @@ std::string Host::ExternalHint() const {
     hint += (hint.empty() ? "" : ", ") + ("external process '" + p + "' (nodes: " + nodes + ")");
   }
   if (hint.empty()) return "";
-  return "; satsim does not start the " + hint + ": its program must join within runtime.external_wait_s = " +
-         std::to_string(static_cast<int>(scenario_.external_wait_s)) + " s (docs/hardware.md)";
+  return "; satsim does not start the " + hint + ": its program must join within " +
+         std::to_string(static_cast<int>(scenario_.StartupWaitS())) + " s of the start (runtime.external_wait_s, " +
+         "at least 20 s; docs/hardware.md)";
 }
 
 bool Host::WaitMatched() {
