@@ -4,7 +4,6 @@
 // of DDS or of satsim's topics. Its line: stdin/stdout (the bridge's socket pair, by default), a serial
 // port (--tty PATH, termios raw), or a pseudo-terminal it creates (--pty LINK: LINK becomes a symlink to
 // the terminal, which the bridge opens as it would /dev/ttyUSB0; the unit holds the controller side).
-#include <signal.h>
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>

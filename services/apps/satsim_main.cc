@@ -47,6 +47,19 @@ namespace {
 std::atomic<int> g_signal{0};
 void OnSignal(int sig) { g_signal = sig; }
 
+// Whether the scenario has external nodes, which `where` cannot host (they join over this host's DDS); if so
+// says which and why on stderr.
+bool RefuseExternalNodes(const runtime::Scenario& sc, const char* where, const char* without) {
+  std::string ext;
+  for (const auto& n : sc.nodes) {
+    if (n.external) ext += (ext.empty() ? "'" : ", '") + n.name + "'";
+  }
+  if (ext.empty()) return false;
+  std::fprintf(stderr, "satsim: node(s) %s are external (a program satsim does not start joins the run over DDS on "
+                       "this host): %s cannot host them; run without %s\n", ext.c_str(), where, without);
+  return true;
+}
+
 int RunInProcess(const runtime::Scenario& sc, const std::string& dir) {
   runtime::InitLogging("satsim:inprocess", dir + "/logs/inprocess.log", spdlog::level::info);
   if (!sc.dds.security_dir.empty()) {
@@ -520,6 +533,7 @@ int main(int argc, char** argv) {
     return 2;
   }
   if (*verdict) {
+    if (RefuseExternalNodes(sc, "a docker-compose run (its own network)", "docker-compose")) return 2;
     std::signal(SIGINT, OnSignal);
     std::signal(SIGTERM, OnSignal);
     runtime::InitLogging("satsim:verdict");
@@ -550,17 +564,8 @@ int main(int argc, char** argv) {
     return 2;
   }
   // External nodes (docs/hardware.md) join over DDS: a run in one process or in containers cannot host them.
-  if (sc.HasExternalNodes() && (inprocess || docker_mode)) {
-    std::string ext;
-    for (const auto& n : sc.nodes) {
-      if (n.external) ext += (ext.empty() ? "'" : ", '") + n.name + "'";
-    }
-    std::fprintf(stderr, "satsim: node(s) %s are external (a program satsim does not start joins the run over DDS "
-                         "on this host): %s cannot host them; run without %s\n",
-                 ext.c_str(), inprocess ? "a run in one process" : "a docker run (its own network)",
-                 inprocess ? "--inprocess" : "--docker");
-    return 2;
-  }
+  if (inprocess && RefuseExternalNodes(sc, "a run in one process", "--inprocess")) return 2;
+  if (docker_mode && RefuseExternalNodes(sc, "a docker run (its own network)", "--docker")) return 2;
   setenv("SATSIM_RUN_ID", run_id.c_str(), 1);
   std::printf("[satsim] run %s of %s (domain %d)\n", run_id.c_str(), sc.name.c_str(), runtime::EffectiveDomainId(sc));
   std::fflush(stdout);

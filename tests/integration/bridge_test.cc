@@ -153,7 +153,7 @@ TEST(Bridge, TheGnssReceiverSpeaksNmeaOnASerialLine) {
   EXPECT_EQ(sn["metrics"]["nmea_fixes"], 601);
   EXPECT_EQ(sn["metrics"]["nmea_sentences"], 6 * 601);
   EXPECT_EQ(sn["metrics"]["nmea_checksum_errors"], 0);
-  EXPECT_EQ(sn["metrics"]["gnss_nmea_dropped"], 0);
+  EXPECT_EQ(sn["metrics"]["gnss_nmea_dropped_epochs"], 0);
   EXPECT_EQ(sn["metrics"]["fsw_measurements_received"], se["metrics"]["fsw_measurements_received"]);
   EXPECT_EQ(sn["metrics"]["fsw_final_stage"], se["metrics"]["fsw_final_stage"]);
   // Fix by fix: the bridged GNSS topic against the emulated one, from the recording.

@@ -133,13 +133,14 @@ class GnssNode final : public DeviceNode {
     m["gnss_invalid_fixes"] = invalid_;
     if (!nmea_tty_.empty()) {
       m["gnss_nmea_sentences"] = nmea_sentences_;
-      m["gnss_nmea_dropped"] = nmea_dropped_;
+      m["gnss_nmea_dropped_epochs"] = nmea_dropped_;
     }
   }
 
  private:
-  // The fix as a receiver's sentences. A line nobody reads fills up: then sentences are dropped and counted,
-  // as a real receiver's output would be lost; the run goes on.
+  // The fix as a receiver's sentences, written at once without waiting (the lockstep loop must not wait for a
+  // line): when the line is full the rest of the epoch is dropped and counted, as a real receiver's output
+  // would be lost, and a reader resynchronises at the next sentence. The run goes on.
   void WriteNmea(int64_t t_ns, const devices::GnssFix& f) {
     devices::nmea::Fix n;
     n.unix_ns = epoch_unix_ns_ + t_ns;
@@ -149,13 +150,14 @@ class GnssNode final : public DeviceNode {
     n.valid = f.valid;
     n.satellites = f.valid ? nmea_satellites_ : 0;
     n.pdop = n.hdop = n.vdop = nmea_dop_;
-    for (const std::string& s : devices::nmea::EncodeEpoch(n)) {
-      try {
-        nmea_line_.WriteAll(reinterpret_cast<const uint8_t*>(s.data()), s.size(), 100);
-        ++nmea_sentences_;
-      } catch (const std::runtime_error& e) {
-        if (nmea_dropped_++ == 0) spdlog::warn("{}: NMEA sentences dropped from now on when the line is full: {}", name(), e.what());
-      }
+    std::string epoch;
+    const std::vector<std::string> sentences = devices::nmea::EncodeEpoch(n);
+    for (const std::string& s : sentences) epoch += s;
+    try {
+      nmea_line_.WriteAll(reinterpret_cast<const uint8_t*>(epoch.data()), epoch.size(), 0);
+      nmea_sentences_ += sentences.size();
+    } catch (const std::runtime_error& e) {
+      if (nmea_dropped_++ == 0) spdlog::warn("{}: NMEA epochs dropped from now on when the line is full: {}", name(), e.what());
     }
   }
 

@@ -298,16 +298,24 @@ TEST(Host, ExternalInputsTakeSamplesFromOutsideTheScenario) {
   EXPECT_EQ(cp->plain_seen, 0u);
 }
 
-// Paced mode's lateness figures (docs/runtime.md): nearest-rank percentiles of known values.
+// Paced mode's lateness figures (docs/runtime.md): nearest-rank percentiles of known values, in the 1 µs
+// histogram (below 50 ms) and beyond it (exact).
 TEST(Pacing, LatenessPercentilesByNearestRank) {
   PacingRecord p;
   EXPECT_EQ(p.Summary()["steps"], 0);
   EXPECT_FALSE(p.Summary().contains("lateness_p50_ms"));
-  for (int i = 100; i >= 1; --i) p.Add(i * 1e-3);   // 1..100 ms, in any order
+  for (int i = 100; i >= 1; --i) p.Add(i * 1e-3 - 0.5e-6);   // 0.9995 .. 99.9995 ms, in any order
   const auto s = p.Summary();
   EXPECT_EQ(s["steps"], 100);
-  EXPECT_NEAR(s["lateness_p50_ms"].get<double>(), 50.0, 1e-9);
-  EXPECT_NEAR(s["lateness_p99_ms"].get<double>(), 99.0, 1e-9);
-  EXPECT_NEAR(s["lateness_max_ms"].get<double>(), 100.0, 1e-9);
-  EXPECT_EQ(s["late_over_1ms"], 99);   // 1 ms exactly is not over
+  EXPECT_NEAR(s["lateness_p50_ms"].get<double>(), 50.0, 1e-9);   // 49.9995 ms: its 1 µs bin's upper edge
+  // beyond 50 ms: exact
+  EXPECT_NEAR(s["lateness_p99_ms"].get<double>(), 99.0 - 0.0005, 1e-9);
+  EXPECT_NEAR(s["lateness_max_ms"].get<double>(), 100.0 - 0.0005, 1e-9);
+  EXPECT_EQ(s["late_over_1ms"], 99);   // 0.9995 ms is not over
+  PacingRecord q;   // below 50 ms: to the microsecond, never below the value
+  for (int i = 0; i < 1000; ++i) q.Add(i < 980 ? 0.3004e-3 : 2.5e-3);
+  EXPECT_NEAR(q.Summary()["lateness_p50_ms"].get<double>(), 0.301, 1e-9);
+  EXPECT_NEAR(q.Summary()["lateness_p99_ms"].get<double>(), 2.5, 1e-9);   // (a bin edge above the max: the max)
+  EXPECT_NEAR(q.Summary()["lateness_max_ms"].get<double>(), 2.5, 1e-9);
+  EXPECT_EQ(q.Summary()["late_over_1ms"], 20);
 }

@@ -44,7 +44,8 @@ class SerialPort {
   // Up to n bytes, waiting at most timeout_ms for the first: > 0 bytes read, 0 timed out; throws when the line
   // is gone (hang-up, EIO) or on an error, naming the port.
   size_t Read(uint8_t* buf, size_t n, int timeout_ms);
-  // All n bytes (waits while the line's buffer is full, at most timeout_ms in all); throws otherwise.
+  // All n bytes (waits while the line's buffer is full, at most timeout_ms in all; 0: not at all, what fits is
+  // written); throws otherwise, saying how many bytes were not written.
   void WriteAll(const uint8_t* data, size_t n, int timeout_ms = 2000);
 
  private:
