@@ -99,7 +99,7 @@ target_compile_definitions(satsim PRIVATE SATSIM_SOURCE_DIR="${CMAKE_SOURCE_DIR}
 
 if(SATSIM_BUILD_TESTS)
   satsim_add_test(runtime_test
-    SOURCES runtime/test/scenario_test.cc runtime/test/host_test.cc runtime/test/topic_table_test.cc runtime/test/raw_sample_test.cc
+    SOURCES runtime/test/scenario_test.cc runtime/test/fleet_test.cc runtime/test/host_test.cc runtime/test/topic_table_test.cc runtime/test/raw_sample_test.cc
     LIBS satsim_nodes)
   satsim_add_test(nodes_test SOURCES nodes/test/plant_node_test.cc nodes/test/device_nodes_test.cc nodes/test/ports_test.cc
     nodes/test/kind_nodes_test.cc nodes/test/security_roles_test.cc

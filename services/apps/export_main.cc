@@ -1,12 +1,14 @@
 // satsim-export: one topic of a recording as CSV, one column per field (docs/recording.md).
 //   satsim-export FILE --topic T --csv OUT [--from S] [--to S]
 //   satsim-export FILE --list                     the topics and their columns
+//   ... --spacecraft NAME|ID                      only that spacecraft's samples (a fleet: docs/scenario.md)
 // Columns: t [s] (sim time), then every field of the type flattened in declaration order
 // ("header.step", "p_NB_N[0]", "clock_written[1].count"), each headed "name [unit]" with the unit of the
 // IDL comment or, failing that, of the name's suffix. Sequences get as many columns as their longest
 // recorded sample; shorter samples leave them empty. The types come from the IDL stored in the
 // recording, so an old recording exports with a newer build.
 #include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
 
 #include <cstdio>
 #include <fstream>
@@ -78,6 +80,8 @@ int main(int argc, char** argv) {
   app.add_option("--from", from_s, "first sim time [s]");
   app.add_option("--to", to_s, "last sim time [s]");
   app.add_flag("--list", list, "list the topics and their columns");
+  std::string spacecraft;
+  app.add_option("--spacecraft", spacecraft, "only this spacecraft's samples: its name (a fleet's) or its id");
   CLI11_PARSE(app, argc, argv);
   try {
     const RecordingReader rec(file);
@@ -112,6 +116,31 @@ int main(int argc, char** argv) {
       }
       return static_cast<int64_t>(std::llround(v * 1e9));
     };
+    // --spacecraft: a name of the recording's fleet (meta 'spacecraft', {"sat1": 1, ...}) or an id.
+    std::string only_id;
+    if (app.count("--spacecraft")) {
+      nlohmann::json fleet = nlohmann::json::parse(rec.Meta("spacecraft").empty() ? "{}" : rec.Meta("spacecraft"), nullptr, false);
+      if (!fleet.is_object()) throw RecordingError(file + ": meta 'spacecraft' is not a JSON object");
+      if (fleet.contains(spacecraft) && fleet[spacecraft].is_number_unsigned()) {
+        only_id = std::to_string(fleet[spacecraft].get<unsigned>());
+      } else if (!spacecraft.empty() && spacecraft.size() <= 5 &&
+                 spacecraft.find_first_not_of("0123456789") == std::string::npos && std::stoul(spacecraft) >= 1 &&
+                 std::stoul(spacecraft) <= 65535) {
+        only_id = std::to_string(std::stoul(spacecraft));
+      } else {
+        std::string names;
+        for (const auto& kv : fleet.items()) names += (names.empty() ? "" : ", ") + kv.key();
+        throw std::invalid_argument("--spacecraft '" + spacecraft + "' is neither a spacecraft of " + file + " (" +
+                                    (names.empty() ? "it records no fleet" : names) + ") nor an id in [1, 65535]");
+      }
+    }
+    const auto wanted = [&](const std::vector<FlatValue>& values) {
+      if (only_id.empty()) return true;
+      for (const auto& v : values) {
+        if (v.column == "spacecraft_id") return v.text == only_id;
+      }
+      return false;
+    };
     const int64_t t0 = time_ns("--from", from_s, INT64_MIN);
     const int64_t t1 = time_ns("--to", to_s, INT64_MAX);
     if (t1 < t0) throw std::invalid_argument("--to is before --from");
@@ -128,7 +157,9 @@ int main(int argc, char** argv) {
     Columns columns;
     size_t rows = 0;
     rec.ForEach(row->id, t0, t1, [&](const MessageRow& m) {
-      columns.Add(decode(m));
+      const std::vector<FlatValue> values = decode(m);
+      if (!wanted(values)) return;
+      columns.Add(values);
       ++rows;
     });
     std::ofstream file_out;
@@ -147,6 +178,7 @@ int main(int argc, char** argv) {
     char tbuf[32];
     rec.ForEach(row->id, t0, t1, [&](const MessageRow& m) {
       const std::vector<FlatValue> values = decode(m);
+      if (!wanted(values)) return;
       std::fill(cells.begin(), cells.end(), nullptr);
       for (const auto& v : values) cells[pos.at(v.column)] = &v.text;
       std::snprintf(tbuf, sizeof tbuf, "%.9f", static_cast<double>(m.sim_time_ns) * 1e-9);

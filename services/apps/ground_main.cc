@@ -309,6 +309,7 @@ int Uplink(const std::string& plan_path, std::string scenario_path, bool wait_ex
   dds.server_host = sc.dds.server_host;
   dds.server_port = sc.dds.server_port;
   dds.identity_dir = identity;   // (else $SATSIM_IDENTITY; docs/security.md)
+  dds.fleet = sc.fleet();   // (its writers shared: they meet every spacecraft's readers)
   if (run_id.empty()) {
     if (const char* env = std::getenv("SATSIM_RUN_ID"); env && *env) run_id = env;
   }

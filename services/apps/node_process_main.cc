@@ -70,6 +70,7 @@ int SATSIM_NODE_MAIN(int argc, char** argv) {
     dds.participant_name = std::string(SATSIM_EXECUTABLE) + ":" + process;
     dds.process = process;   // the run id comes from SATSIM_RUN_ID (the launcher's)
     dds.scenario = scenario.name;
+    dds.fleet = scenario.fleet();   // (spacecraft partitions: dds_bus.h)
     dds.discovery = scenario.dds.discovery;
     dds.server_host = scenario.dds.server_host;
     dds.server_port = scenario.dds.server_port;

@@ -285,11 +285,17 @@ int main(int argc, char** argv) {
     writer.SetMeta("idl", kSatsimIdl);
     writer.SetMeta("readers", taps ? "taps" : best_effort ? "best_effort" : "reliable");
     writer.SetMeta("run_id", run_id);
+    if (sc.fleet()) {   // (satsim-export --spacecraft NAME)
+      nlohmann::json fleet = nlohmann::json::object();
+      for (const auto& c : sc.spacecraft) fleet[c.name] = c.id;
+      writer.SetMeta("spacecraft", fleet.dump());
+    }
     runtime::DdsOptions dds;
     dds.domain_id = runtime::EffectiveDomainId(sc);
     dds.participant_name = "satsim-record";
     dds.run_id = run_id;
     dds.scenario = sc.name;
+    dds.fleet = sc.fleet();
     dds.discovery = sc.dds.discovery;
     dds.server_host = sc.dds.server_host;
     dds.server_port = sc.dds.server_port;

@@ -73,6 +73,7 @@ int main(int argc, char** argv) {
     }
     dds.run_id = run_id;
     dds.identity_dir = identity;
+    dds.fleet = !rec.Meta("spacecraft").empty();   // (a fleet's recording: shared writers meet every spacecraft)
     runtime::DdsBus bus(dds);
     std::map<int64_t, std::unique_ptr<runtime::BusWriter>> writers;
     std::map<int64_t, std::string> names;

@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <set>
 
 #include "recording.h"
@@ -15,6 +16,7 @@
 #include "satsim/runtime/host.h"
 #include "satsim/runtime/inprocess_bus.h"
 #include "satsim/runtime/log.h"
+#include "satsim/runtime/raw_sample.h"
 #include "supervisor.h"
 
 namespace satsim::launcher {
@@ -39,6 +41,27 @@ int PrintInfo(const std::string& file) {
                   span > 0 && s.count > 1 ? (s.count - 1) / span : 0.0);
     }
     std::printf("%llu messages\n", static_cast<unsigned long long>(total));
+    // A fleet's recording (meta 'spacecraft'): the messages of each spacecraft, by the key of every sample.
+    const nlohmann::json fleet = nlohmann::json::parse(r.Meta("spacecraft").empty() ? "null" : r.Meta("spacecraft"),
+                                                       nullptr, false);
+    if (fleet.is_object()) {
+      std::map<uint16_t, uint64_t> per_id;
+      for (const auto& t : r.Topics()) {
+        if (t.qos == "clock") continue;   // (the step protocol carries no spacecraft)
+        r.ForEach(t.id, INT64_MIN, INT64_MAX, [&](const recorder::MessageRow& m) {
+          ++per_id[runtime::ReadRawHeader(m.payload.data(), m.payload.size()).spacecraft_id];
+        });
+      }
+      for (const auto& kv : fleet.items()) {
+        const uint16_t id = kv.value().is_number_unsigned() ? kv.value().get<uint16_t>() : 0;
+        std::printf("spacecraft %-12s id %-5u %10llu messages\n", kv.key().c_str(), id,
+                    static_cast<unsigned long long>(per_id[id]));
+        per_id.erase(id);
+      }
+      for (const auto& [id, n] : per_id) {
+        std::printf("spacecraft id %-5u (not in the fleet) %10llu messages\n", id, static_cast<unsigned long long>(n));
+      }
+    }
     if (!r.indexed()) {
       std::printf("no index by topic and time: the recorder did not close the file (killed?); reading works, slower\n");
     }
@@ -51,23 +74,49 @@ int PrintInfo(const std::string& file) {
 
 // The scenario's figures: each gnuplot script runs with `dir` set to the run's folder and writes PNGs to
 // DIR/plots/. A failing script is reported; the run's result stands.
-void MakePlots(const runtime::Scenario& sc, const std::string& dir) {
-  if (sc.plots.empty()) return;
+namespace {
+// (No shell: gnuplot gets its arguments as they are. In its single-quoted string a quote is doubled.)
+std::string GnuplotQuoted(const std::string& s) {
+  std::string quoted;
+  for (char c : s) quoted += c == '\'' ? std::string("''") : std::string(1, c);
+  return "'" + quoted + "'";
+}
+
+// One script with `dir` = plot_dir (its figures go to plot_dir/plots/), logged in log_dir/logs/.
+bool RunPlot(const std::string& script, const std::string& plot_dir, const std::string& log_name,
+             const std::string& log_dir, const std::vector<std::string>& extra) {
   std::error_code ec;
-  fs::create_directories(dir + "/plots", ec);
+  fs::create_directories(plot_dir + "/plots", ec);
+  const std::string log = log_dir + "/logs/" + log_name + ".log";
+  std::vector<std::string> args = {"-e", "dir=" + GnuplotQuoted(fs::absolute(plot_dir).string())};
+  for (const auto& e : extra) args.insert(args.end(), {"-e", e});
+  args.push_back(script);
+  const pid_t pid = Spawn("/usr/bin/gnuplot", args, log);
+  int status = 0;
+  waitpid(pid, &status, 0);
+  const bool ok = WIFEXITED(status) && WEXITSTATUS(status) == 0;
+  if (ok) {
+    std::printf("  plots: %s -> %s/plots/\n", script.c_str(), plot_dir.c_str());
+  } else {
+    std::printf("  plots: %s FAILED (see %s)\n", script.c_str(), log.c_str());
+  }
+  return ok;
+}
+}  // namespace
+
+void MakePlots(const runtime::Scenario& sc, const std::string& dir) {
   for (const auto& script : sc.plots) {
-    const std::string log = dir + "/logs/plot-" + fs::path(script).stem().string() + ".log";
-    // (No shell: gnuplot gets its arguments as they are. In its single-quoted string a quote is doubled.)
-    std::string quoted;
-    for (char c : fs::absolute(dir).string()) quoted += c == '\'' ? std::string("''") : std::string(1, c);
-    const pid_t pid = Spawn("/usr/bin/gnuplot", {"-e", "dir='" + quoted + "'", script}, log);
-    int status = 0;
-    waitpid(pid, &status, 0);
-    if (WIFEXITED(status) && WEXITSTATUS(status) == 0) {
-      std::printf("  plots: %s -> %s/plots/\n", script.c_str(), dir.c_str());
-    } else {
-      std::printf("  plots: %s FAILED (see %s)\n", script.c_str(), log.c_str());
+    const std::string stem = fs::path(script).stem().string();
+    if (!sc.fleet()) {
+      RunPlot(script, dir, "plot-" + stem, dir, {});
+      continue;
     }
+    for (const auto& c : sc.spacecraft) RunPlot(script, dir + "/" + c.name, "plot-" + stem + "-" + c.name, dir, {});
+  }
+  std::string names;
+  for (const auto& c : sc.spacecraft) names += (names.empty() ? "" : " ") + c.name;
+  for (const auto& script : sc.fleet_plots) {
+    RunPlot(script, dir, "plot-" + fs::path(script).stem().string(), dir, {"spacecraft=" + GnuplotQuoted(names)});
   }
 }
 
@@ -101,6 +150,7 @@ int PlotFromRecording(const std::string& dir, std::string scenario_path) {
     rp.name = names.count("replay") ? "recording" : "replay";
     rp.kind = "replay";
     rp.process = "inprocess";
+    rp.path = "nodes." + rp.name;
     rp.config["name"] = rp.name;
     rp.config["kind"] = rp.kind;
     rp.config["file"] = fs::absolute(db).string();
@@ -122,11 +172,20 @@ int PlotFromRecording(const std::string& dir, std::string scenario_path) {
       runtime::Host host(replayed, std::move(built), all, bus, {"plot", dir});
       const int rc = host.Run();
       if (rc != 0) throw std::runtime_error("the replay failed: " + host.abort_reason());
-      nlohmann::json run_metrics = nlohmann::json::object();
+      nlohmann::json summary = nlohmann::json::object();
       std::ifstream sf(dir + "/summary.json");
-      if (sf) run_metrics = nlohmann::json::parse(sf, nullptr, false).value("metrics", nlohmann::json::object());
+      if (sf) summary = nlohmann::json::parse(sf, nullptr, false);
+      if (!summary.is_object()) summary = nlohmann::json::object();
       int differ = 0, compared = 0;
       for (const auto& sink : sinks) {
+        // (A fleet's spacecraft node: its spacecraft's metrics_by_spacecraft entry.)
+        const runtime::NodeSpec* spec = sc.FindNode(sink);
+        nlohmann::json run_metrics = summary.value("metrics", nlohmann::json::object());
+        if (spec && !spec->spacecraft.empty()) {
+          run_metrics = summary.value("metrics_by_spacecraft", nlohmann::json::object())
+                            .value(spec->spacecraft, nlohmann::json::object());
+        }
+        if (!run_metrics.is_object()) run_metrics = nlohmann::json::object();
         for (auto& [k, v] : host.reports().at(sink).metrics.items()) {
           const bool same = !run_metrics.contains(k) || run_metrics[k] == v;
           if (run_metrics.contains(k)) ++compared;

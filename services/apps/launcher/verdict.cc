@@ -2,6 +2,7 @@
 
 #include <spdlog/spdlog.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
@@ -59,6 +60,49 @@ nlohmann::json FlatMetrics(const nlohmann::json& nodes) {
   return flat;
 }
 
+SummaryMetrics RunMetrics(const runtime::Scenario& sc, const nlohmann::json& nodes) {
+  SummaryMetrics out;
+  if (!sc.fleet()) {
+    out.metrics = FlatMetrics(nodes);
+    return out;
+  }
+  nlohmann::json shared = nlohmann::json::object();
+  std::map<std::string, nlohmann::json> of;   // spacecraft -> its nodes
+  for (const auto& c : sc.spacecraft) of[c.name] = nlohmann::json::object();
+  for (const auto& node : nodes.items()) {
+    const runtime::NodeSpec* spec = sc.FindNode(node.key());
+    if (spec && !spec->spacecraft.empty()) {
+      of[spec->spacecraft][node.key().substr(spec->spacecraft.size() + 1)] = node.value();
+    } else {
+      shared[node.key()] = node.value();
+    }
+  }
+  out.metrics = FlatMetrics(shared);
+  out.by_spacecraft = nlohmann::json::object();
+  for (const auto& c : sc.spacecraft) out.by_spacecraft[c.name] = FlatMetrics(of[c.name]);
+  // Fleet-wide: the number of spacecraft, and the least and greatest of every number all of them give.
+  out.metrics["spacecraft"] = sc.spacecraft.size();
+  const nlohmann::json& first = out.by_spacecraft[sc.spacecraft.front().name];
+  for (const auto& kv : first.items()) {
+    if (!kv.value().is_number()) continue;
+    double lo = kv.value().get<double>(), hi = lo;
+    bool all = true;
+    for (const auto& c : sc.spacecraft) {
+      const nlohmann::json& m = out.by_spacecraft[c.name];
+      if (!m.contains(kv.key()) || !m[kv.key()].is_number()) {
+        all = false;
+        break;
+      }
+      lo = std::min(lo, m[kv.key()].get<double>());
+      hi = std::max(hi, m[kv.key()].get<double>());
+    }
+    if (!all) continue;
+    out.metrics["min." + kv.key()] = lo;
+    out.metrics["max." + kv.key()] = hi;
+  }
+  return out;
+}
+
 // Whether a process's status says it saw the whole run: "" if so, else why not (the verdict's check,
 // docs/reliability.md: exit 0 is not enough; the clock must have reached the scenario's end, and every
 // process must have followed it there and closed its files).
@@ -103,7 +147,9 @@ bool WriteSummary(const runtime::Scenario& sc, const std::string& dir, const std
   j["loop_wall_s"] = o.loop_wall_s;
   j["loop_steps_per_second"] = o.loop_wall_s > 0 ? o.steps / o.loop_wall_s : 0.0;
   j["nodes"] = o.nodes;
-  j["metrics"] = FlatMetrics(o.nodes);
+  const SummaryMetrics m = RunMetrics(sc, o.nodes);
+  j["metrics"] = m.metrics;
+  if (!m.by_spacecraft.is_null()) j["metrics_by_spacecraft"] = m.by_spacecraft;
   if (!o.recording.is_null()) j["recording"] = o.recording;
   if (!o.pacing.is_null()) j["pacing"] = o.pacing;
   if (o.refused_foreign_samples > 0) j["refused_foreign_samples"] = o.refused_foreign_samples;
@@ -134,8 +180,11 @@ void PrintSummary(const runtime::Scenario& sc, const std::string& dir, const std
     std::printf("  node %-14s %-10s %8llu steps  %s\n", name.c_str(), n.value("status", "").c_str(),
                 static_cast<unsigned long long>(n.value("steps", 0)), n.value("exit_status", "").c_str());
   }
-  const nlohmann::json metrics = FlatMetrics(o.nodes);
-  for (auto& [k, v] : metrics.items()) std::printf("  %-32s %s\n", k.c_str(), v.dump().c_str());
+  const SummaryMetrics metrics = RunMetrics(sc, o.nodes);
+  for (auto& [k, v] : metrics.metrics.items()) std::printf("  %-32s %s\n", k.c_str(), v.dump().c_str());
+  if (!metrics.by_spacecraft.is_null()) {
+    std::printf("  each spacecraft's metrics: metrics_by_spacecraft in summary.json\n");
+  }
   std::printf("  summary: %s/summary.json, logs: %s/logs/\n", dir.c_str(), dir.c_str());
 }
 

@@ -31,6 +31,17 @@ struct Outcome {
 // as it is; a key two nodes give (two monitors' fsw_final_w_perp_degps) as "<node>.<key>" for each.
 nlohmann::json FlatMetrics(const nlohmann::json& nodes);
 
+// summary.json's `metrics` and, for a fleet (docs/scenario.md), `metrics_by_spacecraft`: each spacecraft's nodes'
+// metrics (FlatMetrics of its nodes, named without the spacecraft's prefix, so the keys are a single
+// spacecraft's), and in `metrics` the shared nodes' metrics, `spacecraft` (how many) and, for every number all
+// the spacecraft give, "min.<key>" and "max.<key>" over the fleet. A single spacecraft: FlatMetrics, no
+// by_spacecraft (null).
+struct SummaryMetrics {
+  nlohmann::json metrics = nlohmann::json::object();
+  nlohmann::json by_spacecraft = nullptr;
+};
+SummaryMetrics RunMetrics(const runtime::Scenario& sc, const nlohmann::json& nodes);
+
 // DIR/status/PROCESS.json, or null if absent or not JSON.
 nlohmann::json ReadStatus(const std::string& dir, const std::string& process);
 

@@ -25,7 +25,7 @@ using constants::kDeg;
 
 class CmgSlewNode final : public Node {
  public:
-  CmgSlewNode(const NodeSpec& spec, const Scenario& sc) : Node(spec.name, sc.spacecraft_id) {
+  CmgSlewNode(const NodeSpec& spec, const Scenario& sc) : Node(spec.name, spec.spacecraft_id) {
     ConfigReader r = NodeConfig(spec, sc);
     period_ns_ = static_cast<int64_t>(std::llround(r.Number("period_s", 1e-3, 10.0, 0.05) * 1e9));
     fsw::CmgSlewConfig c;

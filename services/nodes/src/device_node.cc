@@ -72,9 +72,9 @@ void DeviceNode::CountCommand(const devices::CommandResult& r, const std::string
 }
 
 void DeviceNode::FinalizeCommon(nlohmann::json& m) const {
-  m[name() + "_commands_accepted"] = commands_accepted_;
-  m[name() + "_commands_rejected"] = commands_rejected_;
-  m[name() + "_health_changes"] = health_changes_;
+  m[metric_prefix_ + "_commands_accepted"] = commands_accepted_;
+  m[metric_prefix_ + "_commands_rejected"] = commands_rejected_;
+  m[metric_prefix_ + "_health_changes"] = health_changes_;
 }
 
 }  // namespace satsim::nodes

@@ -30,7 +30,10 @@ class DeviceNode : public runtime::Node {
   using SetHealthFn = std::function<devices::CommandResult(devices::Health)>;
 
  protected:
-  DeviceNode(const runtime::NodeSpec& spec, const runtime::Scenario& sc) : Node(spec.name, sc.spacecraft_id) {
+  DeviceNode(const runtime::NodeSpec& spec, const runtime::Scenario& sc)
+      : Node(spec.name, spec.spacecraft_id),
+        // (A fleet's node is named "<spacecraft>_<name>": its metrics keep the name its spacecraft gives it.)
+        metric_prefix_(spec.spacecraft.empty() ? spec.name : spec.name.substr(spec.spacecraft.size() + 1)) {
     failure_cmd_ = &DeclareInput<msg::DeviceFailureCommand>(DevicePorts(), "failure");
     failure_status_ = &DeclareOutput<msg::DeviceFailureStatus>(DevicePorts(), "failure_status");
   }
@@ -58,6 +61,7 @@ class DeviceNode : public runtime::Node {
   // Logs a rejected command and counts it.
   void CountCommand(const devices::CommandResult& r, const std::string& what);
   void FinalizeCommon(nlohmann::json& m) const;
+  std::string metric_prefix_;
 
   std::vector<devices::FailureEvent> schedule_;
   uint64_t commands_accepted_ = 0, commands_rejected_ = 0, health_changes_ = 0;

@@ -14,7 +14,7 @@ namespace {
 
 class FswMonitorNode final : public Node {
  public:
-  FswMonitorNode(const NodeSpec& spec, const Scenario& sc) : Node(spec.name, sc.spacecraft_id), monitor_({0.0}) {
+  FswMonitorNode(const NodeSpec& spec, const Scenario& sc) : Node(spec.name, spec.spacecraft_id), monitor_({0.0}) {
     ConfigReader r = NodeConfig(spec, sc);
     period_ns_ = static_cast<int64_t>(std::llround(r.Number("period_s", 1e-3, 86400.0, 1.0) * 1e9));
     monitor_ = fsw::FieldMonitor({r.Number("filter_time_constant_s", 0.0, 1e4, 0.0)});

@@ -27,7 +27,7 @@ namespace {
 class GnssNmeaBridgeNode final : public Node {
  public:
   GnssNmeaBridgeNode(const NodeSpec& spec, const Scenario& sc)
-      : Node(spec.name, sc.spacecraft_id), epoch_unix_ns_(astro::Epoch::FromIsoUtc(sc.epoch_utc).UnixTimeNs()),
+      : Node(spec.name, spec.spacecraft_id), epoch_unix_ns_(astro::Epoch::FromIsoUtc(sc.epoch_utc).UnixTimeNs()),
         paced_(sc.mode == TimeMode::kPaced) {
     ConfigReader r = NodeConfig(spec, sc);
     period_ns_ = static_cast<int64_t>(std::llround(1e9 / r.Number("rate_hz", 1e-3, 100.0, 1.0)));

@@ -27,7 +27,7 @@ namespace {
 class GroundStationNode final : public Node {
  public:
   GroundStationNode(const NodeSpec& spec, const Scenario& sc)
-      : Node(spec.name, sc.spacecraft_id), epoch_(astro::Epoch::FromIsoUtc(sc.epoch_utc)) {
+      : Node(spec.name, spec.spacecraft_id), epoch_(astro::Epoch::FromIsoUtc(sc.epoch_utc)) {
     setup_ = ReadMaintenanceSetup(sc);
     ConfigReader r = NodeConfig(spec, sc);
     for (const char* k : {"planner", "cycle_days", "maintenance"}) r.Has(k);   // read by ReadMaintenanceSetup

@@ -46,7 +46,7 @@ std::string ResolveNextToSelf(const std::string& exe) {
 
 class MagnetometerBridgeNode final : public Node {
  public:
-  MagnetometerBridgeNode(const NodeSpec& spec, const Scenario& sc) : Node(spec.name, sc.spacecraft_id) {
+  MagnetometerBridgeNode(const NodeSpec& spec, const Scenario& sc) : Node(spec.name, spec.spacecraft_id) {
     ConfigReader r = NodeConfig(spec, sc);
     period_ns_ = static_cast<int64_t>(std::llround(1e9 / r.Number("rate_hz", 1e-3, 1000.0, 1.0)));
     tty_ = r.String("tty", "");

@@ -22,6 +22,7 @@ MaintenanceSetup ReadMaintenanceSetup(const Scenario& sc) {
       NodeSpec spec;
       spec.name = n["name"] ? n["name"].as<std::string>() : "";
       spec.kind = n["kind"] ? n["kind"].as<std::string>() : "";
+      spec.path = "nodes." + spec.name;
       spec.config = n;
       specs.push_back(spec);
     }

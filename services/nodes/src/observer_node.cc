@@ -11,7 +11,7 @@ using runtime::NodeSpec;
 using runtime::Scenario;
 
 runtime::NodeDeclaration DeclareObserverNode(const NodeSpec& n, const Scenario& s) {
-  ConfigReader r(n.config, "nodes." + n.name, s.file);
+  ConfigReader r(n.config, n.path, s.file);
   if (!n.external) r.Fail("external", "must be true for kind 'observer': an observer is a program satsim does not start");
   const YAML::Node inputs = n.config["inputs"];
   if (!inputs || !inputs.IsSequence() || inputs.size() == 0 || inputs.size() > 32) {
@@ -33,7 +33,7 @@ runtime::NodeDeclaration DeclareObserverNode(const NodeSpec& n, const Scenario& 
   return {n.name, ports, /*every_step=*/true};
 }
 std::unique_ptr<runtime::Node> MakeObserverNode(const NodeSpec& n, const Scenario& s) {
-  ConfigReader(n.config, "nodes." + n.name, s.file)
+  ConfigReader(n.config, n.path, s.file)
       .Fail("kind", "= 'observer' is a program outside satsim (external: true): satsim cannot run it");
   return nullptr;
 }

@@ -24,7 +24,7 @@ namespace {
 class OrbitFswNode final : public Node {
  public:
   OrbitFswNode(const NodeSpec& spec, const Scenario& sc)
-      : Node(spec.name, sc.spacecraft_id), epoch_(astro::Epoch::FromIsoUtc(sc.epoch_utc)) {
+      : Node(spec.name, spec.spacecraft_id), epoch_(astro::Epoch::FromIsoUtc(sc.epoch_utc)) {
     ConfigReader r = NodeConfig(spec, sc);
     telemetry_ns_ = static_cast<int64_t>(std::llround(r.Number("telemetry_period_s", 1.0, 86400.0, 3600.0) * 1e9));
     fsw::ExecutiveConfig c;

@@ -40,7 +40,7 @@ namespace {
 
 class PlantNode final : public Node {
  public:
-  PlantNode(const NodeSpec& spec, const Scenario& sc) : Node(spec.name, sc.spacecraft_id), epoch_(astro::Epoch::FromIsoUtc(sc.epoch_utc)) {
+  PlantNode(const NodeSpec& spec, const Scenario& sc) : Node(spec.name, spec.spacecraft_id), epoch_(astro::Epoch::FromIsoUtc(sc.epoch_utc)) {
     ConfigReader r = NodeConfig(spec, sc);
     max_step_ns_ = static_cast<int64_t>(std::llround(r.Number("max_step_s", 1e-3, 86400.0, 60.0) * 1e9));
     mass_ = r.Number("mass_kg", 1e-3, 1e7, 1000.0);
@@ -119,6 +119,7 @@ class PlantNode final : public Node {
     tol.Finish();
     write_truth_ = r.Bool("write_truth_csv", true);
     r.Finish();
+    if (spec.name != sc.ClockNode().name) RunEveryStep();   // (a fleet's other plants: registry.cc, DeclarePlant)
 
     const runtime::PortTable ports = PlantPorts(config_.ideal_attitude);
     mtb_ = &DeclareInput<msg::MagnetorquerActuation>(ports, "mtb");

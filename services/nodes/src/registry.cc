@@ -43,7 +43,7 @@ Declare Fixed(const runtime::PortTable& (*table)(), bool every_step = false) {
 // A device kind that may run at every step (`every_step: true`, gnss and thruster).
 Declare EveryStepOption(const runtime::PortTable& (*table)()) {
   return [table](const NodeSpec& n, const Scenario& s) {
-    ConfigReader r(n.config, "nodes." + n.name, s.file);
+    ConfigReader r(n.config, n.path, s.file);
     return runtime::NodeDeclaration{n.name, table(), r.Bool("every_step", false)};
   };
 }
@@ -51,9 +51,10 @@ Declare EveryStepOption(const runtime::PortTable& (*table)()) {
 runtime::NodeDeclaration DeclarePlant(const NodeSpec& n, const Scenario& s) {
   bool ideal_attitude = false;
   if (n.config["models"] && n.config["models"].IsMap()) {
-    ideal_attitude = ConfigReader(n.config["models"], "nodes." + n.name + ".models", s.file).Bool("ideal_attitude", false);
+    ideal_attitude = ConfigReader(n.config["models"], n.path + ".models", s.file).Bool("ideal_attitude", false);
   }
-  return {n.name, PlantPorts(ideal_attitude), false};
+  // In a fleet the clock is the first spacecraft's plant; every other plant runs at every step, as the clock does.
+  return {n.name, PlantPorts(ideal_attitude), n.name != s.ClockNode().name};
 }
 // A replay's ports are the recorded topics it stands in for: learning them means reading the recording.
 runtime::NodeDeclaration DeclareReplay(const NodeSpec& n, const Scenario& s) {
@@ -92,7 +93,7 @@ const Kind& KindOf(const NodeSpec& spec, const Scenario& scenario) {
   if (it == Kinds().end()) {
     std::string known;
     for (const auto& k : KnownKinds()) known += (known.empty() ? "" : ", ") + k;
-    ConfigReader(spec.config, "nodes." + spec.name, scenario.file)
+    ConfigReader(spec.config, spec.path, scenario.file)
         .Fail("kind", "= '" + spec.kind + "' is not a known node kind (" + known + ")");
   }
   return it->second;
@@ -100,7 +101,7 @@ const Kind& KindOf(const NodeSpec& spec, const Scenario& scenario) {
 }  // namespace
 
 ConfigReader NodeConfig(const NodeSpec& spec, const Scenario& scenario) {
-  ConfigReader r(spec.config, "nodes." + spec.name, scenario.file);
+  ConfigReader r(spec.config, spec.path, scenario.file);
   for (const char* k : {"name", "kind", "process", "lookahead", "on_loss", "wiring", "instance", "external"}) r.Has(k);
   return r;
 }
@@ -120,9 +121,9 @@ bool ValidTopic(const std::string& t) {
 void ApplyWiring(runtime::NodeDeclaration& d, const NodeSpec& spec, const Scenario& scenario) {
   const YAML::Node topics = spec.config["wiring"];
   if (!topics) return;
-  ConfigReader r(spec.config, "nodes." + spec.name, scenario.file);
+  ConfigReader r(spec.config, spec.path, scenario.file);
   if (!topics.IsMap()) r.Fail("wiring", "must be a mapping of port names to topics, e.g. {meas: satsim/dev/mag_b/meas}");
-  ConfigReader t(topics, "nodes." + spec.name + ".wiring", scenario.file);
+  ConfigReader t(topics, spec.path + ".wiring", scenario.file);
   std::string ports;
   for (const auto& p : d.ports) ports += (ports.empty() ? "" : ", ") + p.port;
   for (const auto& kv : topics) {
@@ -170,6 +171,10 @@ std::unique_ptr<runtime::Node> MakeNode(const NodeSpec& spec, const Scenario& sc
     }
   }
   node->SetInstance(spec.instance);
+  // A fleet's spacecraft node reads its own spacecraft's instances only (docs/scenario.md).
+  if (!spec.spacecraft.empty()) {
+    for (const auto& in : node->inputs()) in->ReadOnlySpacecraft(spec.spacecraft_id);
+  }
   return node;
 }
 
@@ -201,6 +206,7 @@ std::vector<std::string> KnownKinds() {
 namespace {
 void CheckStructure(const Scenario& scenario, const std::vector<runtime::NodeDeclaration>& declared) {
   std::map<std::string, std::string> exe_of_process;
+  std::map<std::string, std::string> spacecraft_of_fsw_process;
   std::map<std::string, std::pair<std::string, std::string>> type_of_topic;   // topic -> (type, "node.port")
   for (size_t i = 0; i < scenario.nodes.size(); ++i) {
     const NodeSpec& spec = scenario.nodes[i];
@@ -209,15 +215,29 @@ void CheckStructure(const Scenario& scenario, const std::vector<runtime::NodeDec
       const std::string type = p.ops->type_name;
       auto [at, fresh] = type_of_topic.emplace(p.topic, std::make_pair(type, spec.name + "." + p.port));
       if (!fresh && at->second.first != type) {
-        ConfigReader(spec.config, "nodes." + spec.name, scenario.file)
+        ConfigReader(spec.config, spec.path, scenario.file)
             .Fail("wiring", "port '" + p.port + "' (" + type + ") is on topic " + p.topic + ", which port '" +
                                 at->second.second + "' uses with type " + at->second.first + ": one type per topic");
       }
     }
     const std::string exe = ExecutableForKind(spec.kind);
+    if (scenario.fleet() && spec.spacecraft.empty() && spec.kind != "observer") {
+      ConfigReader(spec.config, spec.path, scenario.file)
+          .Fail("kind", "= '" + spec.kind + "' is a spacecraft's node: list it under one spacecraft's `nodes:` (a fleet's "
+                        "shared nodes are observers for now; a shared ground station is not built yet)");
+    }
+    // Every spacecraft's flight software in a process of its own.
+    if (exe == "satsim-fsw" && !spec.spacecraft.empty()) {
+      auto [at, fresh] = spacecraft_of_fsw_process.emplace(spec.process, spec.spacecraft);
+      if (!fresh && at->second != spec.spacecraft) {
+        ConfigReader(spec.config, spec.path, scenario.file)
+            .Fail("process", "= '" + spec.process + "' hosts flight software of spacecraft '" + at->second + "' and '" +
+                                 spec.spacecraft + "': each spacecraft's flight software runs in a process of its own");
+      }
+    }
     auto [it, inserted] = exe_of_process.emplace(spec.process, exe);
     if (!inserted && it->second != exe) {
-      ConfigReader(spec.config, "nodes." + spec.name, scenario.file)
+      ConfigReader(spec.config, spec.path, scenario.file)
           .Fail("process", "= '" + spec.process + "' mixes node kinds of " + it->second + " and " + exe +
                                ": a process hosts the nodes of one executable");
     }

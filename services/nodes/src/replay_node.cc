@@ -29,7 +29,7 @@ namespace {
 
 class ReplayNode final : public Node {
  public:
-  ReplayNode(const NodeSpec& spec, const Scenario& sc) : Node(spec.name, sc.spacecraft_id) {
+  ReplayNode(const NodeSpec& spec, const Scenario& sc) : Node(spec.name, spec.spacecraft_id) {
     ConfigReader r = NodeConfig(spec, sc);
     const std::string file = r.String("file");
     try {

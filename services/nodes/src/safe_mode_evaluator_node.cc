@@ -26,7 +26,7 @@ using constants::kDeg;
 
 class SafeModeEvaluatorNode final : public Node {
  public:
-  SafeModeEvaluatorNode(const NodeSpec& spec, const Scenario& sc) : Node(spec.name, sc.spacecraft_id) {
+  SafeModeEvaluatorNode(const NodeSpec& spec, const Scenario& sc) : Node(spec.name, spec.spacecraft_id) {
     ConfigReader r = NodeConfig(spec, sc);
     period_ns_ = static_cast<int64_t>(std::llround(r.Number("period_s", 1e-3, 3600.0, 1.0) * 1e9));
     settle_from_orbit_ = static_cast<int>(r.Integer("steady_from_orbit", 1, 1000, 8));

@@ -30,7 +30,7 @@ msg::FswMode ModeOf(fsw::SafeStage s) {
 
 class SafeModeNode final : public Node {
  public:
-  SafeModeNode(const NodeSpec& spec, const Scenario& sc) : Node(spec.name, sc.spacecraft_id) {
+  SafeModeNode(const NodeSpec& spec, const Scenario& sc) : Node(spec.name, spec.spacecraft_id) {
     ConfigReader r = NodeConfig(spec, sc);
     fsw::SafeModeConfig c;
     c.epoch_utc = sc.epoch_utc;

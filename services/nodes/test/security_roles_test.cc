@@ -54,8 +54,15 @@ TEST(SecurityRoles, EveryReferenceScenarioFollowsTheWritingRules) {
       for (const auto& t : r.publish) {
         every_written.insert(t);
         // (satsim/dev/failure/status is every device's, keyed by device: docs/security.md says what that allows.)
+        // (A fleet: each spacecraft's processes write their own instances of the same topics; one role per topic
+        // and spacecraft.)
+        std::set<std::string> fleet_of_role;
+        for (const auto& n : sc.nodes) {
+          if (n.process == r.role) fleet_of_role.insert(n.spacecraft);
+        }
+        const std::string key = t + (fleet_of_role.size() == 1 ? "@" + *fleet_of_role.begin() : "");
         if (t != topics::kDeviceFailureStatus) {
-          EXPECT_TRUE(writer_of.emplace(t, r.role).second) << t << " written by " << r.role << " and " << writer_of[t];
+          EXPECT_TRUE(writer_of.emplace(key, r.role).second) << t << " written by " << r.role << " and " << writer_of[key];
         }
         if (ClockOrTap(t) && t != topics::kStepBegin) {
           EXPECT_NE(t.find("/" + r.role), std::string::npos) << r.role << " writes another's " << t;

@@ -171,10 +171,14 @@ void ApplyKind(Qos& q, QosKind kind, bool paced) {
   q.reliability().kind = RELIABLE_RELIABILITY_QOS;
   q.durability().kind = VOLATILE_DURABILITY_QOS;
   q.history().kind = KEEP_ALL_HISTORY_QOS;
-  q.resource_limits().max_samples = 200000;
-  q.resource_limits().allocated_samples = 64;
-  q.resource_limits().max_instances = 4;
+  // Instances are spacecraft ids (the key): a fleet has up to 16 (scenario.cc), the step protocol uses 0. A reader
+  // past this limit drops a new instance's samples without a word (a fleet of 8 once stalled at step 0 on 4).
+  // Fast DDS wants max_samples >= max_instances * max_samples_per_instance (else no endpoint is created); these
+  // are limits, not allocations (64 samples at first, more as needed).
+  q.resource_limits().max_instances = 32;
   q.resource_limits().max_samples_per_instance = 50000;
+  q.resource_limits().max_samples = 32 * 50000;
+  q.resource_limits().allocated_samples = 64;
   if (kind == QosKind::kData && paced) {
     q.reliability().kind = BEST_EFFORT_RELIABILITY_QOS;
     q.history().kind = KEEP_LAST_HISTORY_QOS;
@@ -475,6 +479,15 @@ DdsBus::DdsBus(const DdsOptions& given) : options_(WithEnvironment(given)) {
     pq.partition().push_back(RunPartition(options.run_id).c_str());
     sq.partition().push_back(RunPartition(options.run_id).c_str());
   }
+  if (options.fleet) {   // (shared endpoints meet every spacecraft's: the wildcard)
+    const std::string all = (options.run_id.empty() ? std::string() : RunPartition(options.run_id) + "/") + "sc*";
+    if (options.run_id.empty()) {
+      pq.partition().push_back("");
+      sq.partition().push_back("");
+    }
+    pq.partition().push_back(all.c_str());
+    sq.partition().push_back(all.c_str());
+  }
   publisher_ = participant_->create_publisher(pq);
   subscriber_ = participant_->create_subscriber(sq);
   if (!publisher_ || !subscriber_) throw std::runtime_error("cannot create the DDS publisher/subscriber of run " + options.run_id);
@@ -551,16 +564,47 @@ Topic* DdsBus::GetTopic(const std::string& name, const TypeOps& type) {
   return t;
 }
 
-std::unique_ptr<BusWriter> DdsBus::CreateWriter(const std::string& topic, const TypeOps& type, QosKind qos) {
+// The partition of a fleet's spacecraft: "<run partition>/sc<id>".
+static std::string SpacecraftPartition(const std::string& run_id, uint16_t spacecraft) {
+  return (run_id.empty() ? std::string() : RunPartition(run_id) + "/") + "sc" + std::to_string(spacecraft);
+}
+
+Publisher* DdsBus::PublisherFor(uint16_t spacecraft) {
+  if (!options_.fleet || spacecraft == 0) return publisher_;
+  Publisher*& p = spacecraft_publishers_[spacecraft];
+  if (!p) {
+    PublisherQos pq = PUBLISHER_QOS_DEFAULT;
+    pq.partition().push_back(SpacecraftPartition(options_.run_id, spacecraft).c_str());
+    p = participant_->create_publisher(pq);
+    if (!p) throw std::runtime_error("cannot create the DDS publisher of spacecraft " + std::to_string(spacecraft));
+  }
+  return p;
+}
+
+Subscriber* DdsBus::SubscriberFor(uint16_t spacecraft) {
+  if (!options_.fleet || spacecraft == 0) return subscriber_;
+  Subscriber*& s = spacecraft_subscribers_[spacecraft];
+  if (!s) {
+    SubscriberQos sq = SUBSCRIBER_QOS_DEFAULT;
+    sq.partition().push_back(SpacecraftPartition(options_.run_id, spacecraft).c_str());
+    s = participant_->create_subscriber(sq);
+    if (!s) throw std::runtime_error("cannot create the DDS subscriber of spacecraft " + std::to_string(spacecraft));
+  }
+  return s;
+}
+
+std::unique_ptr<BusWriter> DdsBus::CreateWriter(const std::string& topic, const TypeOps& type, QosKind qos,
+                                                uint16_t spacecraft) {
   Topic* t = GetTopic(topic, type);
-  DataWriter* w = publisher_->create_datawriter(t, WriterQos(qos, options_.paced), nullptr, StatusMask::none());
+  Publisher* pub = PublisherFor(spacecraft);
+  DataWriter* w = pub->create_datawriter(t, WriterQos(qos, options_.paced), nullptr, StatusMask::none());
   if (!w) throw std::runtime_error("cannot create DDS writer on " + topic + Refusal("write"));
-  if (!tap_) return std::make_unique<DdsWriter>(publisher_, w);
-  return std::make_unique<DdsWriter>(publisher_, w, tap_.get(), tap_->AddTopic(topic, type.type_name, qos));
+  if (!tap_) return std::make_unique<DdsWriter>(pub, w);
+  return std::make_unique<DdsWriter>(pub, w, tap_.get(), tap_->AddTopic(topic, type.type_name, qos));
 }
 
 std::unique_ptr<BusReader> DdsBus::CreateReader(const std::string& topic, const TypeOps& type, QosKind qos,
-                                                SampleSink* sink) {
+                                                SampleSink* sink, uint16_t spacecraft) {
   Topic* t = GetTopic(topic, type);
   DataReaderQos rq = ReaderQos(qos, options_.paced);
   if (options_.best_effort_readers && qos != QosKind::kState) {
@@ -569,9 +613,10 @@ std::unique_ptr<BusReader> DdsBus::CreateReader(const std::string& topic, const 
   auto reader = std::make_unique<DdsReader>(*this, type, sink, rq.reliability().kind == BEST_EFFORT_RELIABILITY_QOS);
   // (Raw readers ask for no inline QoS: a keyed raw sample's instance comes from its key field, RawTopicType::
   // getKey, and other vendors' writers ignore a reader that expects inline QoS.)
-  DataReader* r = subscriber_->create_datareader(t, rq, reader.get(), StatusMask::data_available());
+  Subscriber* sub = SubscriberFor(spacecraft);
+  DataReader* r = sub->create_datareader(t, rq, reader.get(), StatusMask::data_available());
   if (!r) throw std::runtime_error("cannot create DDS reader on " + topic + Refusal("read"));
-  reader->Attach(subscriber_, r);
+  reader->Attach(sub, r);
   return reader;
 }
 

@@ -61,7 +61,7 @@ bool Host::NeedsDonesOf(const std::string& reader_process, const std::string& wr
       auto it = producers_.find(topic);
       if (it == producers_.end()) continue;
       for (int p : it->second) {
-        if (entries_[p].process == writer_process && !EveryStep(p, topic)) return true;
+        if (entries_[p].process == writer_process && !EveryStep(p, topic) && Feeds(p, c.order)) return true;
       }
     }
   }
@@ -86,6 +86,12 @@ bool Host::WaitBegin(uint64_t k, msg::StepBegin& out) {
   }
 }
 
+// Whether producer p's samples can be consumer c's: not when both are nodes of two different spacecraft.
+bool Host::Feeds(int p, int c) const {
+  const uint16_t a = entries_[p].spacecraft, b = entries_[c].spacecraft;
+  return a == 0 || b == 0 || a == b;
+}
+
 int64_t Host::RequiredStep(int p, int c, uint64_t k) const {
   const DoneState& st = done_sink_->states.at(entries_[p].name);
   if (st.lost) return -1;
@@ -101,6 +107,7 @@ bool Host::InputsComplete(const Entry& e, uint64_t k, std::string* missing) cons
     auto it = producers_.find(in->topic());
     if (it == producers_.end()) continue;
     for (int p : it->second) {
+      if (!Feeds(p, e.order)) continue;   // another spacecraft's
       const int64_t j = RequiredStep(p, e.order, k);
       if (j < 0) continue;
       const DoneState& st = done_sink_->states.at(entries_[p].name);
@@ -242,6 +249,14 @@ int Host::Run() {
   for (auto& e : entries_) {
     if (!e.local) continue;
     try {
+      // A fleet's spacecraft node writes its files in the spacecraft's own folder (DIR/<spacecraft>/).
+      init.out_dir = options_.out_dir;
+      if (!init.out_dir.empty() && !e.spacecraft_name.empty()) {
+        init.out_dir += "/" + e.spacecraft_name;
+        std::error_code ec;
+        fs::create_directories(init.out_dir, ec);
+        if (ec) throw IoError(ec.value(), init.out_dir);
+      }
       e.node->Initialize(init);
     } catch (const std::exception& ex) {
       abort_reason_ = "node '" + e.name + "' failed to initialize: " + ex.what();

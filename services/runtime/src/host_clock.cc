@@ -56,7 +56,7 @@ void Host::PublishDone(const std::string& node, uint64_t k, int64_t t_ns, int64_
   d.detail(detail.substr(0, 255));
   if (e) d.written(OutputCounts(*e->node));
   const Entry* owner = e ? e : &entries_[IndexOf(node)];
-  done_writers_.at(e ? owner->process : clock_process_)->Write(&d);
+  done_writers_.at({e ? owner->process : clock_process_, owner->spacecraft})->Write(&d);
 }
 
 void Host::WriteProgress(int64_t t_ns, uint64_t k, bool force) {
@@ -114,6 +114,7 @@ int Host::ClockFinishStep(const msg::StepBegin& sb) {
         bool waits_on_missing = false;
         for (const auto& topic : entries_[m].input_topics) {
           for (int p : producers_[topic]) {
+            if (!Feeds(p, m)) continue;
             if (std::find(missing.begin(), missing.end(), p) != missing.end() && RequiredStep(p, m, k) >= 0 &&
                 RequiredStep(p, m, k) == static_cast<int64_t>(k)) {
               waits_on_missing = true;

@@ -44,6 +44,8 @@ struct Host::Entry {
   LossPolicy on_loss = LossPolicy::kHalt;
   bool local = false;
   bool external = false;         // run by a program satsim did not start (docs/hardware.md)
+  uint16_t spacecraft = 0;       // a fleet's spacecraft node: its id (it reads only that spacecraft's); 0: any
+  std::string spacecraft_name;   // ("" unless a fleet's spacecraft node)
   int64_t own_next_ns = 0;       // (local nodes) the next time the node asked for at its last step
   Node* node = nullptr;          // (local nodes only)
   NodeDeclaration declaration;   // its ports as wired, every_step: known for every node

@@ -43,6 +43,8 @@ void Host::Setup(std::vector<NodeDeclaration> declarations, std::vector<std::uni
     e.lookahead = spec->lookahead;
     e.on_loss = spec->on_loss;
     e.external = spec->external;
+    e.spacecraft = spec->spacecraft.empty() ? 0 : spec->spacecraft_id;
+    e.spacecraft_name = spec->spacecraft;
     auto b = built.find(e.name);
     e.local = b != built.end();
     e.node = e.local ? b->second : nullptr;
@@ -60,6 +62,7 @@ void Host::Setup(std::vector<NodeDeclaration> declarations, std::vector<std::uni
       if (port.direction == PortDecl::kIn) {
         e.input_topics.push_back(port.topic);
         consumer_processes_[port.topic].insert(e.process);
+        consumer_readers_[port.topic].insert({e.process, e.spacecraft});
       } else {
         producers_[port.topic].push_back(e.order);
         if (port.rate == OutputRate::kEveryStep) every_step_.insert({e.order, port.topic});
@@ -108,35 +111,65 @@ void Host::CreateEndpoints() {
                                          recorder_ready_sink_.get()),
                         options_.recorders, topics::kRecorderReady});
   }
+  // A fleet (docs/scenario.md): a process writes its StepDones with one writer per spacecraft its nodes belong to
+  // (0: its shared nodes), and a process whose nodes are all of one spacecraft reads only that spacecraft's
+  // StepDones (and the shared ones): the flight software of sat3 does not hear the sensors of the seven others.
+  // The clock process writes for every spacecraft (it declares any node lost). One spacecraft: one writer each.
+  const auto feeds = [](uint16_t writer, uint16_t reader) { return writer == 0 || reader == 0 || writer == reader; };
+  std::map<std::string, std::set<uint16_t>> scopes_of;   // process -> the spacecraft of its nodes
+  std::set<uint16_t> all_scopes;
+  for (const auto& e : entries_) {
+    scopes_of[e.process].insert(e.spacecraft);
+    all_scopes.insert(e.spacecraft);
+  }
+  const auto writer_scopes = [&](const std::string& process) {
+    return process == clock_process_ ? all_scopes : scopes_of[process];
+  };
+  const auto reader_scope = [&](const std::set<std::string>& readers) {
+    std::set<uint16_t> s;
+    for (const auto& p : readers) s.insert(scopes_of[p].begin(), scopes_of[p].end());
+    return s.size() == 1 ? *s.begin() : uint16_t{0};
+  };
   std::set<std::string> done_topics_read;
+  const uint16_t my_scope = is_clock_ ? uint16_t{0} : reader_scope(local_processes);   // (the clock hears everyone)
   for (const auto& mine : local_processes) {
-    int readers = 0;
-    for (const auto& other : processes) readers += NeedsDonesOf(other, mine) ? 1 : 0;
-    auto w = bus_.CreateWriter(DoneTopic(mine), MessageTraits<msg::StepDone>::Ops(), QosKind::kClock);
-    done_writers_[mine] = w.get();
-    expected_writers_.push_back({std::move(w), readers, DoneTopic(mine)});
+    for (uint16_t scope : writer_scopes(mine)) {
+      int readers = 0;
+      for (const auto& other : processes) readers += NeedsDonesOf(other, mine) && feeds(scope, reader_scope({other}));
+      auto w = bus_.CreateWriter(DoneTopic(mine), MessageTraits<msg::StepDone>::Ops(), QosKind::kClock, scope);
+      done_writers_[{mine, scope}] = w.get();
+      expected_writers_.push_back({std::move(w), readers, DoneTopic(mine)});
+    }
     for (const auto& other : processes) {
       if (!NeedsDonesOf(mine, other) || !done_topics_read.insert(other).second) continue;
+      int writers = 0;
+      for (uint16_t scope : writer_scopes(other)) writers += feeds(scope, my_scope);
       readers_.push_back({bus_.CreateReader(DoneTopic(other), MessageTraits<msg::StepDone>::Ops(), QosKind::kClock,
-                                           done_sink_.get()),
-                          1, DoneTopic(other)});
+                                           done_sink_.get(), my_scope),
+                          writers, DoneTopic(other)});
     }
   }
-  std::map<std::string, FanOut*> fan_by_topic;
+  // Data topics: one writer per node output; one reader per (topic, spacecraft) in a process (a fleet's
+  // spacecraft reader meets only its spacecraft's writers and the shared ones; a shared reader, 0, meets all).
+  std::map<std::pair<std::string, uint16_t>, FanOut*> fan_by_topic;
   for (auto& e : entries_) {
     if (!e.local) continue;
     for (const auto& out : e.node->outputs()) {
-      auto w = bus_.CreateWriter(out->topic(), out->ops(), out->qos());
+      auto w = bus_.CreateWriter(out->topic(), out->ops(), out->qos(), e.spacecraft);
       out->Attach(w.get());
-      expected_writers_.push_back({std::move(w), static_cast<int>(consumer_processes_[out->topic()].size()), out->topic()});
+      int readers = 0;
+      for (const auto& [process, spacecraft] : consumer_readers_[out->topic()]) readers += feeds(e.spacecraft, spacecraft);
+      expected_writers_.push_back({std::move(w), readers, out->topic()});
     }
     for (const auto& in : e.node->inputs()) {
-      FanOut*& fan = fan_by_topic[in->topic()];
+      FanOut*& fan = fan_by_topic[{in->topic(), e.spacecraft}];
       if (!fan) {
         fanouts_.push_back(std::make_unique<FanOut>(*this, in->topic()));
         fan = fanouts_.back().get();
-        auto r = bus_.CreateReader(in->topic(), in->ops(), in->qos(), fan);
-        readers_.push_back({std::move(r), static_cast<int>(producers_[in->topic()].size()), in->topic()});
+        auto r = bus_.CreateReader(in->topic(), in->ops(), in->qos(), fan, e.spacecraft);
+        int writers = 0;
+        for (int p : producers_[in->topic()]) writers += feeds(entries_[p].spacecraft, e.spacecraft);
+        readers_.push_back({std::move(r), writers, in->topic()});
       }
       fan->inputs.push_back(in.get());
     }

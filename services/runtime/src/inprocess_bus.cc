@@ -42,12 +42,12 @@ InProcessBus::Channel& InProcessBus::Open(const std::string& topic, const TypeOp
   return ch;
 }
 
-std::unique_ptr<BusWriter> InProcessBus::CreateWriter(const std::string& topic, const TypeOps& type, QosKind) {
+std::unique_ptr<BusWriter> InProcessBus::CreateWriter(const std::string& topic, const TypeOps& type, QosKind, uint16_t) {
   return std::make_unique<InProcessWriter>(*this, Open(topic, type));
 }
 
 std::unique_ptr<BusReader> InProcessBus::CreateReader(const std::string& topic, const TypeOps& type, QosKind,
-                                                      SampleSink* sink) {
+                                                      SampleSink* sink, uint16_t) {
   return std::make_unique<InProcessReader>(Open(topic, type), sink);
 }
 

@@ -21,6 +21,7 @@ RawHeaderView ReadRawHeader(const uint8_t* cdr, size_t size) {
     }
     return v;
   };
+  h.spacecraft_id = static_cast<uint16_t>(u(0, 2));
   h.sim_time_ns = static_cast<int64_t>(u(8, 8));
   h.step = u(16, 8);
   const uint32_t len = static_cast<uint32_t>(u(24, 4));
@@ -39,6 +40,7 @@ SampleHeader RawHeader(const RawSample& s) {
   h.step = v.step;
   h.source_node = std::string(v.source_node);
   h.instance_id = v.instance_id;
+  h.spacecraft_id = v.spacecraft_id;
   return h;
 }
 

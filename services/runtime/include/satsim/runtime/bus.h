@@ -18,6 +18,7 @@ struct SampleHeader {
   uint64_t step = 0;
   std::string source_node;
   uint16_t instance_id = 1;   // which unit of its kind the writing node is (NodeSpec's `instance`)
+  uint16_t spacecraft_id = 0;  // the sample's key (read from a sample; stamp takes the id separately)
 };
 
 // No middleware type here: the DDS adapter finds a type's DDS type support from type_name and raw
@@ -115,9 +116,12 @@ class BusReader {
 class Bus {
  public:
   virtual ~Bus() = default;
-  virtual std::unique_ptr<BusWriter> CreateWriter(const std::string& topic, const TypeOps& type, QosKind qos) = 0;
+  // `spacecraft`: a fleet's spacecraft endpoint (docs/scenario.md, "Several spacecraft"): it meets only that
+  // spacecraft's and the shared (0) endpoints; 0: shared, it meets every endpoint of the topic.
+  virtual std::unique_ptr<BusWriter> CreateWriter(const std::string& topic, const TypeOps& type, QosKind qos,
+                                                  uint16_t spacecraft = 0) = 0;
   virtual std::unique_ptr<BusReader> CreateReader(const std::string& topic, const TypeOps& type, QosKind qos,
-                                                  SampleSink* sink) = 0;
+                                                  SampleSink* sink, uint16_t spacecraft = 0) = 0;
   virtual bool distributed() const = 0;
   // Whether a recording tap copies what this bus's writers write (DdsOptions::tap_process): the recorder
   // then reads the tap, not the writers' topics.

@@ -53,6 +53,10 @@ struct DdsOptions {
   // The identity folder when neither identity_dir nor $SATSIM_IDENTITY names one: a scenario process's
   // dds.security_dir/<role> (empty: unsecured).
   std::string default_identity_dir;
+  // A fleet's run (docs/scenario.md, "Several spacecraft"): a spacecraft's endpoints are in the partition
+  // "<run partition>/sc<id>" only, the shared ones in "<run partition>" and "<run partition>/sc*", so that a
+  // spacecraft's readers never even match another spacecraft's writers (no sample of theirs is sent to them).
+  bool fleet = false;
 };
 
 // The profile file in force: $SATSIM_DDS_PROFILE, else the one installed beside the binaries,
@@ -63,9 +67,10 @@ class DdsBus final : public Bus {
  public:
   explicit DdsBus(const DdsOptions& options);
   ~DdsBus() override;
-  std::unique_ptr<BusWriter> CreateWriter(const std::string& topic, const TypeOps& type, QosKind qos) override;
+  std::unique_ptr<BusWriter> CreateWriter(const std::string& topic, const TypeOps& type, QosKind qos,
+                                          uint16_t spacecraft = 0) override;
   std::unique_ptr<BusReader> CreateReader(const std::string& topic, const TypeOps& type, QosKind qos,
-                                          SampleSink* sink) override;
+                                          SampleSink* sink, uint16_t spacecraft = 0) override;
   bool distributed() const override { return true; }
   bool tapped() const override { return tap_ != nullptr; }
   // Writes what the tap still holds as its final batch and waits (at most timeout_s) until the recorder
@@ -90,8 +95,13 @@ class DdsBus final : public Bus {
   DdsOptions options_;
   std::string identity_;
   eprosima::fastdds::dds::DomainParticipant* participant_ = nullptr;
-  eprosima::fastdds::dds::Publisher* publisher_ = nullptr;
+  eprosima::fastdds::dds::Publisher* publisher_ = nullptr;     // shared endpoints
   eprosima::fastdds::dds::Subscriber* subscriber_ = nullptr;
+  // (A fleet: one publisher and one subscriber per spacecraft, made when first needed.)
+  eprosima::fastdds::dds::Publisher* PublisherFor(uint16_t spacecraft);
+  eprosima::fastdds::dds::Subscriber* SubscriberFor(uint16_t spacecraft);
+  std::map<uint16_t, eprosima::fastdds::dds::Publisher*> spacecraft_publishers_;
+  std::map<uint16_t, eprosima::fastdds::dds::Subscriber*> spacecraft_subscribers_;
   std::map<std::string, eprosima::fastdds::dds::Topic*> topics_;
   std::unique_ptr<Tap> tap_;
   std::unique_ptr<Watcher> watcher_;

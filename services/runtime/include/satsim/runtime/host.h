@@ -137,6 +137,8 @@ class Host {
   std::vector<Entry> entries_;
   std::map<std::string, int> index_;
   std::map<std::string, std::vector<int>> producers_;    // topic -> producer node indices
+  bool Feeds(int producer, int consumer) const;          // (not two different spacecraft's nodes)
+  std::map<std::string, std::set<std::pair<std::string, uint16_t>>> consumer_readers_;   // topic -> (process, spacecraft)
   std::map<std::string, std::set<std::string>> consumer_processes_;
   std::set<std::pair<int, std::string>> every_step_;      // (producer, topic) declared one sample per step
   bool is_clock_ = false;
@@ -151,7 +153,7 @@ class Host {
   std::vector<WriterSlot> expected_writers_;   // each writer with the readers it must match
   std::vector<ReaderSlot> readers_;            // each reader with the writers it must match
   BusWriter* begin_writer_ = nullptr;
-  std::map<std::string, BusWriter*> done_writers_;   // process -> its StepDone writer
+  std::map<std::pair<std::string, uint16_t>, BusWriter*> done_writers_;   // (process, spacecraft) -> StepDone writer
   std::string clock_name_, clock_process_;
   std::map<std::string, NodeReport> reports_;
   uint64_t steps_ = 0;

@@ -11,9 +11,11 @@ namespace satsim::runtime {
 
 class InProcessBus final : public Bus {
  public:
-  std::unique_ptr<BusWriter> CreateWriter(const std::string& topic, const TypeOps& type, QosKind qos) override;
+  // (`spacecraft` is ignored: in one process every input filters by its own spacecraft, InputBase.)
+  std::unique_ptr<BusWriter> CreateWriter(const std::string& topic, const TypeOps& type, QosKind qos,
+                                          uint16_t spacecraft = 0) override;
   std::unique_ptr<BusReader> CreateReader(const std::string& topic, const TypeOps& type, QosKind qos,
-                                          SampleSink* sink) override;
+                                          SampleSink* sink, uint16_t spacecraft = 0) override;
   bool distributed() const override { return false; }
 
  private:

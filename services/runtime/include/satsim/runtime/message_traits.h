@@ -30,7 +30,8 @@ bool FromCdr(const uint8_t* cdr, size_t size, void* sample);
           [](void* p) { delete static_cast<::satsim::msg::T*>(p); },                              \
           [](const void* p) {                                                                     \
             const auto& h = static_cast<const ::satsim::msg::T*>(p)->header();                   \
-            return SampleHeader{h.sim_time_ns(), h.step(), h.source_node().to_string(), h.instance_id()}; \
+            return SampleHeader{h.sim_time_ns(), h.step(), h.source_node().to_string(), h.instance_id(), \
+                                static_cast<const ::satsim::msg::T*>(p)->spacecraft_id()};                 \
           },                                                                                      \
           &MessageTraits<::satsim::msg::T>::RawOps, false,                                        \
           [](void* p, uint16_t id, const SampleHeader& h) {                                       \

@@ -69,6 +69,15 @@ class InputBase : public SampleSink {
   // inputs whose arrival time is an operator's act, not part of the deterministic loop.
   bool external() const { return external_; }
   void AcceptExternal() { external_ = true; }
+  // Several spacecraft (docs/scenario.md): a spacecraft's node reads only its own spacecraft's instances; the
+  // others' samples are counted as received (the step protocol counts what each producer wrote) and dropped.
+  // 0: every instance (a single spacecraft's nodes, a fleet's shared nodes).
+  uint16_t spacecraft_filter() const { return spacecraft_filter_; }
+  void ReadOnlySpacecraft(uint16_t id) { spacecraft_filter_ = id; }
+  uint64_t other_spacecraft_samples() const {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return other_spacecraft_;
+  }
 
   // Host side. The eligibility predicate gets (source node, step) and answers kDeliver, kKeep
   // (not yet: stays pending) or kDrop (e.g. a sample from a node the scenario does not know).
@@ -84,6 +93,12 @@ class InputBase : public SampleSink {
 
  protected:
   void CountReceived(const std::string& source) { ++received_[source]; }
+  // (Caller holds mutex_.) Whether a sample of that key is this input's; counts the others.
+  bool OwnSpacecraft(uint16_t id) {
+    if (spacecraft_filter_ == 0 || id == spacecraft_filter_) return true;
+    ++other_spacecraft_;
+    return false;
+  }
   mutable std::mutex mutex_;
 
  private:
@@ -91,6 +106,8 @@ class InputBase : public SampleSink {
   const TypeOps& ops_;
   QosKind qos_;
   bool external_ = false;
+  uint16_t spacecraft_filter_ = 0;
+  uint64_t other_spacecraft_ = 0;
   std::map<std::string, uint64_t> received_;
 };
 
@@ -108,8 +125,8 @@ class Input final : public InputBase {
   void OnSample(const void* sample) override {
     const T& s = *static_cast<const T*>(sample);
     std::lock_guard<std::mutex> lock(mutex_);
-    pending_.push_back(s);
     CountReceived(s.header().source_node().to_string());
+    if (OwnSpacecraft(s.spacecraft_id())) pending_.push_back(s);
   }
 
   void Release(const Eligible& eligible, const Order& order) override {
@@ -195,7 +212,8 @@ class AnyOutput final : public OutputBase {
  public:
   AnyOutput(const Node& owner, std::string port, std::string topic, const TypeOps& ops, QosKind qos)
       : OutputBase(std::move(port), std::move(topic), ops, qos, OutputRate::kAsWritten), owner_(owner) {}
-  // `sample` is of this output's type; stamped like Output<T>::Write, then written.
+  // `sample` is of this output's type; stamped like Output<T>::Write but keeping its own spacecraft id (a
+  // replay of a fleet's recording writes each spacecraft's samples as they were), then written.
   void Write(void* sample);
 
  private:
@@ -337,7 +355,7 @@ void Output<T>::Write(T sample) {
 }
 
 inline void AnyOutput::Write(void* sample) {
-  ops().stamp(sample, owner_.spacecraft_id(), {owner_.context().t_ns, owner_.context().step, owner_.name(), owner_.instance_id()});
+  ops().stamp(sample, ops().header(sample).spacecraft_id, {owner_.context().t_ns, owner_.context().step, owner_.name(), owner_.instance_id()});
   WriteRaw(sample);
 }
 

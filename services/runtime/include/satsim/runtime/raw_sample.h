@@ -25,6 +25,7 @@ struct RawHeaderView {
   uint64_t step = 0;
   std::string_view source_node;
   uint16_t instance_id = 0;   // 0 when the bytes end before it
+  uint16_t spacecraft_id = 0;   // the key (0 when the bytes are too short)
 };
 RawHeaderView ReadRawHeader(const uint8_t* cdr, size_t size);
 

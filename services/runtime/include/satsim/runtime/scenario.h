@@ -22,6 +22,12 @@ struct NodeSpec {
   // Run by someone else (a driver for a real unit, another vendor's DDS program: docs/hardware.md): satsim
   // does not start its process, waits for it to join the run, and treats it as any other node.
   bool external = false;
+  // Several spacecraft (the scenario's `spacecraft:` list, docs/scenario.md): the spacecraft this node belongs
+  // to ("" for a node of a single-spacecraft scenario, and for the fleet's shared nodes). A node of a spacecraft
+  // reads only its own spacecraft's instances of every topic.
+  std::string spacecraft;
+  uint16_t spacecraft_id = 1;   // the id its samples carry (a fleet's shared nodes: 0)
+  std::string path = "nodes";   // where its mapping is, for messages: "nodes.fsw", "spacecraft.sat2.nodes.fsw"
   YAML::Node config;     // the whole node mapping; the node's factory reads its own fields
 
   NodeSpec() = default;
@@ -37,6 +43,9 @@ struct NodeSpec {
     on_loss = o.on_loss;
     instance = o.instance;
     external = o.external;
+    spacecraft = o.spacecraft;
+    spacecraft_id = o.spacecraft_id;
+    path = o.path;
     config.reset(o.config);
     return *this;
   }
@@ -52,13 +61,20 @@ struct DdsSettings {
   std::string security_dir;
 };
 
+// One spacecraft of a fleet (the scenario's `spacecraft:` list).
+struct SpacecraftSpec {
+  std::string name;   // [a-z0-9_-], at most 12 characters: its nodes are named "<name>_<node>"
+  uint16_t id = 1;    // 1..65535, the key every sample of its nodes carries
+};
+
 struct Scenario {
   std::string file;
   std::string name;
   std::string description;
   std::string epoch_utc;
   int64_t duration_ns = 0;
-  uint16_t spacecraft_id = 1;
+  uint16_t spacecraft_id = 1;   // (a single-spacecraft scenario's; a fleet's are in `spacecraft`)
+  std::vector<SpacecraftSpec> spacecraft;   // several spacecraft: in order; empty for a single spacecraft
   TimeMode mode = TimeMode::kLockstep;
   double pace = 1.0;             // paced mode: sim seconds per wall second
   double paced_step_s = 1.0;     // paced mode: the clock's step
@@ -66,12 +82,19 @@ struct Scenario {
   double external_wait_s = 120.0;   // how long start-up waits for the external nodes' processes to join
   DdsSettings dds;
   std::vector<NodeSpec> nodes;   // in execution order
-  std::vector<std::string> plots;   // gnuplot scripts (absolute paths) the launcher runs after the run
+  // gnuplot scripts (absolute paths) the launcher runs after the run, with gnuplot's `dir` the run's folder (a
+  // fleet: each spacecraft's folder DIR/<spacecraft>, once per spacecraft).
+  std::vector<std::string> plots;
+  // A fleet's figures of all spacecraft: run once with `dir` = DIR and `spacecraft` = "sat1 sat2 ...".
+  std::vector<std::string> fleet_plots;
   YAML::Node root;
 
   const NodeSpec* FindNode(const std::string& name) const;
-  // The node that owns time: the plant (exactly one per scenario), or the first node when it is a
-  // 'replay' of a recording standing in for the plant.
+  bool fleet() const { return !spacecraft.empty(); }
+  // The spacecraft of that name (nullptr if none).
+  const SpacecraftSpec* FindSpacecraft(const std::string& name) const;
+  // The node that owns time: the plant (exactly one per scenario; in a fleet, the first spacecraft's), or
+  // the first node when it is a 'replay' of a recording standing in for the plant.
   const NodeSpec& ClockNode() const;
   std::vector<std::string> Processes() const;   // in order of first appearance
   // Whether a process hosts external nodes (all of its nodes are then external; LoadScenario checks it).
