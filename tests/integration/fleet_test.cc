@@ -69,7 +69,9 @@ TEST(FleetReference, Sat1OfTheFleetIsSafeModeSsoAndEverySpacecraftHasItsFigures)
       EXPECT_TRUE(m.contains(k)) << k;
     }
     EXPECT_EQ(m.size(), sso["metrics"].size());
-    if (std::string(c) != "sat1") EXPECT_FALSE(ReadFile(dir + "/fleet/" + c + "/truth.csv") == sso_truth);
+    if (std::string(c) != "sat1") {
+      EXPECT_FALSE(ReadFile(dir + "/fleet/" + c + "/truth.csv") == sso_truth);
+    }
     // From any of these starts the safe mode settles: the panels turn and phi_sp stays bounded afterwards.
     EXPECT_LE(m["stage1_end_orbit"].get<int>(), 6);
     EXPECT_GE(m["panel_turn_orbit"].get<int>(), 7);

@@ -127,11 +127,14 @@ void Host::CreateEndpoints() {
   };
   const auto reader_scope = [&](const std::set<std::string>& readers) {
     std::set<uint16_t> s;
-    for (const auto& p : readers) s.insert(scopes_of[p].begin(), scopes_of[p].end());
+    for (const auto& p : readers) {
+      if (p == clock_process_) return uint16_t{0};   // (the clock hears everyone)
+      s.insert(scopes_of[p].begin(), scopes_of[p].end());
+    }
     return s.size() == 1 ? *s.begin() : uint16_t{0};
   };
   std::set<std::string> done_topics_read;
-  const uint16_t my_scope = is_clock_ ? uint16_t{0} : reader_scope(local_processes);   // (the clock hears everyone)
+  const uint16_t my_scope = reader_scope(local_processes);
   for (const auto& mine : local_processes) {
     for (uint16_t scope : writer_scopes(mine)) {
       int readers = 0;
