@@ -52,6 +52,18 @@ namespace fs = std::filesystem;
 
 namespace {
 
+// A fleet (docs/scenario.md, "Several spacecraft"): the ground commands plan and command one spacecraft, the
+// scenario's; which one of a fleet is not chosen yet (issue 21's ground station): refused, never sat1 by default.
+runtime::Scenario LoadSingleSpacecraft(const std::string& path) {
+  runtime::Scenario sc = runtime::LoadScenario(path);
+  if (sc.fleet()) {
+    throw runtime::ScenarioError(path + ": a fleet of " + std::to_string(sc.spacecraft.size()) +
+                                 " spacecraft; satsim-ground plans and commands a single-spacecraft scenario only "
+                                 "(a fleet's ground station is not built yet)");
+  }
+  return sc;
+}
+
 // A folder for outputs, or an error naming it (a failed create is not a crash later).
 void CreateFolder(const std::string& dir) {
   std::error_code ec;
@@ -63,7 +75,7 @@ void CreateFolder(const std::string& dir) {
 using constants::kDeg;
 
 int Allowed(const std::string& scenario_path, const std::string& out, const ground::AllowedSeriesOptions& opt) {
-  const runtime::Scenario sc = runtime::LoadScenario(scenario_path);
+  const runtime::Scenario sc = LoadSingleSpacecraft(scenario_path);
   const runtime::NodeSpec& plant_spec = sc.ClockNode();
   if (plant_spec.kind != "plant") throw std::runtime_error(sc.file + ": the scenario has no plant (its orbit is needed)");
   const runtime::ConfigReader plant = nodes::NodeConfig(plant_spec, sc);
@@ -113,7 +125,7 @@ struct OrbitOfScenario {
 };
 OrbitOfScenario LoadOrbit(const std::string& scenario_path) {
   OrbitOfScenario o;
-  o.sc = runtime::LoadScenario(scenario_path);
+  o.sc = LoadSingleSpacecraft(scenario_path);
   const runtime::NodeSpec& plant_spec = o.sc.ClockNode();
   if (plant_spec.kind != "plant") throw std::runtime_error(o.sc.file + ": the scenario has no plant (its orbit is needed)");
   const runtime::ConfigReader plant = nodes::NodeConfig(plant_spec, o.sc);
@@ -214,7 +226,7 @@ struct Overrides {
     app->add_option("--isp-s", isp, "specific impulse");
   }
   nodes::MaintenanceSetup Apply(const std::string& scenario_path) const {
-    nodes::MaintenanceSetup m = nodes::ReadMaintenanceSetup(runtime::LoadScenario(scenario_path));
+    nodes::MaintenanceSetup m = nodes::ReadMaintenanceSetup(LoadSingleSpacecraft(scenario_path));
     auto set = [](double v, double& to) {
       if (!std::isnan(v)) to = v;
     };
@@ -289,7 +301,7 @@ int Uplink(const std::string& plan_path, std::string scenario_path, bool wait_ex
   const ground::PlanFile plan = ground::ReadPlan(text, plan_path);
   if (scenario_path.empty()) scenario_path = plan.scenario_file;
   if (scenario_path.empty()) throw std::runtime_error(plan_path + " names no scenario_file: give --scenario");
-  const runtime::Scenario sc = runtime::LoadScenario(scenario_path);
+  const runtime::Scenario sc = LoadSingleSpacecraft(scenario_path);
   std::vector<msg::Telecommand> tcs;
   for (const auto& f : plan.telecommands) {
     msg::Telecommand tc;
