@@ -459,45 +459,53 @@ DdsBus::DdsBus(const DdsOptions& given) : options_(WithEnvironment(given)) {
                                                 : " with the identity " + identity_ + " of " + options.identity_dir +
                                                       ": Fast DDS's security plugins refused it (its log says why)"));
   }
-  {
-    std::array<uint8_t, 12> own;
-    const auto& g = participant_->guid().guidPrefix.value;
-    std::copy(g, g + 12, own.begin());
-    ParticipantClaim c;
-    c.name = options.participant_name;
-    c.satsim = true;
-    c.run_id = options.run_id;
-    c.process = options.process;
-    c.scenario = options.scenario;
-    c.identity = identity_;
-    watcher_->SetOwn(own, c);
-  }
-  // The run's partition: endpoints of other runs (or of no run) never match ours.
-  PublisherQos pq = PUBLISHER_QOS_DEFAULT;
-  SubscriberQos sq = SUBSCRIBER_QOS_DEFAULT;
-  if (!options.run_id.empty()) {
-    pq.partition().push_back(RunPartition(options.run_id).c_str());
-    sq.partition().push_back(RunPartition(options.run_id).c_str());
-  }
-  if (options.fleet) {   // (shared endpoints meet every spacecraft's: the wildcard)
-    const std::string all = (options.run_id.empty() ? std::string() : RunPartition(options.run_id) + "/") + "sc*";
-    if (options.run_id.empty()) {
-      pq.partition().push_back("");
-      sq.partition().push_back("");
+  // From here on a failure (an endpoint Fast DDS refuses) must take the participant down before the exception
+  // leaves: the destructor does not run for a half-made bus, and the participant's discovery thread would call
+  // the freed listener (a fleet's process once died with SIGSEGV instead of its error message).
+  try {
+    {
+      std::array<uint8_t, 12> own;
+      const auto& g = participant_->guid().guidPrefix.value;
+      std::copy(g, g + 12, own.begin());
+      ParticipantClaim c;
+      c.name = options.participant_name;
+      c.satsim = true;
+      c.run_id = options.run_id;
+      c.process = options.process;
+      c.scenario = options.scenario;
+      c.identity = identity_;
+      watcher_->SetOwn(own, c);
     }
-    pq.partition().push_back(all.c_str());
-    sq.partition().push_back(all.c_str());
-  }
-  publisher_ = participant_->create_publisher(pq);
-  subscriber_ = participant_->create_subscriber(sq);
-  if (!publisher_ || !subscriber_) throw std::runtime_error("cannot create the DDS publisher/subscriber of run " + options.run_id);
-  spdlog::debug("DDS participant '{}' on domain {} ({} discovery{})", options.participant_name, options.domain_id,
-                options.discovery, identity_.empty() ? "" : ", secured as " + identity_);
-  if (!options.tap_process.empty()) {
-    // Reliable, kept until acknowledged: the recorder reads every batch (and the loop never waits for it).
-    auto w = CreateWriter(std::string(topics::kRecordTap) + "/" + options.tap_process,
-                          MessageTraits<msg::TapBatch>::Ops(), QosKind::kCommand);
-    tap_ = std::make_unique<Tap>(std::move(w), options.tap_process, options.tap_period_s);
+    // The run's partition: endpoints of other runs (or of no run) never match ours.
+    PublisherQos pq = PUBLISHER_QOS_DEFAULT;
+    SubscriberQos sq = SUBSCRIBER_QOS_DEFAULT;
+    if (!options.run_id.empty()) {
+      pq.partition().push_back(RunPartition(options.run_id).c_str());
+      sq.partition().push_back(RunPartition(options.run_id).c_str());
+    }
+    if (options.fleet) {   // (shared endpoints meet every spacecraft's: the wildcard)
+      const std::string all = (options.run_id.empty() ? std::string() : RunPartition(options.run_id) + "/") + "sc*";
+      if (options.run_id.empty()) {
+        pq.partition().push_back("");
+        sq.partition().push_back("");
+      }
+      pq.partition().push_back(all.c_str());
+      sq.partition().push_back(all.c_str());
+    }
+    publisher_ = participant_->create_publisher(pq);
+    subscriber_ = participant_->create_subscriber(sq);
+    if (!publisher_ || !subscriber_) throw std::runtime_error("cannot create the DDS publisher/subscriber of run " + options.run_id);
+    spdlog::debug("DDS participant '{}' on domain {} ({} discovery{})", options.participant_name, options.domain_id,
+                  options.discovery, identity_.empty() ? "" : ", secured as " + identity_);
+    if (!options.tap_process.empty()) {
+      // Reliable, kept until acknowledged: the recorder reads every batch (and the loop never waits for it).
+      auto w = CreateWriter(std::string(topics::kRecordTap) + "/" + options.tap_process,
+                            MessageTraits<msg::TapBatch>::Ops(), QosKind::kCommand);
+      tap_ = std::make_unique<Tap>(std::move(w), options.tap_process, options.tap_period_s);
+    }
+  } catch (...) {
+    Teardown();
+    throw;
   }
 }
 
@@ -519,12 +527,15 @@ std::string DdsBus::DescribeWriter(const WriterId& writer) const {
 
 std::vector<ParticipantClaim> DdsBus::Discovered() const { return watcher_->All(); }
 
-DdsBus::~DdsBus() {
+DdsBus::~DdsBus() { Teardown(); }
+
+void DdsBus::Teardown() {
   tap_.reset();
   if (participant_) {
     participant_->set_listener(nullptr);
     participant_->delete_contained_entities();
     DomainParticipantFactory::get_instance()->delete_participant(participant_);
+    participant_ = nullptr;
   }
 }
 

@@ -90,6 +90,7 @@ class DdsBus final : public Bus {
 
  private:
   eprosima::fastdds::dds::Topic* GetTopic(const std::string& name, const TypeOps& type);
+  void Teardown();   // deletes the participant and everything in it (destructor; a constructor that fails)
   // Why a secured writer or reader could not be made, for its error (Fast DDS only logs it).
   std::string Refusal(const char* what) const;
   DdsOptions options_;
