@@ -580,28 +580,31 @@ static std::string SpacecraftPartition(const std::string& run_id, uint16_t space
   return (run_id.empty() ? std::string() : RunPartition(run_id) + "/") + "sc" + std::to_string(spacecraft);
 }
 
+// A fleet spacecraft's publisher or subscriber (made once, in its partition); `make` creates one from its QoS.
+template <class Entity, class Qos, class Make>
+static Entity* InPartition(std::map<uint16_t, Entity*>& made, uint16_t spacecraft, Qos qos, const std::string& partition,
+                           Make make, const char* what) {
+  Entity*& e = made[spacecraft];
+  if (!e) {
+    qos.partition().push_back(partition.c_str());
+    e = make(qos);
+    if (!e) throw std::runtime_error(std::string("cannot create the DDS ") + what + " of spacecraft " + std::to_string(spacecraft));
+  }
+  return e;
+}
+
 Publisher* DdsBus::PublisherFor(uint16_t spacecraft) {
   if (!options_.fleet || spacecraft == 0) return publisher_;
-  Publisher*& p = spacecraft_publishers_[spacecraft];
-  if (!p) {
-    PublisherQos pq = PUBLISHER_QOS_DEFAULT;
-    pq.partition().push_back(SpacecraftPartition(options_.run_id, spacecraft).c_str());
-    p = participant_->create_publisher(pq);
-    if (!p) throw std::runtime_error("cannot create the DDS publisher of spacecraft " + std::to_string(spacecraft));
-  }
-  return p;
+  return InPartition(spacecraft_publishers_, spacecraft, PUBLISHER_QOS_DEFAULT,
+                     SpacecraftPartition(options_.run_id, spacecraft),
+                     [&](const PublisherQos& q) { return participant_->create_publisher(q); }, "publisher");
 }
 
 Subscriber* DdsBus::SubscriberFor(uint16_t spacecraft) {
   if (!options_.fleet || spacecraft == 0) return subscriber_;
-  Subscriber*& s = spacecraft_subscribers_[spacecraft];
-  if (!s) {
-    SubscriberQos sq = SUBSCRIBER_QOS_DEFAULT;
-    sq.partition().push_back(SpacecraftPartition(options_.run_id, spacecraft).c_str());
-    s = participant_->create_subscriber(sq);
-    if (!s) throw std::runtime_error("cannot create the DDS subscriber of spacecraft " + std::to_string(spacecraft));
-  }
-  return s;
+  return InPartition(spacecraft_subscribers_, spacecraft, SUBSCRIBER_QOS_DEFAULT,
+                     SpacecraftPartition(options_.run_id, spacecraft),
+                     [&](const SubscriberQos& q) { return participant_->create_subscriber(q); }, "subscriber");
 }
 
 std::unique_ptr<BusWriter> DdsBus::CreateWriter(const std::string& topic, const TypeOps& type, QosKind qos,
