@@ -73,6 +73,7 @@ add_library(satsim_nodes
   nodes/src/orbit_fsw_node.cc
   nodes/src/ground_station_node.cc
   nodes/src/maintenance_evaluator_node.cc
+  nodes/src/contact_evaluator_node.cc
   nodes/src/security_roles.cc)
 target_include_directories(satsim_nodes PUBLIC nodes/include)
 target_link_libraries(satsim_nodes PUBLIC satsim_runtime satsim_security satsim_plant satsim_devices satsim_fsw satsim_ground satsim_recording)

@@ -22,7 +22,8 @@ if(SATSIM_WITH_DDS)
     integration/wiring_test.cc
     integration/security_test.cc
     integration/interop_test.cc
-    integration/fleet_test.cc)
+    integration/fleet_test.cc
+    integration/constellation_test.cc)
   target_link_libraries(integration_test PRIVATE satsim_recording satsim_idl Eigen3::Eigen yaml-cpp nlohmann_json::nlohmann_json
     GTest::gtest GTest::gtest_main)
   target_compile_definitions(integration_test PRIVATE

@@ -1,5 +1,6 @@
 #include "satsim/astro/ode.h"
 
+#include <cmath>
 #include <cvode/cvode.h>
 #include <nvector/nvector_serial.h>
 #include <sundials/sundials_context.h>
@@ -117,6 +118,27 @@ std::vector<int> OdeSolver::AdvanceUntilRoot(double t_out, double* y_out) {
   std::vector<int> found;
   if (t_out == t_) {
     for (int i = 0; i < n_; ++i) y_out[i] = NV_Ith_S(impl_->y, i);
+    return found;
+  }
+  // An interval too short for CVODE (nanoseconds at a sim time of months: two steps of a run a rounding apart;
+  // CVODE refuses to start in it after a restart, and a stop time that close makes its step too small for t's
+  // precision): one classical Runge-Kutta step over it (error ~ h^5: nothing at these lengths), then a restart
+  // there. No event is looked for inside such an interval.
+  if (std::abs(t_out - t_) < std::max(1e-6, 1e-12 * std::abs(t_out))) {
+    const double h = t_out - t_;
+    std::vector<double> y0(n_), k1(n_), k2(n_), k3(n_), k4(n_), tmp(n_);
+    for (int i = 0; i < n_; ++i) y0[i] = NV_Ith_S(impl_->y, i);
+    auto stage = [&](double t, const std::vector<double>& k, double a, std::vector<double>& out) {
+      for (int i = 0; i < n_; ++i) tmp[i] = y0[i] + a * h * k[i];
+      impl_->rhs(t, tmp.data(), out.data());
+    };
+    impl_->rhs(t_, y0.data(), k1.data());
+    stage(t_ + 0.5 * h, k1, 0.5, k2);
+    stage(t_ + 0.5 * h, k2, 0.5, k3);
+    stage(t_out, k3, 1.0, k4);
+    for (int i = 0; i < n_; ++i) y0[i] += h / 6 * (k1[i] + 2 * k2[i] + 2 * k3[i] + k4[i]);
+    Reset(t_out, y0.data());
+    for (int i = 0; i < n_; ++i) y_out[i] = y0[i];
     return found;
   }
   Check(CVodeSetStopTime(impl_->cvode, t_out), "CVodeSetStopTime");

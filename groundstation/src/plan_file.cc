@@ -59,6 +59,10 @@ PlanFile ReadPlan(const std::string& text, const std::string& what) {
     if (!plan["scenario_file"].is_string()) throw PlanError(what + ": scenario_file must be a string");
     out.scenario_file = plan["scenario_file"].get<std::string>();
   }
+  if (plan.contains("spacecraft")) {
+    if (!plan["spacecraft"].is_string()) throw PlanError(what + ": spacecraft must be a string (a fleet's spacecraft name)");
+    out.spacecraft = plan["spacecraft"].get<std::string>();
+  }
   if (!plan.contains("telecommands") || !plan["telecommands"].is_array()) {
     throw PlanError(what + ": no telecommands array");
   }

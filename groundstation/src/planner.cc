@@ -100,6 +100,26 @@ BoundsSummary SummarizeBounds(const std::vector<OrbitSample>& orbits, const Main
   return b;
 }
 
+std::vector<PlannedBurn> BurnsOfCycle(const std::vector<PlannedBurn>& plan, double t, double t_cycle_end,
+                                      double lead_time, bool last_cycle) {
+  const double limit = last_cycle ? t_cycle_end : t_cycle_end + lead_time;
+  std::vector<PlannedBurn> out;
+  bool previous_committed = false;
+  for (const auto& b : plan) {
+    const bool in_window = b.t_start >= t && b.t_start < limit;
+    const bool compensation = !b.at_apogee && previous_committed && (!last_cycle || b.t_start < t_cycle_end);
+    previous_committed = (in_window || compensation) && b.t_start >= t;
+    if (previous_committed) out.push_back(b);
+  }
+  return out;
+}
+
+double NextPlanningTime(const std::vector<PlannedBurn>& committed, double t_cycle_end) {
+  double t = t_cycle_end;
+  for (const auto& b : committed) t = std::max(t, b.t_start + b.duration);
+  return t;
+}
+
 double TimeBetweenTrueAnomalies(const astro::OrbitalElements& el, double nu0, double nu1, double mu) {
   const double n = std::sqrt(mu / std::pow(el.semi_major_axis, 3));
   // Mean anomaly is monotonic in nu within one revolution; handle nu = pi exactly (tan(pi/2)).
@@ -302,12 +322,15 @@ MaintenanceResult SimulateMaintenance(const astro::Epoch& epoch, const astro::Or
     }
   };
   const double t_end = years * 365.25 * 86400;
-  for (double t = 0; t < t_end; t += cycle) {
+  for (double t = 0; t < t_end;) {
     const double t_cycle_end = std::min(t + cycle, t_end);
     std::vector<PlannedBurn> burns;
-    if (plan) burns = PlanCorrections(epoch, truth.state(), t, cfg, rate, raan_ref, t_ref, naive);
+    if (plan) {
+      burns = BurnsOfCycle(PlanCorrections(epoch, truth.state(), t, cfg, rate, raan_ref, t_ref, naive), t, t_cycle_end,
+                           cfg.lead_time, t_cycle_end >= t_end);
+    }
+    const double t_next = std::min(NextPlanningTime(burns, t_cycle_end), t_end);
     for (const auto& b : burns) {
-      if (b.t_start >= t_cycle_end || b.t_start < t) continue;   // the next cycle plans again
       truth.PropagateTo(b.t_start, &events);
       collect();
       // Execute in five parts, checking the Sun limits from the true state at each part's start and at the end.
@@ -322,9 +345,10 @@ MaintenanceResult SimulateMaintenance(const astro::Epoch& epoch, const astro::Or
       r.burns.push_back(b);
       r.total_dv += std::abs(b.dv);
     }
-    truth.PropagateTo(t_cycle_end, &events);
+    truth.PropagateTo(t_next, &events);
     collect();
-    if (progress) progress(t_cycle_end / t_end);
+    if (progress) progress(t_next / t_end);
+    t = t_next;
   }
   r.propellant = mass - truth.state().mass;
   const BoundsSummary b = SummarizeBounds(r.orbits, cfg);

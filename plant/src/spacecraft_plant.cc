@@ -158,11 +158,18 @@ void SpacecraftPlant::AdvanceTo(int64_t t_ns, const SpacecraftInputs& in) {
     throw std::invalid_argument("SpacecraftPlant: one gimbal rate per CMG");
   }
   if (t_ns == t_ns_) return;
+  // (From the present state: two steps nanoseconds apart can be one time in seconds, and then the solver
+  // does not move: the state stays what it was.)
   std::vector<double> y(solver_.size());
+  Pack(state_, y.data());
   const bool changed = !have_inputs_ || in.m_B != inputs_.m_B || in.panel_rate != inputs_.panel_rate ||
                        in.gimbal_rate != inputs_.gimbal_rate || in.thrust_B != inputs_.thrust_B ||
                        in.p_thrust_B != inputs_.p_thrust_B || in.mass_flow != inputs_.mass_flow ||
-                       config_.ideal_attitude;
+                       (config_.ideal_attitude && (in.q_NB_cmd.coeffs() != inputs_.q_NB_cmd.coeffs() ||
+                                                   in.w_NB_B_cmd != inputs_.w_NB_B_cmd));
+  // (Ideal attitude: a new command is taken at once; an unchanged one is not taken again. Resetting the
+  // integrator at every step made the truth depend on the step grid: in a fleet another spacecraft's
+  // steps changed this one's orbit in the last bits.)
   if (changed) {
     // A new panel rate is an impulsive panel acceleration: the body takes up the momentum change.
     if (config_.panels.present && !config_.ideal_attitude) {

@@ -166,6 +166,25 @@ TEST(SpacecraftPlant, IdealAttitudeFollowsTheCommand) {
   EXPECT_TRUE(plant.state().q_NB.isApprox(in.q_NB_cmd, 1e-14));
 }
 
+// Steps nanoseconds apart late in a long run (a burn's end and the next planning time, a rounding apart):
+// the orbit goes on as with one step. At t ~ 1.8e7 s two such times can be one double, and a step of a few ns
+// is too short for CVODE: neither may lose the state.
+TEST(SpacecraftPlant, StepsNanosecondsApartKeepTheOrbit) {
+  SpacecraftPlantConfig c = TorqueFree();
+  c.ideal_attitude = true;
+  const SpacecraftState s0 = Circular(720e3, Quat::Identity(), Vec3::Zero(), 0);
+  SpacecraftPlant fine(c, kEpoch, s0), coarse(c, kEpoch, s0);
+  const int64_t t1 = 18'021'477'011'718'750LL;
+  fine.AdvanceTo(t1, {});
+  coarse.AdvanceTo(t1, {});
+  for (int64_t dt : {2, 3, 4, 7, 100}) fine.AdvanceTo(t1 + dt, {});   // 2 ns: the same double as t1
+  fine.AdvanceTo(t1 + 60'000'000'000LL, {});
+  coarse.AdvanceTo(t1 + 60'000'000'000LL, {});
+  EXPECT_GT(fine.state().p_NB_N.norm(), 7e6);
+  EXPECT_LT((fine.state().p_NB_N - coarse.state().p_NB_N).norm(), 1e-3);
+  EXPECT_NEAR(fine.state().q_NB.norm(), 1.0, 1e-12);
+}
+
 // Euler's equations without torque, one day at 60 s steps: inertial momentum and energy conserved.
 TEST(SpacecraftPlant, TorqueFreeOverOneDay) {
   SpacecraftPlantConfig c = TorqueFree();

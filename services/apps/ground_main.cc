@@ -52,15 +52,32 @@ namespace fs = std::filesystem;
 
 namespace {
 
-// A fleet (docs/scenario.md, "Several spacecraft"): the ground commands plan and command one spacecraft, the
-// scenario's; which one of a fleet is not chosen yet (issue 21's ground station): refused, never sat1 by default.
+// A fleet (docs/scenario.md, "Several spacecraft"): the ground commands plan and command one spacecraft,
+// named by --spacecraft (never the first by default). The view keeps that spacecraft's nodes and the shared
+// ones, and its id; its DDS stays the fleet's.
+std::string g_spacecraft;   // --spacecraft
 runtime::Scenario LoadSingleSpacecraft(const std::string& path) {
   runtime::Scenario sc = runtime::LoadScenario(path);
-  if (sc.fleet()) {
-    throw runtime::ScenarioError(path + ": a fleet of " + std::to_string(sc.spacecraft.size()) +
-                                 " spacecraft; satsim-ground plans and commands a single-spacecraft scenario only "
-                                 "(a fleet's ground station is not built yet)");
+  if (!sc.fleet()) {
+    if (!g_spacecraft.empty()) {
+      throw runtime::ScenarioError(path + ": --spacecraft " + g_spacecraft + " is for a fleet's scenario; this one has one spacecraft");
+    }
+    return sc;
   }
+  std::string names;
+  for (const auto& c : sc.spacecraft) names += (names.empty() ? "" : ", ") + c.name;
+  if (g_spacecraft.empty()) {
+    throw runtime::ScenarioError(path + ": a fleet of " + std::to_string(sc.spacecraft.size()) + " spacecraft (" + names +
+                                 "): give --spacecraft NAME");
+  }
+  const runtime::SpacecraftSpec* c = sc.FindSpacecraft(g_spacecraft);
+  if (!c) throw runtime::ScenarioError(path + ": --spacecraft " + g_spacecraft + " is not one of the fleet's (" + names + ")");
+  std::vector<runtime::NodeSpec> kept;
+  for (const auto& n : sc.nodes) {
+    if (n.spacecraft == g_spacecraft || n.spacecraft.empty()) kept.push_back(n);
+  }
+  sc.nodes = kept;
+  sc.spacecraft_id = c->id;
   return sc;
 }
 
@@ -186,6 +203,7 @@ int Plan(const std::string& scenario_path, double t0, double t1, const std::stri
   nlohmann::json j;
   j["scenario"] = o.sc.name;
   j["scenario_file"] = fs::absolute(o.sc.file).string();
+  if (!g_spacecraft.empty()) j["spacecraft"] = g_spacecraft;
   j["epoch_utc"] = o.sc.epoch_utc;
   j["from_s"] = t0;
   j["to_s"] = t1;
@@ -226,7 +244,7 @@ struct Overrides {
     app->add_option("--isp-s", isp, "specific impulse");
   }
   nodes::MaintenanceSetup Apply(const std::string& scenario_path) const {
-    nodes::MaintenanceSetup m = nodes::ReadMaintenanceSetup(LoadSingleSpacecraft(scenario_path));
+    nodes::MaintenanceSetup m = nodes::ReadMaintenanceSetup(LoadSingleSpacecraft(scenario_path), g_spacecraft);
     auto set = [](double v, double& to) {
       if (!std::isnan(v)) to = v;
     };
@@ -301,6 +319,10 @@ int Uplink(const std::string& plan_path, std::string scenario_path, bool wait_ex
   const ground::PlanFile plan = ground::ReadPlan(text, plan_path);
   if (scenario_path.empty()) scenario_path = plan.scenario_file;
   if (scenario_path.empty()) throw std::runtime_error(plan_path + " names no scenario_file: give --scenario");
+  if (!g_spacecraft.empty() && !plan.spacecraft.empty() && g_spacecraft != plan.spacecraft) {
+    throw std::runtime_error(plan_path + " is a plan for spacecraft '" + plan.spacecraft + "', not --spacecraft " + g_spacecraft);
+  }
+  if (g_spacecraft.empty()) g_spacecraft = plan.spacecraft;   // (a fleet's plan names its spacecraft)
   const runtime::Scenario sc = LoadSingleSpacecraft(scenario_path);
   std::vector<msg::Telecommand> tcs;
   for (const auto& f : plan.telecommands) {
@@ -423,6 +445,7 @@ int main(int argc, char** argv) {
     bool wait_executed = false;
     double timeout_s = 60;
     auto* u = app.add_subcommand("uplink", "send a plan's telecommands to a running simulation and report the ACKs");
+    u->add_option("--spacecraft", g_spacecraft, "a fleet's spacecraft, by name (docs/scenario.md)");
     u->add_option("plan", plan, "the plan (JSON, from satsim-ground plan)")->required();
     u->add_option("--scenario", scenario, "the running simulation's scenario (default: the one the plan names)");
     u->add_flag("--wait-executed", wait_executed, "also wait until every accepted telecommand has been executed");
@@ -448,6 +471,7 @@ int main(int argc, char** argv) {
     double t0 = 0, t1 = 90 * 86400;
     uint32_t first_sequence = 1;
     auto* p = app.add_subcommand("plan", "the correction plan of [--from, --to] as telecommands");
+    p->add_option("--spacecraft", g_spacecraft, "a fleet's spacecraft, by name (docs/scenario.md)");
     p->add_option("scenario", scenario)->required();
     p->add_option("--from", t0, "start [s of sim time]")->required();
     p->add_option("--to", t1, "end [s of sim time]")->required();
@@ -469,6 +493,7 @@ int main(int argc, char** argv) {
     Overrides over;
     double years = 1;
     auto* m = app.add_subcommand("maintain", "the planner closed on a propagated orbit (no DDS)");
+    m->add_option("--spacecraft", g_spacecraft, "a fleet's spacecraft, by name (docs/scenario.md)");
     m->add_option("scenario", scenario)->required();
     m->add_option("--years", years);
     m->add_option("--cycle-days", over.cycle_days, "planning cycle (default: the scenario's ground station, else 14)");
@@ -509,6 +534,7 @@ int main(int argc, char** argv) {
   ground::AllowedSeriesOptions opt;
   double apo = 20, peri = 10, psi = 30, delta = 0;
   auto* allowed = app.add_subcommand("allowed", "the allowed-orbit series (paper 002, figure 6)");
+  allowed->add_option("--spacecraft", g_spacecraft, "a fleet's spacecraft, by name (docs/scenario.md)");
   allowed->add_option("scenario", scenario, "scenario YAML (its plant's orbit and the epoch)")->required();
   allowed->add_option("--years", opt.years, "length of the series")->check(CLI::Range(0.01, 30.0));
   allowed->add_option("--out", out, "output folder");

@@ -73,9 +73,25 @@ SummaryMetrics RunMetrics(const runtime::Scenario& sc, const nlohmann::json& nod
     const runtime::NodeSpec* spec = sc.FindNode(node.key());
     if (spec && !spec->spacecraft.empty()) {
       of[spec->spacecraft][node.key().substr(spec->spacecraft.size() + 1)] = node.value();
-    } else {
-      shared[node.key()] = node.value();
+      continue;
     }
+    // A shared node's figures of one spacecraft ("sat2.contacts": the ground station's) go to that
+    // spacecraft's metrics, under the shared node's name; the rest are the fleet's.
+    nlohmann::json rest = node.value();
+    if (rest.contains("metrics") && rest["metrics"].is_object()) {
+      nlohmann::json kept = nlohmann::json::object();
+      for (const auto& kv : rest["metrics"].items()) {
+        const size_t dot = kv.key().find('.');
+        const std::string owner = dot == std::string::npos ? "" : kv.key().substr(0, dot);
+        if (!owner.empty() && of.count(owner)) {
+          of[owner][node.key()]["metrics"][kv.key().substr(dot + 1)] = kv.value();
+        } else {
+          kept[kv.key()] = kv.value();
+        }
+      }
+      rest["metrics"] = kept;
+    }
+    shared[node.key()] = rest;
   }
   out.metrics = FlatMetrics(shared);
   out.by_spacecraft = nlohmann::json::object();

@@ -5,17 +5,28 @@
 //
 // Planning as SimulateMaintenance does (the library reference): at t = 0, cycle, 2 cycle, ... from the
 // state at t, the burns starting within [t, t + cycle) are uplinked; the next cycle plans again.
+//
+// Without a `site`, the link is always up (the contacts of the single-spacecraft scenario, on a fixed
+// grid). With a `site` (docs/ground.md, "The ground station as a place") the station is a place with one
+// antenna: it predicts each spacecraft's visibility windows from its downlinked orbit, schedules its
+// contacts (site.h's rule), and the link is up only in an acquired contact — the spacecraft above the
+// mask in the plant's truth, checked at the contact's start and at every step within it. Telemetry and
+// ACKs are heard only then, telecommands wait for their spacecraft's next contact. In a fleet the station
+// is a shared node serving every spacecraft, each planned from its own downlinked telemetry.
 #include <spdlog/spdlog.h>
 
 #include <cmath>
+#include <deque>
 #include <map>
 
 #include "maintenance_nodes.h"
-#include "satsim/link/telecommand_frame.h"
-#include "satsim/ground/telecommand_plan.h"
-#include "satsim/nodes/registry.h"
 #include "satsim/astro/constants.h"
 #include "satsim/astro/kepler.h"
+#include "satsim/ground/site.h"
+#include "satsim/ground/telecommand_plan.h"
+#include "satsim/link/telecommand_frame.h"
+#include "satsim/nodes/registry.h"
+#include "satsim/runtime/files.h"
 #include "satsim/runtime/topics.h"
 
 namespace satsim::nodes {
@@ -24,79 +35,492 @@ using namespace satsim::runtime;
 
 namespace {
 
+int64_t Ns(double s) { return static_cast<int64_t>(std::llround(s * 1e9)); }
+
+// One contact of the schedule and what became of it.
+struct Contact {
+  uint32_t id = 0;
+  uint16_t spacecraft_id = 0;
+  int64_t start_ns = 0, end_ns = 0;
+  enum State { kScheduled, kUp, kMissed, kLost, kEnded } state = kScheduled;
+  int64_t up_until_ns = 0;    // the link was confirmed up until here (its last check)
+  uint32_t uplinked = 0, downlinked = 0;
+  double elevation_start = 0;
+};
+
+// One spacecraft the station serves: its maintenance, what it knows of its orbit, what waits for it.
+struct Served {
+  std::string name;           // "" for a single spacecraft's scenario
+  uint16_t id = 1;
+  MaintenanceSetup setup;
+  ground::MaintenanceReference ref;
+  astro::OrbitState orbit;    // the latest downlinked orbit (or the launch elements before any)
+  int64_t orbit_t_ns = 0;
+  bool have_orbit = false;
+  uint32_t next_sequence = 1;
+  int64_t next_plan_ns = 0;   // when its next planning cycle starts
+  std::vector<ground::PlannedBurn> committed;   // every burn uplinked (or queued), in time order
+  std::deque<msg::Telecommand> pending;   // waiting for a contact (with a site)
+  bool have_truth = false;
+  int64_t truth_t_ns = 0;
+  astro::Vec3 p_NB_N_truth = astro::Vec3::Zero();
+  double last_contact_end = -std::numeric_limits<double>::infinity();
+  uint64_t plans = 0, planned_burns = 0, sent = 0, relayed = 0, acked = 0, nacked = 0, executed = 0,
+           execution_failures = 0, contacts = 0, missed = 0, lost = 0, heard = 0, unheard = 0, expired = 0;
+  double planned_dv = 0, contact_time = 0;
+};
+
 class GroundStationNode final : public Node {
  public:
   GroundStationNode(const NodeSpec& spec, const Scenario& sc)
-      : Node(spec.name, spec.spacecraft_id), epoch_(astro::Epoch::FromIsoUtc(sc.epoch_utc)) {
-    setup_ = ReadMaintenanceSetup(sc);
+      : Node(spec.name, spec.spacecraft_id), epoch_(astro::Epoch::FromIsoUtc(sc.epoch_utc)), duration_ns_(sc.duration_ns) {
     ConfigReader r = NodeConfig(spec, sc);
     for (const char* k : {"planner", "cycle_days", "maintenance"}) r.Has(k);   // read by ReadMaintenanceSetup
-    contact_ns_ = static_cast<int64_t>(std::llround(r.Number("contact_period_s", 1.0, 86400.0, 3600.0) * 1e9));
-    next_sequence_ = static_cast<uint32_t>(r.Integer("first_sequence", 1, 1000000000, 1));
+    contact_ns_ = Ns(r.Number("contact_period_s", 1.0, 86400.0, 3600.0));
+    const uint32_t first_sequence = static_cast<uint32_t>(r.Integer("first_sequence", 1, 1000000000, 1));
+    if (r.Has("site")) {
+      const ConfigReader s = r.Child("site");
+      site_ = ReadGroundSite(s);
+      s.Finish();
+      const ConfigReader x = r.OptionalChild("schedule");
+      rule_.min_contact = x.Number("min_contact_s", 1.0, 86400.0, 600.0);
+      rule_.max_contact = x.Number("max_contact_s", rule_.min_contact, 7 * 86400.0, 3 * 3600.0);
+      rule_.changeover = x.Number("changeover_s", 0.0, 86400.0, 120.0);
+      horizon_ns_ = Ns(x.Number("horizon_h", 1.0, 24.0 * 30, 24.0) * 3600);
+      sample_s_ = x.Number("sample_s", 1.0, 3600.0, 60.0);
+      uplink_margin_ns_ = Ns(x.Number("uplink_margin_s", 0.0, 86400.0, 3600.0));
+      guard_s_ = x.Number("guard_s", 0.0, 3600.0, 60.0);
+      x.Finish();
+      has_site_ = true;
+    } else if (r.Has("schedule")) {
+      r.Fail("schedule", "is given without a `site`: contacts are scheduled only for a ground station that is a place");
+    }
     r.Finish();
+    // The spacecraft served: the scenario's one, or every spacecraft of a fleet.
+    if (sc.fleet()) {
+      if (!has_site_) r.Fail("site", "is missing: a fleet's ground station is a place with one antenna (docs/ground.md)");
+      for (const SpacecraftSpec& c : sc.spacecraft) AddServed(c.name, c.id, ReadMaintenanceSetup(sc, c.name));
+    } else {
+      AddServed("", spec.spacecraft_id, ReadMaintenanceSetup(sc));
+    }
+    for (Served& s : served_) s.next_sequence = first_sequence;
+    planner_ = served_.front().setup.planner;
+    cycle_ns_ = Ns(served_.front().setup.cycle);
     telemetry_ = &DeclareInput<msg::FswTelemetry>(GroundStationPorts(), "telemetry");
     acks_ = &DeclareInput<msg::TelecommandAck>(GroundStationPorts(), "acks");
     uplink_ = &DeclareInput<msg::Telecommand>(GroundStationPorts(), "uplink");
     uplink_->AcceptExternal();
+    truth_ = &DeclareInput<msg::PlantTruth>(GroundStationPorts(), "truth");
     tc_out_ = &DeclareOutput<msg::Telecommand>(GroundStationPorts(), "tc");
     plan_out_ = &DeclareOutput<msg::CorrectionPlan>(GroundStationPorts(), "plan");
+    contact_out_ = &DeclareOutput<msg::GroundContact>(GroundStationPorts(), "contact");
   }
 
-  void Initialize(const InitContext&) override {
-    const astro::CartesianState c = astro::ElementsToCartesian(setup_.initial, constants::kEgm96_Mu);
-    ref_ = ground::ReferenceOf(epoch_, {c.p_NB_N, c.v_NB_N, setup_.mass}, setup_.config);
-    spdlog::info("ground: planner '{}', cycle {:.1f} days, h_pi band [{:.0f}, {:.0f}] km, |RAAN-drift deviation| <= {:.2f} deg, "
-                 "nominal drift {:.5f} deg/day",
-                 setup_.planner, setup_.cycle / 86400, setup_.config.hp_min_km, setup_.config.hp_max_km,
-                 setup_.config.raan_dev_max_deg, ref_.rate * 180 / M_PI * 86400);
+  void Initialize(const InitContext& init) override {
+    for (Served& s : served_) {
+      const astro::CartesianState c = astro::ElementsToCartesian(s.setup.initial, constants::kEgm96_Mu);
+      s.ref = ground::ReferenceOf(epoch_, {c.p_NB_N, c.v_NB_N, s.setup.mass}, s.setup.config);
+      s.orbit = {c.p_NB_N, c.v_NB_N, s.setup.mass};   // the launch elements, until the first downlink
+      if (planner_ != "none" && s.setup.config.thrust <= 0) {
+        throw std::invalid_argument("ground station '" + name() + "': spacecraft " + Label(s) +
+                                    " has no thruster (thrust_N) to plan burns for; planner: none serves it without planning");
+      }
+      spdlog::info("ground: {}planner '{}', cycle {:.1f} days, h_pi band [{:.0f}, {:.0f}] km, |RAAN-drift deviation| <= {:.2f} deg, "
+                   "nominal drift {:.5f} deg/day",
+                   s.name.empty() ? "" : s.name + ": ", planner_, s.setup.cycle / 86400, s.setup.config.hp_min_km,
+                   s.setup.config.hp_max_km, s.setup.config.raan_dev_max_deg, s.ref.rate * 180 / M_PI * 86400);
+    }
+    if (has_site_) {
+      spdlog::info("ground: site {:.4f} deg N, {:.4f} deg E, {:.0f} m, mask {:.1f} deg, one antenna; contacts of {:.0f} s to "
+                   "{:.0f} s, {:.0f} s changeover, scheduled {:.0f} h ahead",
+                   site_.latitude_deg, site_.longitude_deg, site_.height_m, site_.elevation_mask_deg, rule_.min_contact,
+                   rule_.max_contact, rule_.changeover, horizon_ns_ * 1e-9 / 3600);
+      if (!init.out_dir.empty()) {
+        visibility_csv_ = OutputFile(init.out_dir + "/visibility.csv");
+        visibility_csv_.Printf("spacecraft,predicted_at_s,aos_s,los_s,duration_s,max_elevation_deg\n");
+        contacts_csv_ = OutputFile(init.out_dir + "/contacts.csv");
+        contacts_csv_.Printf("contact,spacecraft,start_s,end_s,outcome,link_until_s,elevation_start_deg,uplinked,downlinked\n");
+        uplinks_csv_ = OutputFile(init.out_dir + "/uplinks.csv");
+        uplinks_csv_.Printf("t_s,spacecraft,contact,sequence,command,exec_time_s,status\n");
+      }
+    }
   }
 
   int64_t Step(const StepContext& ctx) override {
-    for (const auto& a : acks_->samples()) OnAck(a);
-    for (const auto& t : telemetry_->samples()) OnTelemetry(t);
-    for (const auto& tc : uplink_->samples()) Relay(tc);
-    const int64_t cycle_ns = static_cast<int64_t>(std::llround(setup_.cycle * 1e9));
-    if (setup_.planner != "none" && ctx.t_ns >= next_cycle_ns_) {
-      Plan(ctx, cycle_ns);
-      next_cycle_ns_ += cycle_ns;
+    if (!has_site_) return StepAlwaysInContact(ctx);
+    for (const auto& t : truth_->samples()) OnTruth(t);
+    if (ctx.t_ns >= next_schedule_ns_) Schedule(ctx);
+    AdvanceContacts(ctx);
+    for (const auto& a : acks_->samples()) {
+      Served* s = Find(a.spacecraft_id());
+      if (s && Heard(*s, a.header().sim_time_ns())) OnAck(*s, a);
     }
-    int64_t next = (ctx.t_ns / contact_ns_ + 1) * contact_ns_;   // contacts on a fixed grid
-    if (setup_.planner != "none") next = std::min(next, next_cycle_ns_);
+    for (const auto& t : telemetry_->samples()) {
+      Served* s = Find(t.spacecraft_id());
+      if (!s) continue;
+      if (Heard(*s, t.header().sim_time_ns())) {
+        OnTelemetry(*s, t);
+        ++s->heard;
+        if (Contact* c = ContactAt(s->id, t.header().sim_time_ns())) ++c->downlinked;
+      } else {
+        ++s->unheard;
+      }
+    }
+    for (const auto& tc : uplink_->samples()) Relay(tc);
+    for (Served& s : served_) {
+      if (s.next_plan_ns == INT64_MAX && s.have_orbit) s.next_plan_ns = ctx.t_ns;   // its first orbit heard
+      if (planner_ != "none" && ctx.t_ns >= s.next_plan_ns) Plan(ctx, s);
+    }
+    UplinkPending(ctx);
+    // The next step: a contact's start or end, the checks within a contact, the schedule, the plans.
+    int64_t next = next_schedule_ns_;
+    for (const Served& s : served_) {
+      if (planner_ != "none") next = std::min(next, s.next_plan_ns);
+    }
+    for (size_t i = first_open_; i < contacts_.size(); ++i) {
+      const Contact& c = contacts_[i];
+      if (c.state == Contact::kScheduled) {
+        next = std::min(next, std::max(c.start_ns, ctx.t_ns + 1));
+        break;   // (in time order: later ones start later)
+      }
+      if (c.state == Contact::kUp) next = std::min({next, c.end_ns, ctx.t_ns + contact_ns_});
+    }
     return next;
   }
 
   void Finalize(nlohmann::json& m) override {
-    m["ground_plans"] = plans_;
-    m["ground_planned_burns"] = planned_burns_;
-    m["ground_planned_dv_mps"] = planned_dv_;
-    m["ground_telecommands_sent"] = sent_;
-    m["ground_telecommands_relayed"] = relayed_;
-    m["ground_acks"] = acked_;
-    m["ground_nacks"] = nacked_;
-    m["ground_executed"] = executed_;
-    m["ground_execution_failures"] = execution_failures_;
+    // A contact still up when the run ends: its row says so (its link time counted to its last check).
+    for (size_t i = first_open_; i < contacts_.size(); ++i) {
+      Contact& c = contacts_[i];
+      if (c.state != Contact::kUp) continue;
+      Served& s = *Find(c.spacecraft_id);
+      s.contact_time += (c.up_until_ns - c.start_ns) * 1e-9;
+      if (contacts_csv_.is_open()) {
+        contacts_csv_.Printf("%u,%s,%.3f,%.3f,run_ended,%.3f,%.4f,%u,%u\n", c.id,
+                             s.name.empty() ? std::to_string(s.id).c_str() : s.name.c_str(), c.start_ns * 1e-9,
+                             c.end_ns * 1e-9, c.up_until_ns * 1e-9, c.elevation_start / constants::kDeg, c.uplinked,
+                             c.downlinked);
+      }
+    }
+    uint64_t plans = 0, burns = 0, sent = 0, relayed = 0, acked = 0, nacked = 0, executed = 0, failures = 0,
+             contacts = 0, missed = 0, lost = 0, heard = 0, unheard = 0, expired = 0;
+    double dv = 0, contact_time = 0;
+    for (const Served& s : served_) {
+      plans += s.plans, burns += s.planned_burns, sent += s.sent, relayed += s.relayed, acked += s.acked;
+      nacked += s.nacked, executed += s.executed, failures += s.execution_failures, contacts += s.contacts;
+      missed += s.missed, lost += s.lost, heard += s.heard, unheard += s.unheard, expired += s.expired;
+      dv += s.planned_dv, contact_time += s.contact_time;
+      if (s.name.empty()) continue;
+      // A fleet's spacecraft: its own figures, which the summary puts under metrics_by_spacecraft.<name>.
+      m[s.name + ".contacts"] = s.contacts;
+      m[s.name + ".contacts_missed"] = s.missed;
+      m[s.name + ".contact_time_s"] = s.contact_time;
+      m[s.name + ".telemetry_heard"] = s.heard;
+      m[s.name + ".telecommands_sent"] = s.sent;
+      m[s.name + ".telecommands_expired"] = s.expired;
+      m[s.name + ".planned_burns"] = s.planned_burns;
+      m[s.name + ".acks"] = s.acked;
+      m[s.name + ".executed"] = s.executed;
+    }
+    m["ground_plans"] = plans;
+    m["ground_planned_burns"] = burns;
+    m["ground_planned_dv_mps"] = dv;
+    m["ground_telecommands_sent"] = sent;
+    m["ground_telecommands_relayed"] = relayed;
+    m["ground_acks"] = acked;
+    m["ground_nacks"] = nacked;
+    m["ground_executed"] = executed;
+    m["ground_execution_failures"] = failures;
+    if (!has_site_) return;
+    m["contacts"] = contacts;
+    m["ground_contacts_missed"] = missed;
+    m["ground_contacts_lost"] = lost;
+    m["ground_contact_time_s"] = contact_time;
+    m["ground_telemetry_heard"] = heard;
+    m["ground_telemetry_unheard"] = unheard;
+    m["ground_telecommands_expired"] = expired;
+    m["ground_telecommands_waiting"] = [&] {
+      uint64_t n = 0;
+      for (const Served& s : served_) n += s.pending.size();
+      return n;
+    }();
+    m["ground_visibility_windows"] = windows_;
+    for (OutputFile* f : {&visibility_csv_, &contacts_csv_, &uplinks_csv_}) {
+      if (f->is_open()) f->Close();
+    }
   }
 
  private:
-  void OnAck(const msg::TelecommandAck& a) {
-    if (a.executed()) {
-      ++executed_;
-      return;
+  void AddServed(const std::string& name, uint16_t id, const MaintenanceSetup& setup) {
+    Served s;
+    s.name = name;
+    s.id = id;
+    s.setup = setup;
+    served_.push_back(std::move(s));
+  }
+  static std::string Label(const Served& s) { return s.name.empty() ? std::to_string(s.id) : "'" + s.name + "'"; }
+  std::string Prefix(const Served& s) const { return s.name.empty() ? "" : s.name + ": "; }
+  Served* Find(uint16_t id) {
+    for (Served& s : served_) {
+      if (s.id == id) return &s;
     }
-    if (a.accepted() && a.reason().size() > 0) {   // accepted, then not executable at its time
-      ++execution_failures_;
-      spdlog::warn("ground: telecommand #{} accepted but not executed: {}", a.sequence_number(), a.reason().to_string());
-      return;
+    return nullptr;
+  }
+
+  // ---------------------------------------------------------------- without a site: always in contact
+  int64_t StepAlwaysInContact(const StepContext& ctx) {
+    Served& s = served_.front();
+    for (const auto& a : acks_->samples()) OnAck(s, a);
+    for (const auto& t : telemetry_->samples()) OnTelemetry(s, t);
+    for (const auto& tc : uplink_->samples()) Relay(tc);
+    if (planner_ != "none" && ctx.t_ns >= s.next_plan_ns) Plan(ctx, s);
+    int64_t next = (ctx.t_ns / contact_ns_ + 1) * contact_ns_;   // contacts on a fixed grid
+    if (planner_ != "none") next = std::min(next, s.next_plan_ns);
+    return next;
+  }
+
+  // ---------------------------------------------------------------- the place and its antenna
+  void OnTruth(const msg::PlantTruth& t) {
+    Served* s = Find(t.spacecraft_id());
+    if (!s || (s->have_truth && t.header().sim_time_ns() < s->truth_t_ns)) return;
+    s->have_truth = true;
+    s->truth_t_ns = t.header().sim_time_ns();
+    s->p_NB_N_truth = {t.p_NB_N()[0], t.p_NB_N()[1], t.p_NB_N()[2]};
+  }
+
+  // The true look angles of spacecraft s now (its latest truth sample, at that sample's time).
+  ground::LookAngles TrueLook(const Served& s) const {
+    return ground::LookAnglesOf(site_, epoch_.Gmst(s.truth_t_ns), s.p_NB_N_truth);
+  }
+  bool TrulyInView(const Served& s, const StepContext& ctx) const {
+    if (!s.have_truth) return false;
+    if (s.truth_t_ns != ctx.t_ns) {
+      spdlog::warn("ground: {}truth of t = {:.1f} s at t = {:.1f} s: the link is checked on it", Prefix(s), s.truth_t_ns * 1e-9, ctx.t());
     }
-    if (a.accepted()) {
-      ++acked_;
-    } else {
-      ++nacked_;
-      spdlog::warn("ground: NACK for telecommand #{}: {}", a.sequence_number(), a.reason().to_string());
+    return TrueLook(s).elevation >= site_.elevation_mask_deg * constants::kDeg;
+  }
+
+  // Predicts every spacecraft's windows from what it downlinked and schedules the antenna's next horizon.
+  void Schedule(const StepContext& ctx) {
+    const double t0 = ctx.t(), t_keep = (ctx.t_ns + horizon_ns_) * 1e-9;
+    const double t1 = std::min(t_keep + rule_.max_contact, duration_ns_ * 1e-9);
+    std::vector<ground::SpacecraftVisibility> fleet;
+    for (Served& s : served_) {
+      astro::OrbitPropagator prop(s.setup.config.forces, epoch_, s.orbit, {}, s.orbit_t_ns * 1e-9, false);
+      AdvanceWithBurns(prop, s, t0);
+      std::vector<ground::TrajectorySample> samples;
+      for (double t = t0;; t = std::min(t + sample_s_, t1)) {
+        AdvanceWithBurns(prop, s, t);
+        samples.push_back({t, prop.state().p_NB_N, prop.state().v_NB_N});
+        if (t >= t1) break;
+      }
+      ground::SpacecraftVisibility v{s.id, ground::FindVisibilityWindows(site_, epoch_, samples, 0.5), s.last_contact_end};
+      std::vector<ground::VisibilityWindow> usable;   // the windows less the guard at both ends (not at the horizon's)
+      for (const auto& w : v.windows) {
+        ground::VisibilityWindow u = w;
+        if (!w.starts_in_view) u.aos += guard_s_;
+        if (!w.ends_in_view) u.los -= guard_s_;
+        if (u.los > u.aos) usable.push_back(u);
+        if (w.aos >= t_keep) continue;   // the next schedule predicts it again
+        ++windows_;
+        msg::GroundContact g;
+        g.spacecraft_id(s.id);
+        g.event(msg::CONTACT_WINDOW);
+        g.start_ns(Ns(w.aos));
+        g.end_ns(Ns(w.los));
+        g.elevation(w.max_elevation);
+        contact_out_->Write(g);
+        if (visibility_csv_.is_open()) {
+          visibility_csv_.Printf("%s,%.3f,%.3f,%.3f,%.3f,%.4f\n", s.name.empty() ? std::to_string(s.id).c_str() : s.name.c_str(),
+                                 t0, w.aos, w.los, w.los - w.aos, w.max_elevation / constants::kDeg);
+        }
+      }
+      v.windows = std::move(usable);
+      fleet.push_back(std::move(v));
+    }
+    const double from = std::max(t0, antenna_free_ * 1e-9);
+    size_t added = 0;
+    if (from < t1) {
+      for (const auto& c : ground::ScheduleContacts(fleet, from, t1, rule_)) {
+        if (c.start >= t_keep) break;
+        Contact k;
+        k.id = static_cast<uint32_t>(contacts_.size() + 1);
+        k.spacecraft_id = c.spacecraft_id;
+        k.start_ns = std::max(Ns(c.start), ctx.t_ns);
+        k.end_ns = Ns(c.end);
+        contacts_.push_back(k);
+        Find(c.spacecraft_id)->last_contact_end = c.end;
+        antenna_free_ = Ns(c.end + rule_.changeover);
+        Publish(k, msg::CONTACT_SCHEDULED, nullptr);
+        ++added;
+      }
+    }
+    spdlog::info("ground: schedule at t = {:.0f} s ({:.2f} days): {} contacts in the next {:.0f} h", t0, t0 / 86400, added,
+                 horizon_ns_ * 1e-9 / 3600);
+    next_schedule_ns_ = ctx.t_ns + horizon_ns_;
+  }
+
+  void Publish(const Contact& c, msg::ContactEvent event, const Served* s) {
+    msg::GroundContact g;
+    g.spacecraft_id(c.spacecraft_id);
+    g.contact_id(c.id);
+    g.event(event);
+    g.start_ns(c.start_ns);
+    g.end_ns(c.end_ns);
+    if (s && s->have_truth) {
+      const ground::LookAngles a = TrueLook(*s);
+      g.elevation(a.elevation);
+      g.azimuth(a.azimuth);
+      g.range(a.range);
+    }
+    g.uplinked(c.uplinked);
+    g.downlinked(c.downlinked);
+    contact_out_->Write(g);
+  }
+
+  // The contacts' state at this step: acquired or missed at the start, lost or ended later.
+  void AdvanceContacts(const StepContext& ctx) {
+    for (size_t i = first_open_; i < contacts_.size(); ++i) {
+      Contact& c = contacts_[i];
+      Served& s = *Find(c.spacecraft_id);
+      if (c.state == Contact::kScheduled && ctx.t_ns >= c.start_ns) {
+        if (ctx.t_ns >= c.end_ns) {
+          Close(c, s, Contact::kMissed, "the run stepped past it");
+        } else if (TrulyInView(s, ctx)) {
+          c.state = Contact::kUp;
+          c.up_until_ns = ctx.t_ns;
+          c.elevation_start = TrueLook(s).elevation;
+          ++s.contacts;
+          spdlog::info("ground: contact {} with {} acquired at t = {:.0f} s, elevation {:.1f} deg, until t = {:.0f} s", c.id,
+                       Label(s), ctx.t(), c.elevation_start / constants::kDeg, c.end_ns * 1e-9);
+          Publish(c, msg::CONTACT_ACQUIRED, &s);
+        } else {
+          c.elevation_start = s.have_truth ? TrueLook(s).elevation : 0;
+          Close(c, s, Contact::kMissed, "below the mask in truth at its start");
+        }
+      } else if (c.state == Contact::kUp) {
+        if (!TrulyInView(s, ctx)) {
+          Close(c, s, Contact::kLost, "below the mask in truth before its end");
+        } else {
+          c.up_until_ns = std::min(ctx.t_ns, c.end_ns);
+          if (ctx.t_ns >= c.end_ns) Close(c, s, Contact::kEnded, "");
+        }
+      }
+    }
+    while (first_open_ < contacts_.size() && contacts_[first_open_].state != Contact::kScheduled &&
+           contacts_[first_open_].state != Contact::kUp) {
+      ++first_open_;
     }
   }
 
-  void OnTelemetry(const msg::FswTelemetry& t) {
+  void Close(Contact& c, Served& s, Contact::State state, const char* why) {
+    c.state = state;
+    msg::ContactEvent e = msg::CONTACT_ENDED;
+    const char* outcome = "ended";
+    if (state == Contact::kMissed) {
+      e = msg::CONTACT_MISSED, outcome = "missed";
+      ++s.missed;
+    } else if (state == Contact::kLost) {
+      e = msg::CONTACT_LOST, outcome = "lost";
+      ++s.lost;
+    }
+    if (state != Contact::kMissed) s.contact_time += (c.up_until_ns - c.start_ns) * 1e-9;
+    if (*why) spdlog::warn("ground: contact {} with {} {}: {}", c.id, Label(s), outcome, why);
+    Publish(c, e, &s);
+    if (contacts_csv_.is_open()) {
+      contacts_csv_.Printf("%u,%s,%.3f,%.3f,%s,%.3f,%.4f,%u,%u\n", c.id, s.name.empty() ? std::to_string(s.id).c_str() : s.name.c_str(),
+                           c.start_ns * 1e-9, c.end_ns * 1e-9, outcome, state == Contact::kMissed ? 0.0 : c.up_until_ns * 1e-9,
+                           c.elevation_start / constants::kDeg, c.uplinked, c.downlinked);
+    }
+  }
+
+  // The acquired contact of spacecraft `id` whose confirmed link holds sim time t_ns (nullptr: none).
+  Contact* ContactAt(uint16_t id, int64_t t_ns) {
+    for (size_t i = contacts_.size(); i-- > 0;) {
+      Contact& c = contacts_[i];
+      if (c.spacecraft_id != id || c.state == Contact::kScheduled || c.state == Contact::kMissed) continue;
+      if (c.start_ns <= t_ns && t_ns <= c.up_until_ns) return &c;
+      if (c.end_ns < t_ns) return nullptr;   // (earlier contacts end earlier)
+    }
+    return nullptr;
+  }
+  bool Heard(const Served& s, int64_t t_ns) { return ContactAt(s.id, t_ns) != nullptr; }
+
+  void UplinkPending(const StepContext& ctx) {
+    for (size_t i = first_open_; i < contacts_.size(); ++i) {
+      Contact& c = contacts_[i];
+      if (c.state != Contact::kUp || ctx.t_ns >= c.end_ns) continue;
+      Served& s = *Find(c.spacecraft_id);
+      while (!s.pending.empty()) {
+        msg::Telecommand tc = s.pending.front();
+        s.pending.pop_front();
+        if (tc.exec_time_ns() < ctx.t_ns + uplink_margin_ns_) {   // too late: its time (nearly) passed before a contact
+          ++s.expired;
+          spdlog::warn("ground: telecommand #{} ({}) for {} expired unsent: its time t = {:.0f} s came before a contact (less than the uplink margin ahead)",
+                       tc.sequence_number(), link::TcName(static_cast<int32_t>(tc.command())), Label(s), tc.exec_time_ns() * 1e-9);
+          LogUplink(ctx, s, 0, tc, "expired");
+          continue;
+        }
+        tc_out_->Write(tc);
+        ++s.sent;
+        ++c.uplinked;
+        LogUplink(ctx, s, c.id, tc, "sent");
+      }
+    }
+  }
+
+  void LogUplink(const StepContext& ctx, const Served& s, uint32_t contact, const msg::Telecommand& tc, const char* status) {
+    if (!uplinks_csv_.is_open()) return;
+    uplinks_csv_.Printf("%.3f,%s,%u,%u,%s,%.3f,%s\n", ctx.t(), s.name.empty() ? std::to_string(s.id).c_str() : s.name.c_str(),
+                        contact, tc.sequence_number(), link::TcName(static_cast<int32_t>(tc.command())),
+                        tc.exec_time_ns() * 1e-9, status);
+  }
+
+  // Sends now (no site), or queues for the spacecraft's next contact. (`sent` counts the planner's own.)
+  void Send(Served& s, msg::Telecommand tc, bool count_sent) {
+    tc.spacecraft_id(s.id);
+    if (!has_site_) {
+      tc_out_->Write(tc);
+      if (count_sent) ++s.sent;
+      return;
+    }
+    s.pending.push_back(tc);
+  }
+
+  // ---------------------------------------------------------------- planning and its bookkeeping
+  // Propagates `prop` to t, executing on the way the committed burns of s it meets (a part when t falls in
+  // one): what the ground predicts from a downlinked orbit older than the burns it commanded since.
+  static void AdvanceWithBurns(astro::OrbitPropagator& prop, const Served& s, double t) {
+    for (const auto& b : s.committed) {
+      const double from = std::max(b.t_start, prop.time()), to = std::min(b.t_start + b.duration, t);
+      if (to <= from) continue;
+      ground::PlannedBurn part = b;
+      part.t_start = from;
+      part.duration = to - from;
+      ground::ExecuteBurn(prop, part, s.setup.config.thrust, s.setup.config.isp);
+    }
+    if (t > prop.time()) prop.PropagateTo(t);
+  }
+
+  void OnAck(Served& s, const msg::TelecommandAck& a) {
+    if (a.executed()) {
+      ++s.executed;
+      return;
+    }
+    if (a.accepted() && a.reason().size() > 0) {   // accepted, then not executable at its time
+      ++s.execution_failures;
+      spdlog::warn("ground: {}telecommand #{} accepted but not executed: {}", Prefix(s), a.sequence_number(), a.reason().to_string());
+      return;
+    }
+    if (a.accepted()) {
+      ++s.acked;
+    } else {
+      ++s.nacked;
+      spdlog::warn("ground: {}NACK for telecommand #{}: {}", Prefix(s), a.sequence_number(), a.reason().to_string());
+    }
+  }
+
+  void OnTelemetry(Served& s, const msg::FswTelemetry& t) {
     std::map<std::string, double> v;
     for (const auto& p : t.points()) v[p.name().to_string()] = p.value();
     const char* need[] = {"p_NB_N[0]", "p_NB_N[1]", "p_NB_N[2]", "v_NB_N[0]", "v_NB_N[1]", "v_NB_N[2]", "fix_valid"};
@@ -104,55 +528,66 @@ class GroundStationNode final : public Node {
       if (!v.count(n)) return;   // a telemetry frame without the orbit: nothing to plan from
     }
     if (v["fix_valid"] == 0) return;
-    orbit_.p_NB_N = {v["p_NB_N[0]"], v["p_NB_N[1]"], v["p_NB_N[2]"]};
-    orbit_.v_NB_N = {v["v_NB_N[0]"], v["v_NB_N[1]"], v["v_NB_N[2]"]};
+    s.orbit.p_NB_N = {v["p_NB_N[0]"], v["p_NB_N[1]"], v["p_NB_N[2]"]};
+    s.orbit.v_NB_N = {v["v_NB_N[0]"], v["v_NB_N[1]"], v["v_NB_N[2]"]};
     // Mass: the start mass less the propellant used (the thruster's tank as the FSW reports it).
-    orbit_.mass = setup_.mass - (v.count("propellant_mass") ? setup_.propellant - v["propellant_mass"] : 0.0);
-    orbit_t_ns_ = t.header().sim_time_ns();
-    have_orbit_ = true;
+    s.orbit.mass = s.setup.mass - (v.count("propellant_mass") ? s.setup.propellant - v["propellant_mass"] : 0.0);
+    s.orbit_t_ns = t.header().sim_time_ns();
+    s.have_orbit = true;
   }
 
   void Relay(const msg::Telecommand& in) {
-    msg::Telecommand tc = in;
-    spdlog::info("ground: relaying operator telecommand #{} ({}) from '{}' for t = {:.1f} s", tc.sequence_number(),
-                 link::TcName(static_cast<int32_t>(tc.command())), in.header().source_node().to_string(),
-                 tc.exec_time_ns() * 1e-9);
-    tc_out_->Write(tc);
-    ++relayed_;
-    // The planner's numbering continues above what was relayed (the FSW refuses a number not above the last).
-    // (In 64 bits: a relayed 4294967295 must not wrap the planner's numbering to 0.)
-    const uint64_t after = static_cast<uint64_t>(tc.sequence_number()) + 1;
-    next_sequence_ = static_cast<uint32_t>(std::min<uint64_t>(std::max<uint64_t>(next_sequence_, after), UINT32_MAX));
-  }
-
-  void Plan(const StepContext& ctx, int64_t cycle_ns) {
-    if (!have_orbit_) {
-      spdlog::warn("ground: no orbit telemetry yet at t = {:.0f} s: cycle not planned", ctx.t());
+    Served* s = has_site_ ? Find(in.spacecraft_id()) : &served_.front();
+    if (!s) {
+      spdlog::warn("ground: operator telecommand #{} from '{}' is for spacecraft {}, which this station does not serve: dropped",
+                   in.sequence_number(), in.header().source_node().to_string(), in.spacecraft_id());
+      ++unknown_relays_;
       return;
     }
-    astro::OrbitState s = orbit_;
-    if (orbit_t_ns_ != ctx.t_ns) {
-      // The latest downlinked orbit is older than now: predicted to now.
-      astro::OrbitPropagator prop(setup_.config.forces, epoch_, s, {}, orbit_t_ns_ * 1e-9, false);
-      prop.PropagateTo(ctx.t());
+    spdlog::info("ground: relaying operator telecommand #{} ({}) from '{}' for {}t = {:.1f} s{}", in.sequence_number(),
+                 link::TcName(static_cast<int32_t>(in.command())), in.header().source_node().to_string(), Prefix(*s),
+                 in.exec_time_ns() * 1e-9, has_site_ ? " (at its next contact)" : "");
+    Send(*s, in, false);
+    ++s->relayed;
+    // The planner's numbering continues above what was relayed (the FSW refuses a number not above the last).
+    // (In 64 bits: a relayed 4294967295 must not wrap the planner's numbering to 0.)
+    const uint64_t after = static_cast<uint64_t>(in.sequence_number()) + 1;
+    s->next_sequence = static_cast<uint32_t>(std::min<uint64_t>(std::max<uint64_t>(s->next_sequence, after), UINT32_MAX));
+  }
+
+  void Plan(const StepContext& ctx, Served& sv) {
+    // The next cycle: one cycle on, or after this one's last committed burn (ground::NextPlanningTime).
+    const int64_t cycle_end_ns = std::min(ctx.t_ns + cycle_ns_, duration_ns_);
+    sv.next_plan_ns = ctx.t_ns + cycle_ns_;
+    if (!sv.have_orbit) {
+      // A place plans as soon as it hears the spacecraft's first orbit; otherwise the next cycle tries again.
+      spdlog::warn("ground: {}no orbit telemetry yet at t = {:.0f} s: cycle not planned{}", Prefix(sv), ctx.t(),
+                   has_site_ ? " (it will be at the first telemetry heard)" : "");
+      if (has_site_) sv.next_plan_ns = INT64_MAX;
+      return;
+    }
+    astro::OrbitState s = sv.orbit;
+    if (sv.orbit_t_ns != ctx.t_ns) {
+      // The latest downlinked orbit is older than now: predicted to now, with the burns committed since.
+      astro::OrbitPropagator prop(sv.setup.config.forces, epoch_, s, {}, sv.orbit_t_ns * 1e-9, false);
+      AdvanceWithBurns(prop, sv, ctx.t());
       s = prop.state();
     }
-    const double t0 = ctx.t(), t1 = (ctx.t_ns + cycle_ns) * 1e-9;
-    const auto all = ground::PlanCorrections(epoch_, s, t0, setup_.config, ref_.rate, ref_.raan_ref, ref_.t_ref,
-                                             setup_.planner == "naive");
-    std::vector<ground::PlannedBurn> burns;
-    for (const auto& b : all) {
-      if (b.t_start >= t0 && b.t_start < t1) burns.push_back(b);
-    }
-    ++plans_;
-    const auto frames = ground::BurnsToTelecommands(burns, next_sequence_, setup_.settle);
+    const double t0 = ctx.t(), t1 = cycle_end_ns * 1e-9;
+    const auto all = ground::PlanCorrections(epoch_, s, t0, sv.setup.config, sv.ref.rate, sv.ref.raan_ref, sv.ref.t_ref,
+                                             planner_ == "naive");
+    const std::vector<ground::PlannedBurn> burns =
+        ground::BurnsOfCycle(all, t0, t1, sv.setup.config.lead_time, cycle_end_ns >= duration_ns_);
+    sv.next_plan_ns = std::max(sv.next_plan_ns, Ns(ground::NextPlanningTime(burns, t1)));
+    ++sv.plans;
+    const auto frames = ground::BurnsToTelecommands(burns, sv.next_sequence, sv.setup.settle);
     msg::CorrectionPlan plan;
-    plan.plan_id(static_cast<uint32_t>(plans_));
-    const ground::BurnsCost cost = ground::CostOfBurns(burns, setup_.config.thrust, setup_.config.isp, s.mass);
-    const double dv = cost.total_dv, propellant = cost.propellant;
+    plan.spacecraft_id(sv.id);
+    plan.plan_id(static_cast<uint32_t>(sv.plans));
+    const ground::BurnsCost cost = ground::CostOfBurns(burns, sv.setup.config.thrust, sv.setup.config.isp, s.mass);
     for (const auto& b : burns) {
-      spdlog::info("ground: plan {}: burn at t = {:.0f} s ({:.2f} days), {:.0f} s, dv {:+.3f} m/s, attitude {}, rule '{}'",
-                   plans_, b.t_start, b.t_start / 86400, b.duration, b.dv, b.attitude, b.rule);
+      spdlog::info("ground: {}plan {}: burn at t = {:.0f} s ({:.2f} days), {:.0f} s, dv {:+.3f} m/s, attitude {}, rule '{}'",
+                   Prefix(sv), sv.plans, b.t_start, b.t_start / 86400, b.duration, b.dv, b.attitude, b.rule);
     }
     for (const auto& f : frames) {
       msg::Telecommand tc;
@@ -161,41 +596,48 @@ class GroundStationNode final : public Node {
       tc.exec_time_ns(f.exec_time_ns);
       for (double a : f.args) tc.args().push_back(a);
       tc.crc32(f.crc32);
-      tc_out_->Write(tc);
-      ++sent_;
+      Send(sv, tc, true);
       msg::PlannedCommand pc;
       pc.command(tc.command());
       pc.exec_time_ns(f.exec_time_ns);
       pc.args(tc.args());
       plan.commands().push_back(pc);
-      next_sequence_ = f.sequence_number + 1;
+      sv.next_sequence = f.sequence_number + 1;
     }
-    plan.total_dv(dv);
-    plan.propellant_mass(propellant);
+    sv.committed.insert(sv.committed.end(), burns.begin(), burns.end());
+    plan.total_dv(cost.total_dv);
+    plan.propellant_mass(cost.propellant);
     plan_out_->Write(plan);
-    planned_burns_ += burns.size();
-    planned_dv_ += dv;
-    spdlog::info("ground: plan {} at t = {:.0f} s: {} burns, {:.3f} m/s, {:.3f} kg, {} telecommands uplinked", plans_, t0,
-                 burns.size(), dv, propellant, frames.size());
+    sv.planned_burns += burns.size();
+    sv.planned_dv += cost.total_dv;
+    spdlog::info("ground: {}plan {} at t = {:.0f} s: {} burns, {:.3f} m/s, {:.3f} kg, {} telecommands {}", Prefix(sv), sv.plans, t0,
+                 burns.size(), cost.total_dv, cost.propellant, frames.size(), has_site_ ? "queued for contacts" : "uplinked");
   }
 
   astro::Epoch epoch_;
-  MaintenanceSetup setup_;
-  ground::MaintenanceReference ref_;
-  int64_t contact_ns_ = 0;
-  int64_t next_cycle_ns_ = 0;
-  uint32_t next_sequence_ = 1;
-  astro::OrbitState orbit_;
-  int64_t orbit_t_ns_ = 0;
-  bool have_orbit_ = false;
-  uint64_t plans_ = 0, planned_burns_ = 0, sent_ = 0, relayed_ = 0, acked_ = 0, nacked_ = 0, executed_ = 0,
-           execution_failures_ = 0;
-  double planned_dv_ = 0;
+  int64_t duration_ns_;
+  std::vector<Served> served_;
+  std::string planner_;
+  int64_t cycle_ns_ = 0, contact_ns_ = 0;
+  // The place (with a site).
+  bool has_site_ = false;
+  ground::GroundSite site_;
+  ground::ScheduleRule rule_;
+  int64_t horizon_ns_ = 0, next_schedule_ns_ = 0, antenna_free_ = INT64_MIN;
+  double sample_s_ = 60;
+  int64_t uplink_margin_ns_ = 0;
+  double guard_s_ = 60;
+  std::vector<Contact> contacts_;
+  size_t first_open_ = 0;
+  uint64_t windows_ = 0, unknown_relays_ = 0;
+  OutputFile visibility_csv_, contacts_csv_, uplinks_csv_;
   Input<msg::FswTelemetry>* telemetry_;
   Input<msg::TelecommandAck>* acks_;
   Input<msg::Telecommand>* uplink_;
+  Input<msg::PlantTruth>* truth_;
   Output<msg::Telecommand>* tc_out_;
   Output<msg::CorrectionPlan>* plan_out_;
+  Output<msg::GroundContact>* contact_out_;
 };
 
 }  // namespace
@@ -205,8 +647,10 @@ const runtime::PortTable& GroundStationPorts() {
       runtime::InPort<msg::FswTelemetry>("telemetry", topics::kFswTelemetry),
       runtime::InPort<msg::TelecommandAck>("acks", topics::kTelecommandAck, QosKind::kCommand),
       runtime::InPort<msg::Telecommand>("uplink", topics::kGroundUplink, QosKind::kCommand),
+      runtime::InPort<msg::PlantTruth>("truth", topics::kPlantTruth),
       runtime::OutPort<msg::Telecommand>("tc", topics::kTelecommand, QosKind::kCommand),
       runtime::OutPort<msg::CorrectionPlan>("plan", topics::kCorrectionPlan, QosKind::kState),
+      runtime::OutPort<msg::GroundContact>("contact", topics::kGroundContact),
   };
   return table;
 }

@@ -47,7 +47,7 @@ class MaintenanceEvaluatorNode final : public Node {
  public:
   MaintenanceEvaluatorNode(const NodeSpec& spec, const Scenario& sc)
       : Node(spec.name, spec.spacecraft_id), epoch_(astro::Epoch::FromIsoUtc(sc.epoch_utc)), duration_ns_(sc.duration_ns) {
-    setup_ = ReadMaintenanceSetup(sc);
+    setup_ = ReadMaintenanceSetup(sc, spec.spacecraft);
     ConfigReader r = NodeConfig(spec, sc);
     compare_ = r.Bool("compare_with_library", true);
     r.Finish();

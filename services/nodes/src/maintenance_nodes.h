@@ -12,17 +12,24 @@
 //   thruster_cmd  out  satsim/dev/thruster/cmd     ThrusterCommand  on command
 //
 // Ports of kind `ground_station` (port, direction, default topic, type; the topic's rate, docs/icd.md):
-//   acks       in   satsim/tc/ack         TelecommandAck  one per telecommand (ACK/NACK), then one at its execution
-//   plan       out  satsim/ground/plan    CorrectionPlan  per planning cycle
-//   tc         out  satsim/tc             Telecommand     on uplink
-//   telemetry  in   satsim/fsw/telemetry  FswTelemetry    downlink rate
-//   uplink     in   satsim/ground/uplink  Telecommand     on an operator's uplink
+//   acks       in   satsim/tc/ack          TelecommandAck  one per telecommand (ACK/NACK), then one at its execution
+//   contact    out  satsim/ground/contact  GroundContact   each contact scheduled, at its start (acquired or missed) and end (ended or lost)
+//   plan       out  satsim/ground/plan     CorrectionPlan  per planning cycle
+//   tc         out  satsim/tc              Telecommand     on uplink
+//   telemetry  in   satsim/fsw/telemetry   FswTelemetry    downlink rate
+//   truth      in   satsim/plant/truth     PlantTruth      every step
+//   uplink     in   satsim/ground/uplink   Telecommand     on an operator's uplink
 //
 // Ports of kind `maintenance_evaluator` (port, direction, default topic, type; the topic's rate, docs/icd.md):
 //   environment  in  satsim/plant/environment    Environment     every step
 //   events       in  satsim/plant/event          OrbitEvent      on event (root-found inside the last step)
 //   thruster     in  satsim/dev/thruster/status  ThrusterStatus  device `rate_hz`, and when the valve changes by itself
 //   truth        in  satsim/plant/truth          PlantTruth      every step
+//
+// Ports of kind `contact_evaluator` (port, direction, default topic, type; the topic's rate, docs/icd.md):
+//   contact  in  satsim/ground/contact  GroundContact  each contact scheduled, at its start (acquired or missed) and end (ended or lost)
+//   tc       in  satsim/tc              Telecommand    on uplink
+//   truth    in  satsim/plant/truth     PlantTruth     every step
 #pragma once
 
 #include <memory>
@@ -39,5 +46,7 @@ const runtime::PortTable& GroundStationPorts();   // the kind's port table (abov
 std::unique_ptr<runtime::Node> MakeMaintenanceEvaluatorNode(const runtime::NodeSpec& spec,
                                                             const runtime::Scenario& scenario);
 const runtime::PortTable& MaintenanceEvaluatorPorts();   // the kind's port table (above)
+std::unique_ptr<runtime::Node> MakeContactEvaluatorNode(const runtime::NodeSpec& spec, const runtime::Scenario& scenario);
+const runtime::PortTable& ContactEvaluatorPorts();   // the kind's port table (above)
 
 }  // namespace satsim::nodes

@@ -8,15 +8,28 @@ namespace satsim::nodes {
 
 using namespace satsim::runtime;
 
-MaintenanceSetup ReadMaintenanceSetup(const Scenario& sc) {
+ground::GroundSite ReadGroundSite(const ConfigReader& s) {
+  ground::GroundSite site;
+  site.latitude_deg = s.Number("latitude_deg", -90.0, 90.0);
+  site.longitude_deg = s.Number("longitude_deg", -180.0, 360.0);
+  site.height_m = s.Number("height_m", -500.0, 9000.0, 0.0);
+  site.elevation_mask_deg = s.Number("elevation_mask_deg", 0.0, 89.0, 5.0);
+  return site;
+}
+
+MaintenanceSetup ReadMaintenanceSetup(const Scenario& sc, const std::string& spacecraft) {
   using constants::kDeg;
   MaintenanceSetup m;
   ground::MaintenanceConfig& c = m.config;
   // The nodes as the scenario file lists them: a replayed scenario (`satsim plot`) has the plant, the
   // thruster and the ground station replaced by a replay node, yet their configuration still holds.
-  std::vector<NodeSpec> specs = sc.nodes;
+  // A fleet's spacecraft: its own plant and thruster, and the shared ground station.
+  std::vector<NodeSpec> specs;
+  for (const NodeSpec& spec : sc.nodes) {
+    if (!sc.fleet() || spec.spacecraft == spacecraft || spec.spacecraft.empty()) specs.push_back(spec);
+  }
   const YAML::Node listed = sc.root ? sc.root["nodes"] : YAML::Node();
-  if (listed && listed.IsSequence() && listed.size() >= specs.size()) {
+  if (!sc.fleet() && listed && listed.IsSequence() && listed.size() >= specs.size()) {
     specs.clear();
     for (const YAML::Node& n : listed) {
       NodeSpec spec;

@@ -82,6 +82,8 @@ const std::map<std::string, Kind>& Kinds() {
       {"ground_station", {"satsim-ground", MakeGroundStationNode, Fixed(GroundStationPorts)}},
       {"maintenance_evaluator",
        {"satsim-plant", MakeMaintenanceEvaluatorNode, Fixed(MaintenanceEvaluatorPorts, /*every_step=*/true)}},
+      {"contact_evaluator",
+       {"satsim-plant", MakeContactEvaluatorNode, Fixed(ContactEvaluatorPorts, /*every_step=*/true)}},
       {"fsw_monitor", {"satsim-fsw", MakeFswMonitorNode, Fixed(FswMonitorPorts)}},
       {"observer", {"(external)", MakeObserverNode, DeclareObserverNode}},
   };
@@ -221,10 +223,16 @@ void CheckStructure(const Scenario& scenario, const std::vector<runtime::NodeDec
       }
     }
     const std::string exe = ExecutableForKind(spec.kind);
-    if (scenario.fleet() && spec.spacecraft.empty() && spec.kind != "observer") {
+    if (scenario.fleet() && spec.spacecraft.empty() && spec.kind != "observer" && spec.kind != "ground_station" &&
+        spec.kind != "contact_evaluator") {
       ConfigReader(spec.config, spec.path, scenario.file)
           .Fail("kind", "= '" + spec.kind + "' is a spacecraft's node: list it under one spacecraft's `nodes:` (a fleet's "
-                        "shared nodes are observers for now; a shared ground station is not built yet)");
+                        "shared nodes are the ground station, the contact evaluator and observers)");
+    }
+    if (scenario.fleet() && !spec.spacecraft.empty() && (spec.kind == "ground_station" || spec.kind == "contact_evaluator")) {
+      ConfigReader(spec.config, spec.path, scenario.file)
+          .Fail("kind", "= '" + spec.kind + "' serves the whole fleet: list it under the top-level `nodes:`, not under "
+                        "spacecraft '" + spec.spacecraft + "'");
     }
     // Every spacecraft's flight software in a process of its own.
     if (exe == "satsim-fsw" && !spec.spacecraft.empty()) {

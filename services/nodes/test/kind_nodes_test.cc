@@ -20,6 +20,7 @@
 #include "satsim/astro/ephemeris.h"
 #include "satsim/astro/epoch.h"
 #include "satsim/fsw/slew_guidance.h"
+#include "satsim/ground/site.h"
 #include "satsim/link/telecommand_frame.h"
 #include "satsim/nodes/registry.h"
 #include "satsim/runtime/host.h"
@@ -376,6 +377,25 @@ TEST(KindOrbitFsw, AcknowledgesExecutesAndRefusesTelecommandsAndDownlinksTheIner
 }
 
 // ---------------------------------------------------------------------------------- ground_station
+namespace {
+// The orbit FSW's downlink of a true state: the orbit points the ground station plans from.
+msg::FswTelemetry OrbitTelemetry(const msg::PlantTruth& s) {
+  msg::FswTelemetry t;
+  const char* names[] = {"p_NB_N[0]", "p_NB_N[1]", "p_NB_N[2]", "v_NB_N[0]", "v_NB_N[1]", "v_NB_N[2]"};
+  for (int i = 0; i < 6; ++i) {
+    msg::TelemetryPoint pt;
+    pt.name(names[i]);
+    pt.value(i < 3 ? s.p_NB_N()[i] : s.v_NB_N()[i - 3]);
+    t.points().push_back(pt);
+  }
+  msg::TelemetryPoint fix;
+  fix.name("fix_valid");
+  fix.value(1);
+  t.points().push_back(fix);
+  return t;
+}
+}  // namespace
+
 // The ground station fed the orbit by the probe (standing in for the FSW's downlink): it plans at the
 // start of the cycle, uplinks the plan's telecommands numbered from first_sequence with valid CRCs,
 // relays an operator's telecommand verbatim, and numbers its next plan above what it relayed.
@@ -394,22 +414,7 @@ TEST(KindGroundStation, PlansUplinksWithValidFramesAndRelaysTheOperator) {
   const auto& plans = p->Read<msg::CorrectionPlan>(topics::kCorrectionPlan, QosKind::kState);
   msg::Telecommand op;
   p->act = [&](const StepContext& ctx) {
-    if (!truth.empty()) {
-      msg::FswTelemetry t;
-      const auto& s = truth.back();
-      const char* names[] = {"p_NB_N[0]", "p_NB_N[1]", "p_NB_N[2]", "v_NB_N[0]", "v_NB_N[1]", "v_NB_N[2]"};
-      for (int i = 0; i < 6; ++i) {
-        msg::TelemetryPoint pt;
-        pt.name(names[i]);
-        pt.value(i < 3 ? s.p_NB_N()[i] : s.v_NB_N()[i - 3]);
-        t.points().push_back(pt);
-      }
-      msg::TelemetryPoint fix;
-      fix.name("fix_valid");
-      fix.value(1);
-      t.points().push_back(fix);
-      tm.Write(t);
-    }
+    if (!truth.empty()) tm.Write(OrbitTelemetry(truth.back()));
     if (ctx.t_ns == 1200 * kSecond) {
       link::TcFrame fr{5000, static_cast<int32_t>(link::TcCommand::kNoop), 4000 * kSecond, {}, 0};
       fr.crc32 = link::TelecommandCrc32(fr);
@@ -463,6 +468,108 @@ TEST(KindGroundStation, PlansUplinksWithValidFramesAndRelaysTheOperator) {
   if (!plans.empty() && !plans[0].commands().empty()) {
     EXPECT_EQ(tcs.front().sequence_number(), 1u) << "first_sequence defaults to 1";
   }
+}
+
+// A ground station that is a place (docs/ground.md): molniya_maintenance's spacecraft seen from a site
+// near Moscow for two days, the probe downlinking the true orbit every 10 min and an operator's
+// telecommand relayed at t = 20 min, when the spacecraft is below the mask. Against the truth's geometry
+// (site.h, itself checked against closed forms): every contact is acquired only above the mask, the
+// relayed telecommand waits for the first acquired contact, telemetry is heard exactly in the contacts.
+TEST(KindGroundStation, APlaceHearsAndUplinksOnlyInContactsTheTruthAllows) {
+  const std::string file = std::string(SATSIM_SOURCE_DIR_DEFAULT) + "/scenarios/molniya_maintenance.yaml";
+  Scenario sc = LoadScenario(file);
+  KeepKinds(sc, {"plant", "ground_station", "thruster"});
+  AddProbe(sc, "plant");
+  sc.duration_ns = 2 * 86400 * kSecond;
+  ground::GroundSite site{55.9, 38.0, 150, 10};
+  for (auto& n : sc.nodes) {
+    if (n.kind != "ground_station") continue;
+    n.config["planner"] = "none";
+    n.config["site"]["latitude_deg"] = site.latitude_deg;
+    n.config["site"]["longitude_deg"] = site.longitude_deg;
+    n.config["site"]["height_m"] = site.height_m;
+    n.config["site"]["elevation_mask_deg"] = site.elevation_mask_deg;
+    n.config["schedule"]["min_contact_s"] = 1800;
+    n.config["schedule"]["sample_s"] = 300;
+  }
+  const astro::Epoch epoch = astro::Epoch::FromIsoUtc(sc.epoch_utc);
+  auto p = std::make_unique<Probe>(sc.spacecraft_id, 600 * kSecond);
+  auto& tm = p->Write<msg::FswTelemetry>(topics::kFswTelemetry);
+  auto& uplink = p->Write<msg::Telecommand>(topics::kGroundUplink, QosKind::kCommand);
+  const auto& truth = p->Read<msg::PlantTruth>(topics::kPlantTruth);
+  const auto& tcs = p->Read<msg::Telecommand>(topics::kTelecommand, QosKind::kCommand);
+  const auto& contacts = p->Read<msg::GroundContact>(topics::kGroundContact);
+  std::vector<int64_t> tm_times;
+  bool below_at_relay = false;
+  p->act = [&](const StepContext& ctx) {
+    if (truth.empty() || ctx.t_ns % (600 * kSecond) != 0) return;
+    const auto& s = truth.back();
+    tm.Write(OrbitTelemetry(s));
+    tm_times.push_back(ctx.t_ns);
+    if (ctx.t_ns == 1200 * kSecond) {
+      below_at_relay = ground::LookAnglesOf(site, epoch.Gmst(ctx.t_ns), V(s.p_NB_N().data())).elevation < 10 * kDeg;
+      link::TcFrame fr{77, static_cast<int32_t>(link::TcCommand::kNoop), 40 * 3600 * kSecond, {}, 0};
+      fr.crc32 = link::TelecommandCrc32(fr);
+      msg::Telecommand op;
+      op.sequence_number(fr.sequence_number);
+      op.command(msg::TC_NOOP);
+      op.exec_time_ns(fr.exec_time_ns);
+      op.crc32(fr.crc32);
+      uplink.Write(op);
+    }
+  };
+  auto run = Start(sc, std::move(p));
+  ASSERT_EQ(run->rc, 0) << run->host->abort_reason();
+  ASSERT_TRUE(below_at_relay) << "the case needs the relay outside any contact";
+  // The true elevation at a time the probe saw (the plant's truth of that step).
+  auto true_elevation = [&](int64_t t_ns) {
+    for (const auto& s : truth) {
+      if (s.header().sim_time_ns() == t_ns) return ground::LookAnglesOf(site, epoch.Gmst(t_ns), V(s.p_NB_N().data())).elevation;
+    }
+    ADD_FAILURE() << "no truth at t = " << t_ns * 1e-9;
+    return 0.0;
+  };
+  std::vector<std::pair<int64_t, int64_t>> up;   // acquired .. ended
+  int windows = 0, scheduled = 0;
+  for (const auto& c : contacts) {
+    const int64_t t = c.header().sim_time_ns();
+    if (c.event() == msg::CONTACT_WINDOW) ++windows;
+    if (c.event() == msg::CONTACT_SCHEDULED) ++scheduled;
+    if (c.event() == msg::CONTACT_ACQUIRED) {
+      EXPECT_GE(true_elevation(t), 10 * kDeg) << "acquired below the mask at t = " << t * 1e-9;
+      EXPECT_EQ(t, c.start_ns());
+      up.push_back({t, -1});
+    }
+    if (c.event() == msg::CONTACT_MISSED) {
+      EXPECT_LT(true_elevation(t), 10 * kDeg);
+    }
+    if (c.event() == msg::CONTACT_ENDED) {
+      ASSERT_FALSE(up.empty());
+      EXPECT_EQ(t, c.end_ns());
+      EXPECT_GE(true_elevation(t), 10 * kDeg) << "ended in view";
+      up.back().second = t;
+    }
+    EXPECT_NE(c.event(), msg::CONTACT_LOST) << "a contact scheduled from the true orbit is not lost";
+  }
+  // One pass over the northern apogee a day, visible for hours: two contacts in two days.
+  EXPECT_GE(windows, 2);
+  ASSERT_GE(up.size(), 2u);
+  EXPECT_EQ(static_cast<int>(up.size()), scheduled);
+  // The relayed telecommand goes up at the first contact, not before; nothing goes up outside a contact.
+  ASSERT_EQ(tcs.size(), 1u);
+  EXPECT_EQ(tcs[0].sequence_number(), 77u);
+  EXPECT_EQ(tcs[0].header().sim_time_ns(), up[0].first);
+  // Telemetry heard: exactly the frames written within a contact.
+  int expected_heard = 0;
+  for (int64_t t : tm_times) {
+    for (const auto& [a, b] : up) expected_heard += (a <= t && t <= b) ? 1 : 0;
+  }
+  const auto& m = run->Metrics("ground");
+  EXPECT_GT(expected_heard, 0);
+  EXPECT_EQ(m["ground_telemetry_heard"], expected_heard);
+  EXPECT_EQ(m["ground_telemetry_unheard"], static_cast<int>(tm_times.size()) - expected_heard);
+  EXPECT_EQ(m["contacts"], up.size());
+  EXPECT_EQ(m["ground_telecommands_relayed"], 1);
 }
 
 // ----------------------------------------------------------------------------- safe_mode_evaluator

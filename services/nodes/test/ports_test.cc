@@ -60,6 +60,7 @@ const std::map<std::string, std::string>& HeaderOfKind() {
       {"fsw_orbit", "maintenance_nodes.h"},
       {"ground_station", "maintenance_nodes.h"},
       {"maintenance_evaluator", "maintenance_nodes.h"},
+      {"contact_evaluator", "maintenance_nodes.h"},
       {"fsw_monitor", "fsw_monitor_node.h"},
       {"replay", "replay_node.h"},
       {"observer", "observer_node.h"},

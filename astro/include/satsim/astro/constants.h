@@ -12,6 +12,7 @@ inline constexpr double kEgm96_J4 = -1.61962159137e-6;
 inline constexpr double kEgm96_J5 = -2.27296082869e-7;
 inline constexpr double kEgm96_J6 = 5.40681239107e-7;
 inline constexpr double kWgs84_Re = 6378137.0;             // [m] equatorial radius
+inline constexpr double kWgs84_Flattening = 1.0 / 298.257223563;   // [-] f of the WGS-84 ellipsoid
 inline constexpr double kIers2010_EarthRate = 7.292115e-5; // [rad/s] mean Earth rotation rate
 
 // IGRF-13 main field, epoch 2020.0, degree 1 (the tilted dipole of paper 000).

@@ -25,6 +25,7 @@ constexpr size_t kMaxPlanTelecommands = 10000;
 
 struct PlanFile {
   std::string scenario_file;   // "" if the plan names none
+  std::string spacecraft;      // a fleet's spacecraft the plan is for ("" for a single spacecraft's scenario)
   std::vector<link::TcFrame> telecommands;
 };
 

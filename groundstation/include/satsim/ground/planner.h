@@ -103,6 +103,16 @@ std::vector<PlannedBurn> PlanCorrections(const astro::Epoch& epoch, const astro:
                                          const MaintenanceConfig& cfg, double nominal_raan_rate, double raan_ref,
                                          double t_ref, bool naive = false);
 
+// The burns of a plan made at t that one planning cycle commits to (the one rule of the library's loop and the
+// ground station, docs/ground.md): those starting in [t, t_cycle_end + lead_time) — the next cycle, planning at
+// t_cycle_end, could place none of them earlier than t_cycle_end + lead_time — and the period compensation that
+// follows a committed apogee burn. `last_cycle`: the run ends at t_cycle_end (nothing beyond it).
+std::vector<PlannedBurn> BurnsOfCycle(const std::vector<PlannedBurn>& plan, double t, double t_cycle_end,
+                                      double lead_time, bool last_cycle);
+// When the next cycle plans: at t_cycle_end, or after the last committed burn if that ends later (its
+// prediction must start from the orbit the burns made).
+double NextPlanningTime(const std::vector<PlannedBurn>& committed, double t_cycle_end);
+
 // [s] time from true anomaly nu0 forward to nu1 on the Keplerian orbit el.
 double TimeBetweenTrueAnomalies(const astro::OrbitalElements& el, double nu0, double nu1, double mu);
 

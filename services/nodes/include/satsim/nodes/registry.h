@@ -45,6 +45,7 @@ astro::OrbitalElements ReadOrbitElements(const runtime::ConfigReader& orbit);
 }  // namespace satsim::nodes
 
 #include "satsim/ground/planner.h"
+#include "satsim/ground/site.h"
 
 namespace satsim::nodes {
 
@@ -61,6 +62,12 @@ struct MaintenanceSetup {
   double propellant = 0;           // [kg] at the start (the thruster's propellant_kg)
   astro::OrbitalElements initial{};   // the plant's initial orbit
 };
-MaintenanceSetup ReadMaintenanceSetup(const runtime::Scenario& scenario);
+// A ground station's `site:` mapping (docs/scenario.md): latitude_deg, longitude_deg, height_m (0),
+// elevation_mask_deg (5). (The ground station and the contact evaluator read it the same way.)
+ground::GroundSite ReadGroundSite(const runtime::ConfigReader& site);
+
+// In a fleet, `spacecraft` names the spacecraft whose plant and thruster count (the ground station is the
+// shared one); a single spacecraft's scenario ignores it.
+MaintenanceSetup ReadMaintenanceSetup(const runtime::Scenario& scenario, const std::string& spacecraft = "");
 
 }  // namespace satsim::nodes

@@ -79,7 +79,8 @@ bool FromCdr(const uint8_t* cdr, size_t size, void* sample);
   X(FswTelemetry) \
   X(Telecommand) \
   X(TelecommandAck) \
-  X(CorrectionPlan)
+  X(CorrectionPlan) \
+  X(GroundContact)
 
 SATSIM_ALL_MESSAGE_TYPES(SATSIM_MESSAGE_TRAITS)
 // The recording taps' batches (not a recorded topic: the recorder unpacks them; docs/recording.md).

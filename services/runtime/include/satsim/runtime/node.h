@@ -200,7 +200,8 @@ class Output final : public OutputBase {
  public:
   Output(const Node& owner, std::string port, std::string topic, QosKind qos, OutputRate rate)
       : OutputBase(std::move(port), std::move(topic), MessageTraits<T>::Ops(), qos, rate), owner_(owner) {}
-  // Stamps the key and header (spacecraft id, sim time, step, source node) and writes.
+  // Stamps the key and header (spacecraft id, sim time, step, source node) and writes. The spacecraft id
+  // is the owner's; a shared node's (owner id 0) is the sample's own (it addresses each sample).
   void Write(T sample);
 
  private:
@@ -350,7 +351,10 @@ class Node {
 
 template <class T>
 void Output<T>::Write(T sample) {
-  ops().stamp(&sample, owner_.spacecraft_id(), {owner_.context().t_ns, owner_.context().step, owner_.name(), owner_.instance_id()});
+  // A spacecraft's node writes its own spacecraft's id; a fleet's shared node (id 0, e.g. the ground
+  // station) addresses each sample itself: it keeps the spacecraft id the sample carries.
+  const uint16_t id = owner_.spacecraft_id() != 0 ? owner_.spacecraft_id() : ops().header(&sample).spacecraft_id;
+  ops().stamp(&sample, id, {owner_.context().t_ns, owner_.context().step, owner_.name(), owner_.instance_id()});
   WriteRaw(&sample);
 }
 

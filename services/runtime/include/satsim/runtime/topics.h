@@ -35,7 +35,8 @@
   X(kFswTelemetry, "satsim/fsw/telemetry", FswTelemetry, data, false)                        \
   X(kTelecommand, "satsim/tc", Telecommand, command, false)                                  \
   X(kTelecommandAck, "satsim/tc/ack", TelecommandAck, command, false)                        \
-  X(kCorrectionPlan, "satsim/ground/plan", CorrectionPlan, state, false)
+  X(kCorrectionPlan, "satsim/ground/plan", CorrectionPlan, state, false)                     \
+  X(kGroundContact, "satsim/ground/contact", GroundContact, data, false)
 
 namespace satsim::topics {
 
