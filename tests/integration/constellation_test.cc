@@ -2,7 +2,7 @@
 // ground station as a place"): a year in one process, every spacecraft kept in its bounds from its own
 // downlinked telemetry, the antenna never serving two at once (the contact evaluator, from truth), each
 // spacecraft's FSW seeing only its own telecommands; and a cut of the year distributed (one process per FSW)
-// giving the one-process truth bit for bit.
+// giving the one-process truth bit for bit, and its recording replayed into the evaluators giving its metrics.
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -91,4 +91,10 @@ TEST(Constellation, DistributedEqualsOneProcessBitForBit) {
   const auto m = ReadJson(dir + "/dds/summary.json")["metrics"];
   EXPECT_GT(m["contacts"].get<int>(), 4 * 20);
   EXPECT_EQ(m["antenna_conflicts"], 0);
+  // The figures again from the recording (`satsim plot`): the evaluators of the four and the contact evaluator,
+  // fed by a replay of the others, give every metric of the run.
+  const Result plot = RunSatsim({"plot", dir + "/dds"}, 74, dir + "/plot.txt");
+  ASSERT_EQ(plot.exit_code, 0) << plot.output;
+  EXPECT_NE(plot.output.find("equal to the run's summary.json"), std::string::npos) << plot.output;
+  EXPECT_EQ(plot.output.find("(the run's summary.json:"), std::string::npos) << plot.output;
 }

@@ -30,14 +30,26 @@ class ContactEvaluatorNode final : public Node {
       : Node(spec.name, spec.spacecraft_id), epoch_(astro::Epoch::FromIsoUtc(sc.epoch_utc)) {
     ConfigReader r = NodeConfig(spec, sc);
     r.Finish();
-    const NodeSpec* station = nullptr;
+    // The ground station's site: its node, or (`satsim plot`, where a replay stands in for it) its entry in
+    // the scenario file's shared `nodes:`.
+    NodeSpec station;
     for (const NodeSpec& n : sc.nodes) {
-      if (n.kind == "ground_station") station = &n;
+      if (n.kind == "ground_station") station = n;
     }
-    if (!station || !station->config["site"]) {
+    const YAML::Node listed = sc.root ? sc.root["nodes"] : YAML::Node();
+    if (station.kind.empty() && listed && listed.IsSequence()) {
+      for (const YAML::Node& n : listed) {
+        if (!n.IsMap() || !n["kind"] || n["kind"].as<std::string>() != "ground_station") continue;
+        station.kind = "ground_station";
+        station.name = n["name"] ? n["name"].as<std::string>() : "";
+        station.path = "nodes." + station.name;
+        station.config = n;
+      }
+    }
+    if (station.kind.empty() || !station.config["site"]) {
       r.Fail("kind", "= contact_evaluator needs a ground_station node with a `site` in the scenario");
     }
-    site_ = ReadGroundSite(NodeConfig(*station, sc).Child("site"));   // (checked whole by the station)
+    site_ = ReadGroundSite(NodeConfig(station, sc).Child("site"));   // (checked whole by the station)
     RunEveryStep();
     truth_ = &DeclareInput<msg::PlantTruth>(ContactEvaluatorPorts(), "truth");
     tc_ = &DeclareInput<msg::Telecommand>(ContactEvaluatorPorts(), "tc");

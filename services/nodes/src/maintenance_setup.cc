@@ -25,8 +25,21 @@ MaintenanceSetup ReadMaintenanceSetup(const Scenario& sc, const std::string& spa
   // thruster and the ground station replaced by a replay node, yet their configuration still holds.
   // A fleet's spacecraft: its own plant and thruster, and the shared ground station.
   std::vector<NodeSpec> specs;
-  for (const NodeSpec& spec : sc.nodes) {
-    if (!sc.fleet() || spec.spacecraft == spacecraft || spec.spacecraft.empty()) specs.push_back(spec);
+  auto of_spacecraft = [&](const std::vector<NodeSpec>& nodes) {
+    specs.clear();
+    bool plant = false;
+    for (const NodeSpec& spec : nodes) {
+      if (spec.spacecraft == spacecraft || spec.spacecraft.empty()) specs.push_back(spec);
+      plant |= spec.kind == "plant" && spec.spacecraft == spacecraft;
+    }
+    return plant;
+  };
+  if (!sc.fleet()) {
+    specs = sc.nodes;
+  } else if (!of_spacecraft(sc.nodes) && !sc.file.empty()) {
+    // A replayed fleet (`satsim plot`): the spacecraft's plant is a replay here; its entry is in the file.
+    const Scenario listed_fleet = LoadScenario(sc.file);
+    of_spacecraft(listed_fleet.nodes);
   }
   const YAML::Node listed = sc.root ? sc.root["nodes"] : YAML::Node();
   if (!sc.fleet() && listed && listed.IsSequence() && listed.size() >= specs.size()) {
