@@ -239,6 +239,7 @@ class GroundStationNode final : public Node {
     m["ground_telemetry_heard"] = heard;
     m["ground_telemetry_unheard"] = unheard;
     m["ground_telecommands_expired"] = expired;
+    m["ground_relays_for_unknown_spacecraft"] = unknown_relays_;   // dropped, each named in a warning
     m["ground_telecommands_waiting"] = [&] {
       uint64_t n = 0;
       for (const Served& s : served_) n += s.pending.size();
@@ -305,6 +306,7 @@ class GroundStationNode final : public Node {
     const double t0 = ctx.t(), t_keep = (ctx.t_ns + horizon_ns_) * 1e-9;
     const double t1 = std::min(t_keep + rule_.max_contact, duration_ns_ * 1e-9);
     std::vector<ground::SpacecraftVisibility> fleet;
+    std::map<uint16_t, std::vector<ground::TrajectorySample>> predicted;
     for (Served& s : served_) {
       astro::OrbitPropagator prop(s.setup.config.forces, epoch_, s.orbit, {}, s.orbit_t_ns * 1e-9, false);
       AdvanceWithBurns(prop, s, t0);
@@ -337,6 +339,7 @@ class GroundStationNode final : public Node {
       }
       v.windows = std::move(usable);
       fleet.push_back(std::move(v));
+      predicted[s.id] = std::move(samples);
     }
     const double from = std::max(t0, antenna_free_ * 1e-9);
     size_t added = 0;
@@ -351,7 +354,9 @@ class GroundStationNode final : public Node {
         contacts_.push_back(k);
         Find(c.spacecraft_id)->last_contact_end = c.end;
         antenna_free_ = Ns(c.end + rule_.changeover);
-        Publish(k, msg::CONTACT_SCHEDULED, nullptr);
+        const ground::LookAngles at_start = ground::LookAnglesOf(
+            site_, epoch_.Gmst(k.start_ns), ground::InterpolatePosition(predicted[k.spacecraft_id], k.start_ns * 1e-9));
+        Publish(k, msg::CONTACT_SCHEDULED, &at_start);   // (predicted: the truth is not the planner's)
         ++added;
       }
     }
@@ -360,18 +365,19 @@ class GroundStationNode final : public Node {
     next_schedule_ns_ = ctx.t_ns + horizon_ns_;
   }
 
-  void Publish(const Contact& c, msg::ContactEvent event, const Served* s) {
+  // A contact's event with the spacecraft's look angles then: true at its start and end, predicted when
+  // scheduled (the IDL's GroundContact).
+  void Publish(const Contact& c, msg::ContactEvent event, const ground::LookAngles* look) {
     msg::GroundContact g;
     g.spacecraft_id(c.spacecraft_id);
     g.contact_id(c.id);
     g.event(event);
     g.start_ns(c.start_ns);
     g.end_ns(c.end_ns);
-    if (s && s->have_truth) {
-      const ground::LookAngles a = TrueLook(*s);
-      g.elevation(a.elevation);
-      g.azimuth(a.azimuth);
-      g.range(a.range);
+    if (look) {
+      g.elevation(look->elevation);
+      g.azimuth(look->azimuth);
+      g.range(look->range);
     }
     g.uplinked(c.uplinked);
     g.downlinked(c.downlinked);
@@ -393,7 +399,8 @@ class GroundStationNode final : public Node {
           ++s.contacts;
           spdlog::info("ground: contact {} with {} acquired at t = {:.0f} s, elevation {:.1f} deg, until t = {:.0f} s", c.id,
                        Label(s), ctx.t(), c.elevation_start / constants::kDeg, c.end_ns * 1e-9);
-          Publish(c, msg::CONTACT_ACQUIRED, &s);
+          const ground::LookAngles now = TrueLook(s);
+          Publish(c, msg::CONTACT_ACQUIRED, &now);
         } else {
           c.elevation_start = s.have_truth ? TrueLook(s).elevation : 0;
           Close(c, s, Contact::kMissed, "below the mask in truth at its start");
@@ -426,7 +433,8 @@ class GroundStationNode final : public Node {
     }
     if (state != Contact::kMissed) s.contact_time += (c.up_until_ns - c.start_ns) * 1e-9;
     if (*why) spdlog::warn("ground: contact {} with {} {}: {}", c.id, Label(s), outcome, why);
-    Publish(c, e, &s);
+    const ground::LookAngles now = s.have_truth ? TrueLook(s) : ground::LookAngles{};
+    Publish(c, e, s.have_truth ? &now : nullptr);
     if (contacts_csv_.is_open()) {
       contacts_csv_.Printf("%u,%s,%.3f,%.3f,%s,%.3f,%.4f,%u,%u\n", c.id, s.name.empty() ? std::to_string(s.id).c_str() : s.name.c_str(),
                            c.start_ns * 1e-9, c.end_ns * 1e-9, outcome, state == Contact::kMissed ? 0.0 : c.up_until_ns * 1e-9,

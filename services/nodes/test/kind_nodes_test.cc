@@ -534,7 +534,15 @@ TEST(KindGroundStation, APlaceHearsAndUplinksOnlyInContactsTheTruthAllows) {
   for (const auto& c : contacts) {
     const int64_t t = c.header().sim_time_ns();
     if (c.event() == msg::CONTACT_WINDOW) ++windows;
-    if (c.event() == msg::CONTACT_SCHEDULED) ++scheduled;
+    if (c.event() == msg::CONTACT_SCHEDULED) {
+      ++scheduled;
+      // Predicted from the downlinked (here: true) orbit: above the mask at its start, by the guard's margin.
+      EXPECT_GT(c.elevation(), 10 * kDeg) << "scheduled contact " << c.contact_id();
+      EXPECT_GT(c.range(), 1e6);
+    }
+    if (c.event() == msg::CONTACT_ACQUIRED) {
+      EXPECT_GT(c.range(), 1e6);
+    }
     if (c.event() == msg::CONTACT_ACQUIRED) {
       EXPECT_GE(true_elevation(t), 10 * kDeg) << "acquired below the mask at t = " << t * 1e-9;
       EXPECT_EQ(t, c.start_ns());
