@@ -6,9 +6,9 @@ find_package(ZLIB REQUIRED)
 add_library(satsim_link src/telecommand_frame.cc)
 target_include_directories(satsim_link PUBLIC include)
 target_link_libraries(satsim_link PRIVATE ZLIB::ZLIB)
-target_sources(satsim_link PRIVATE src/telecommand_dictionary.cc src/ccsds.cc src/pus.cc src/loopback_udp.cc src/xtce.cc)
+target_sources(satsim_link PRIVATE src/telecommand_dictionary.cc src/ccsds.cc src/pus.cc src/loopback_udp.cc src/xtce.cc src/cosmos.cc)
 if(SATSIM_BUILD_TESTS)
   find_package(tinyxml2 REQUIRED)
-  satsim_add_test(link_test SOURCES test/telecommand_dictionary_test.cc test/ccsds_pus_test.cc test/xtce_test.cc
+  satsim_add_test(link_test SOURCES test/telecommand_dictionary_test.cc test/ccsds_pus_test.cc test/xtce_test.cc test/cosmos_test.cc
     LIBS satsim_link tinyxml2::tinyxml2)
 endif()

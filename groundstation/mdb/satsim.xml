@@ -85,6 +85,13 @@
           <Enumeration value="7" label="DEVICE_RECOVERED" shortDescription="a device's health became NOMINAL again (the text names it)"/>
           <Enumeration value="8" label="DEVICE_DEGRADED" shortDescription="a device's health became OFF, STUCK, BIASED or NOISY (the text names it and its health)"/>
           <Enumeration value="9" label="DEVICE_FAILED" shortDescription="a device failed for good (HEALTH_FAILED; the text names it)"/>
+          <Enumeration value="10" label="ACTIVITY_NOT_RELEASED" shortDescription="a time-tagged activity's release time came while release was disabled: it was deleted, not released"/>
+          <Enumeration value="11" label="SCHEDULE_RELEASE_ENABLED" shortDescription="TC(11,1) enabled the time-based schedule's release"/>
+          <Enumeration value="12" label="SCHEDULE_RELEASE_DISABLED" shortDescription="TC(11,2) disabled the time-based schedule's release"/>
+          <Enumeration value="13" label="SCHEDULE_RESET" shortDescription="TC(11,3) deleted every activity of the time-based schedule (the text counts them)"/>
+          <Enumeration value="14" label="TC_WAITING_FOR_CONTACT" shortDescription="the ground station holds a telecommand until the spacecraft's next contact (the ground segment's report)"/>
+          <Enumeration value="15" label="CONTACT_ACQUIRED" shortDescription="the spacecraft rose above the site's mask: TM and TC flow (the text gives the elevation)"/>
+          <Enumeration value="16" label="CONTACT_LOST" shortDescription="the spacecraft set below the site's mask: TM is stored on board until the next contact"/>
         </EnumerationList>
       </EnumeratedParameterType>
     </ParameterTypeSet>
@@ -150,6 +157,21 @@
       <Parameter name="orbit_fsw_tc_pending" parameterTypeRef="float64" shortDescription="tc_pending"/>
       <Parameter name="orbit_fsw_tc_last_sequence" parameterTypeRef="float64" shortDescription="tc_last_sequence"/>
       <Parameter name="orbit_fsw_burns_started" parameterTypeRef="float64" shortDescription="burns_started"/>
+      <Parameter name="device_health_magnetometer_health" parameterTypeRef="float64" shortDescription="link.health.magnetometer"/>
+      <Parameter name="device_health_attitude_sensor_health" parameterTypeRef="float64" shortDescription="link.health.attitude_sensor"/>
+      <Parameter name="device_health_gnss_health" parameterTypeRef="float64" shortDescription="link.health.gnss"/>
+      <Parameter name="device_health_magnetorquer_health" parameterTypeRef="float64" shortDescription="link.health.magnetorquer"/>
+      <Parameter name="device_health_solar_array_drive_health" parameterTypeRef="float64" shortDescription="link.health.solar_array_drive"/>
+      <Parameter name="device_health_cmg_health" parameterTypeRef="float64" shortDescription="link.health.cmg"/>
+      <Parameter name="device_health_thruster_health" parameterTypeRef="float64" shortDescription="link.health.thruster"/>
+      <Parameter name="schedule_release_enabled" parameterTypeRef="float64" shortDescription="link.schedule.release_enabled"/>
+      <Parameter name="schedule_activities" parameterTypeRef="float64" shortDescription="link.schedule.activities"/>
+      <Parameter name="schedule_capacity" parameterTypeRef="float64" shortDescription="link.schedule.capacity"/>
+      <Parameter name="schedule_inserted" parameterTypeRef="float64" shortDescription="link.schedule.inserted"/>
+      <Parameter name="schedule_released" parameterTypeRef="float64" shortDescription="link.schedule.released"/>
+      <Parameter name="schedule_not_released" parameterTypeRef="float64" shortDescription="link.schedule.not_released"/>
+      <Parameter name="schedule_deleted" parameterTypeRef="float64" shortDescription="link.schedule.deleted"/>
+      <Parameter name="schedule_next_release" parameterTypeRef="float64" shortDescription="link.schedule.next_release [s]"/>
     </ParameterSet>
     <ContainerSet>
       <SequenceContainer name="ccsds_packet" abstract="true">
@@ -423,6 +445,43 @@
           </RestrictionCriteria>
         </BaseContainer>
       </SequenceContainer>
+      <SequenceContainer name="TM_3_25_device_health">
+        <EntryList>
+          <ParameterRefEntry parameterRef="device_health_magnetometer_health"/>
+          <ParameterRefEntry parameterRef="device_health_attitude_sensor_health"/>
+          <ParameterRefEntry parameterRef="device_health_gnss_health"/>
+          <ParameterRefEntry parameterRef="device_health_magnetorquer_health"/>
+          <ParameterRefEntry parameterRef="device_health_solar_array_drive_health"/>
+          <ParameterRefEntry parameterRef="device_health_cmg_health"/>
+          <ParameterRefEntry parameterRef="device_health_thruster_health"/>
+        </EntryList>
+        <BaseContainer containerRef="TM_3_25">
+          <RestrictionCriteria>
+            <ComparisonList>
+              <Comparison parameterRef="TM_3_25_structure_id" value="2"/>
+            </ComparisonList>
+          </RestrictionCriteria>
+        </BaseContainer>
+      </SequenceContainer>
+      <SequenceContainer name="TM_3_25_schedule">
+        <EntryList>
+          <ParameterRefEntry parameterRef="schedule_release_enabled"/>
+          <ParameterRefEntry parameterRef="schedule_activities"/>
+          <ParameterRefEntry parameterRef="schedule_capacity"/>
+          <ParameterRefEntry parameterRef="schedule_inserted"/>
+          <ParameterRefEntry parameterRef="schedule_released"/>
+          <ParameterRefEntry parameterRef="schedule_not_released"/>
+          <ParameterRefEntry parameterRef="schedule_deleted"/>
+          <ParameterRefEntry parameterRef="schedule_next_release"/>
+        </EntryList>
+        <BaseContainer containerRef="TM_3_25">
+          <RestrictionCriteria>
+            <ComparisonList>
+              <Comparison parameterRef="TM_3_25_structure_id" value="3"/>
+            </ComparisonList>
+          </RestrictionCriteria>
+        </BaseContainer>
+      </SequenceContainer>
     </ContainerSet>
   </TelemetryMetaData>
   <CommandMetaData>
@@ -548,6 +607,48 @@
         <CommandContainer name="TC_11_4">
           <EntryList>
             <ArgumentRefEntry argumentRef="N"/>
+          </EntryList>
+          <BaseContainer containerRef="pus_tc"/>
+        </CommandContainer>
+      </MetaCommand>
+      <MetaCommand name="TC_11_1" shortDescription="TC(11,1) enable the time-based schedule execution function">
+        <LongDescription>TC(11,1) enable the time-based schedule execution function</LongDescription>
+        <BaseMetaCommand metaCommandRef="pus_tc">
+          <ArgumentAssignmentList>
+            <ArgumentAssignment argumentName="service" argumentValue="11"/>
+            <ArgumentAssignment argumentName="subtype" argumentValue="1"/>
+          </ArgumentAssignmentList>
+        </BaseMetaCommand>
+        <CommandContainer name="TC_11_1">
+          <EntryList>
+          </EntryList>
+          <BaseContainer containerRef="pus_tc"/>
+        </CommandContainer>
+      </MetaCommand>
+      <MetaCommand name="TC_11_2" shortDescription="TC(11,2) disable the time-based schedule execution function">
+        <LongDescription>TC(11,2) disable the time-based schedule execution function</LongDescription>
+        <BaseMetaCommand metaCommandRef="pus_tc">
+          <ArgumentAssignmentList>
+            <ArgumentAssignment argumentName="service" argumentValue="11"/>
+            <ArgumentAssignment argumentName="subtype" argumentValue="2"/>
+          </ArgumentAssignmentList>
+        </BaseMetaCommand>
+        <CommandContainer name="TC_11_2">
+          <EntryList>
+          </EntryList>
+          <BaseContainer containerRef="pus_tc"/>
+        </CommandContainer>
+      </MetaCommand>
+      <MetaCommand name="TC_11_3" shortDescription="TC(11,3) reset the time-based schedule (delete every activity)">
+        <LongDescription>TC(11,3) reset the time-based schedule (delete every activity)</LongDescription>
+        <BaseMetaCommand metaCommandRef="pus_tc">
+          <ArgumentAssignmentList>
+            <ArgumentAssignment argumentName="service" argumentValue="11"/>
+            <ArgumentAssignment argumentName="subtype" argumentValue="3"/>
+          </ArgumentAssignmentList>
+        </BaseMetaCommand>
+        <CommandContainer name="TC_11_3">
+          <EntryList>
           </EntryList>
           <BaseContainer containerRef="pus_tc"/>
         </CommandContainer>

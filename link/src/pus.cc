@@ -244,6 +244,9 @@ const std::vector<PusPacketDefinition>& PusPackets() {
         {true, 17, 1, "TC(17,1) perform an are-you-alive connection test", {}, ""},
         {true, 11, 4, "TC(11,4) insert activities into the time-based schedule", {{"N", WireType::kUint16, ""}},
          "N times: release time (CUC 4+2), a complete TC packet (its own primary header and packet error control)"},
+        {true, 11, 1, "TC(11,1) enable the time-based schedule execution function", {}, ""},
+        {true, 11, 2, "TC(11,2) disable the time-based schedule execution function", {}, ""},
+        {true, 11, 3, "TC(11,3) reset the time-based schedule (delete every activity)", {}, ""},
         {true, 11, 9, "TC(11,9) detail-report all time-based scheduled activities", {}, ""},
         {false, 1, 1, "TM(1,1) successful acceptance verification report", request_id, ""},
         {false, 1, 2, "TM(1,2) failed acceptance verification report", failure, ""},
@@ -391,6 +394,53 @@ ActivitiesDecode DecodeActivities(const std::vector<uint8_t>& data) {
   return r;
 }
 
+std::vector<ActivityUplink> EncodeActivityUplinks(const std::vector<TcFrame>& frames, uint16_t apid, uint16_t source_id,
+                                                  uint16_t* sequence_count, double (*tai_of)(int64_t, const void*),
+                                                  const void* tai_context, uint8_t activity_flags, size_t per_packet) {
+  if (per_packet == 0 || per_packet > 65535) throw std::invalid_argument("per_packet = " + std::to_string(per_packet) + " is not 1..65,535");
+  std::vector<ActivityUplink> out;
+  std::vector<ScheduledActivity> acts;
+  ActivityUplink cur;
+  auto next = [&] {
+    const uint16_t c = *sequence_count;
+    *sequence_count = static_cast<uint16_t>((c + 1) % kSequenceCountModulo);
+    return c;
+  };
+  auto flush = [&] {
+    if (acts.empty()) return;
+    TcPacket p;
+    p.apid = apid;
+    p.sequence_count = next();
+    p.ack_flags = kAckAcceptance | kAckCompletion;
+    p.service = kServiceScheduling;
+    p.subtype = 4;
+    p.source_id = source_id;
+    p.app_data = EncodeActivities(acts);
+    cur.packet = EncodeTc(p);
+    cur.request_id = RequestIdOf(cur.packet.data());
+    out.push_back(std::move(cur));
+    cur = ActivityUplink{};
+    acts.clear();
+  };
+  for (size_t i = 0; i < frames.size(); ++i) {
+    const TcFrame& f = frames[i];
+    TcPacket p;
+    p.apid = apid;
+    p.sequence_count = next();
+    p.ack_flags = activity_flags;
+    p.service = kServiceSpacecraft;
+    p.subtype = SubtypeOfCommand(f.command);
+    p.source_id = source_id;
+    p.app_data = EncodeCommandData(f);
+    acts.push_back({CucFromSeconds(tai_of(f.exec_time_ns, tai_context)), EncodeTc(p)});
+    cur.activity_requests.push_back(RequestIdOf(acts.back().packet.data()));
+    cur.frames.push_back(i);
+    if (acts.size() == per_packet) flush();
+  }
+  flush();
+  return out;
+}
+
 const std::vector<HousekeepingStructure>& HousekeepingStructures() {
   static const std::vector<HousekeepingStructure> all = {
       {1,
@@ -402,7 +452,24 @@ const std::vector<HousekeepingStructure>& HousekeepingStructures() {
         {"tc_executed", "tc_executed", ""}, {"tc_execution_failures", "tc_execution_failures", ""},
         {"tc_pending", "tc_pending", ""}, {"tc_last_sequence", "tc_last_sequence", ""},
         {"burns_started", "burns_started", ""}}},
+      {kStructureDeviceHealth, "device_health", [] {
+         std::vector<HousekeepingParameter> v;
+         for (const std::string& k : HealthStructureDeviceKinds()) v.push_back({k + "_health", "link.health." + k, ""});
+         return v;
+       }()},
+      {kStructureSchedule,
+       "schedule",
+       {{"release_enabled", "link.schedule.release_enabled", ""}, {"activities", "link.schedule.activities", ""},
+        {"capacity", "link.schedule.capacity", ""}, {"inserted", "link.schedule.inserted", ""},
+        {"released", "link.schedule.released", ""}, {"not_released", "link.schedule.not_released", ""},
+        {"deleted", "link.schedule.deleted", ""}, {"next_release", "link.schedule.next_release", "s"}}},
   };
+  return all;
+}
+
+const std::vector<std::string>& HealthStructureDeviceKinds() {
+  static const std::vector<std::string> all = {"magnetometer", "attitude_sensor", "gnss", "magnetorquer",
+                                               "solar_array_drive", "cmg", "thruster"};
   return all;
 }
 
@@ -417,6 +484,15 @@ const std::vector<EventDefinition>& EventDefinitions() {
       {kEventDeviceRecovered, 1, "DEVICE_RECOVERED", "a device's health became NOMINAL again (the text names it)"},
       {kEventDeviceDegraded, 3, "DEVICE_DEGRADED", "a device's health became OFF, STUCK, BIASED or NOISY (the text names it and its health)"},
       {kEventDeviceFailed, 4, "DEVICE_FAILED", "a device failed for good (HEALTH_FAILED; the text names it)"},
+      {kEventActivityNotReleased, 2, "ACTIVITY_NOT_RELEASED",
+       "a time-tagged activity's release time came while release was disabled: it was deleted, not released"},
+      {kEventScheduleReleaseEnabled, 1, "SCHEDULE_RELEASE_ENABLED", "TC(11,1) enabled the time-based schedule's release"},
+      {kEventScheduleReleaseDisabled, 1, "SCHEDULE_RELEASE_DISABLED", "TC(11,2) disabled the time-based schedule's release"},
+      {kEventScheduleReset, 1, "SCHEDULE_RESET", "TC(11,3) deleted every activity of the time-based schedule (the text counts them)"},
+      {kEventTcWaitingForContact, 2, "TC_WAITING_FOR_CONTACT",
+       "the ground station holds a telecommand until the spacecraft's next contact (the ground segment's report)"},
+      {kEventContactAcquired, 1, "CONTACT_ACQUIRED", "the spacecraft rose above the site's mask: TM and TC flow (the text gives the elevation)"},
+      {kEventContactLost, 1, "CONTACT_LOST", "the spacecraft set below the site's mask: TM is stored on board until the next contact"},
   };
   return all;
 }

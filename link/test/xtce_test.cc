@@ -8,24 +8,14 @@
 #include <sstream>
 
 #include "satsim/link/pus.h"
+#include "sample_tm.h"
 #include "satsim/link/xtce.h"
 #include "xtce_decoder.h"
 
 namespace satsim::link {
 namespace {
 
-TmPacket Tm(uint8_t service, uint8_t subtype, std::vector<uint8_t> data) {
-  TmPacket p;
-  p.apid = 100;
-  p.sequence_count = 1234;
-  p.service = service;
-  p.subtype = subtype;
-  p.message_type_counter = 77;
-  p.destination_id = 7;
-  p.time = CucFromSeconds(2145916837.25);
-  p.source_data = std::move(data);
-  return p;
-}
+TmPacket Tm(uint8_t service, uint8_t subtype, std::vector<uint8_t> data) { return test::SampleTm(service, subtype, std::move(data)); }
 
 TEST(Xtce, TheCommittedMissionDatabaseIsTheGeneratorsOutput) {
   const std::string path = std::string(SATSIM_SOURCE_DIR_DEFAULT) + "/groundstation/mdb/satsim.xml";

@@ -15,8 +15,9 @@
 //       (docs/ground-link.md), as a ground system would; prints every TM(1,x) and TM(5,x) answer.
 //   satsim-ground tm [--scenario FILE | --port 10015] [--count N] [--timeout-s S]
 //       listens on the ground link's TM port and prints each TM packet decoded, one line each.
-//   satsim-ground mdb [--out FILE]
-//       the ground link's XTCE mission database (groundstation/mdb/satsim.xml is its output).
+//   satsim-ground mdb [--out FILE] [--cosmos DIR]
+//       the ground link's XTCE mission database (groundstation/mdb/satsim.xml is its output), and its
+//       OpenC3 COSMOS plugin (groundstation/cosmos is its output).
 //   The maintenance values (bounds, thrust, Isp, mass, cycle) come from the scenario's ground_station and
 //   thruster nodes (nodes::ReadMaintenanceSetup); the command-line options override them.
 //   satsim-ground --scenario FILE --process NAME [--out DIR]
@@ -41,6 +42,7 @@
 #include "satsim/astro/epoch.h"
 #include "satsim/link/loopback_udp.h"
 #include "satsim/link/pus.h"
+#include "satsim/link/cosmos.h"
 #include "satsim/link/xtce.h"
 #include "satsim/runtime/dds_bus.h"
 #include "satsim/runtime/files.h"
@@ -456,28 +458,6 @@ int Uplink(const std::string& plan_path, std::string scenario_path, bool wait_ex
 }
 
 // The scenario's CCSDS ground link (its single ccsds_link node): APID, ports, TAI - UTC.
-struct LinkEnds {
-  uint16_t apid = 100;
-  int tc_port = link::kDefaultTcPort, tm_port = link::kDefaultTmPort, leap_seconds = 37;
-};
-LinkEnds LinkOf(const runtime::Scenario& sc) {
-  const runtime::NodeSpec* found = nullptr;
-  for (const auto& n : sc.nodes) {
-    if (n.kind != "ccsds_link") continue;
-    if (found) throw std::runtime_error(sc.file + ": two ccsds_link nodes ('" + found->name + "', '" + n.name + "')");
-    found = &n;
-  }
-  if (!found) throw std::runtime_error(sc.file + ": the scenario has no ccsds_link node (docs/ground-link.md)");
-  // (The node's own reader gives the same defaults: its fields are read, not Finish()ed, here.)
-  const runtime::ConfigReader r = nodes::NodeConfig(*found, sc);
-  LinkEnds e;
-  e.apid = static_cast<uint16_t>(r.Integer("apid", 0, link::kApidMax - 1, link::DefaultApid(found->spacecraft_id)));
-  e.tc_port = static_cast<int>(r.Integer("tc_port", 1024, 65535, link::kDefaultTcPort));
-  e.tm_port = static_cast<int>(r.Integer("tm_port", 1024, 65535, link::kDefaultTmPort));
-  e.leap_seconds = static_cast<int>(r.Integer("leap_seconds", 0, 100, 37));
-  return e;
-}
-
 // "127.0.0.1:PORT" or "PORT": the port; any other host is refused (the link is loopback only).
 int LoopbackPort(const std::string& address, const char* option) {
   std::string port = address;
@@ -498,7 +478,7 @@ int UplinkCcsds(const std::string& plan_path, std::string scenario_path, const s
                 bool wait_executed, double timeout_s) {
   const ground::PlanFile plan = LoadPlan(plan_path, scenario_path);
   const runtime::Scenario sc = LoadSingleSpacecraft(scenario_path);
-  LinkEnds ends = LinkOf(sc);
+  nodes::CcsdsLinkEnds ends = nodes::FindCcsdsLink(sc);
   if (!address.empty()) ends.tc_port = LoopbackPort(address, "--ccsds");
   if (tm_port > 0) ends.tm_port = tm_port;
   const astro::Epoch epoch = astro::Epoch::FromIsoUtc(sc.epoch_utc);
@@ -512,41 +492,25 @@ int UplinkCcsds(const std::string& plan_path, std::string scenario_path, const s
   std::vector<std::vector<uint8_t>> packets;
   std::map<uint32_t, Request> outer, inner;
   uint16_t count = 0;
-  std::vector<link::ScheduledActivity> acts;
-  auto flush = [&]() {
-    if (acts.empty()) return;
-    link::TcPacket p;
-    p.apid = ends.apid;
-    p.sequence_count = count++;
-    p.ack_flags = link::kAckAcceptance | link::kAckCompletion;
-    p.service = link::kServiceScheduling;
-    p.subtype = 4;
-    p.source_id = 1;
-    p.app_data = link::EncodeActivities(acts);
-    packets.push_back(link::EncodeTc(p));
-    const uint32_t id = link::RequestIdOf(packets.back().data());
-    outer[id] = {id, "TC(11,4) of " + std::to_string(acts.size()) + " activities"};
-    acts.clear();
+  struct Tai {
+    astro::Epoch epoch;
+    int leap;
+  } tai{epoch, ends.leap_seconds};
+  auto tai_of = [](int64_t t_ns, const void* c) {
+    const Tai& x = *static_cast<const Tai*>(c);
+    return link::TaiSecondsOf(x.epoch.UnixTimeNs(t_ns), x.leap);
   };
-  for (const auto& f : plan.telecommands) {
-    link::TcPacket p;
-    p.apid = ends.apid;
-    p.sequence_count = count++;
-    p.ack_flags = link::kAckStart | link::kAckCompletion;
-    p.service = link::kServiceSpacecraft;
-    p.subtype = link::SubtypeOfCommand(f.command);
-    p.source_id = 1;
-    p.app_data = link::EncodeCommandData(f);
-    const double tai = link::TaiSecondsOf(epoch.UnixTimeNs(f.exec_time_ns), ends.leap_seconds);
-    acts.push_back({link::CucFromSeconds(tai), link::EncodeTc(p)});
-    const uint32_t id = link::RequestIdOf(acts.back().packet.data());
-    char what[96];
-    std::snprintf(what, sizeof what, "%s at t = %.1f s", link::TcName(f.command), f.exec_time_ns * 1e-9);
-    inner[id] = {id, what};
-    if (acts.size() == 1000) flush();
-    count %= link::kSequenceCountModulo;
+  for (const link::ActivityUplink& u : link::EncodeActivityUplinks(plan.telecommands, ends.apid, 1, &count, tai_of, &tai,
+                                                                   link::kAckStart | link::kAckCompletion)) {
+    packets.push_back(u.packet);
+    outer[u.request_id] = {u.request_id, "TC(11,4) of " + std::to_string(u.frames.size()) + " activities"};
+    for (size_t k = 0; k < u.frames.size(); ++k) {
+      const auto& f = plan.telecommands[u.frames[k]];
+      char what[96];
+      std::snprintf(what, sizeof what, "%s at t = %.1f s", link::TcName(f.command), f.exec_time_ns * 1e-9);
+      inner[u.activity_requests[k]] = {u.activity_requests[k], what};
+    }
   }
-  flush();
   link::LoopbackUdp udp;
   udp.Open(ends.tm_port, ends.tc_port, "--tm-port");
   std::printf("uplink: %zu telecommands of %s as %zu TC(11,4) to APID %u on 127.0.0.1:%d (TM on 127.0.0.1:%d)\n",
@@ -633,10 +597,25 @@ int TmMonitor(int port, long count, double timeout_s) {
 int main(int argc, char** argv) {
   if (argc >= 2 && std::strcmp(argv[1], "mdb") == 0) {
     CLI::App app{"satsim-ground mdb"};
-    std::string out;
-    auto* m = app.add_subcommand("mdb", "the ground link's XTCE mission database, from link/pus.h's tables");
+    std::string out, cosmos;
+    auto* m = app.add_subcommand("mdb", "the ground link's XTCE mission database (and OpenC3 COSMOS plugin), from link/pus.h's tables");
     m->add_option("--out", out, "the file to write (default: standard output)");
+    m->add_option("--cosmos", cosmos, "also write the OpenC3 COSMOS plugin into this directory (groundstation/cosmos)");
     CLI11_PARSE(app, argc, argv);
+    if (!cosmos.empty()) {
+      try {
+        for (const link::CosmosFile& f : link::CosmosPlugin()) {
+          const std::string path = cosmos + "/" + f.path;
+          std::filesystem::create_directories(std::filesystem::path(path).parent_path());
+          runtime::WriteFileAtomically(path, f.text);
+          std::printf("COSMOS plugin file written: %s (%zu octets)\n", path.c_str(), f.text.size());
+        }
+      } catch (const std::exception& e) {
+        std::fprintf(stderr, "satsim-ground mdb --cosmos %s: %s\n", cosmos.c_str(), e.what());
+        return 2;
+      }
+      if (out.empty()) return 0;
+    }
     const std::string xml = link::MissionDatabaseXtce();
     if (out.empty()) {
       std::fwrite(xml.data(), 1, xml.size(), stdout);
@@ -664,7 +643,7 @@ int main(int argc, char** argv) {
     t->add_option("--timeout-s", timeout_s, "stop after this many seconds (0: never)")->check(CLI::Range(0.0, 1e7));
     CLI11_PARSE(app, argc, argv);
     try {
-      if (port == 0) port = scenario.empty() ? link::kDefaultTmPort : LinkOf(LoadSingleSpacecraft(scenario)).tm_port;
+      if (port == 0) port = scenario.empty() ? link::kDefaultTmPort : nodes::FindCcsdsLink(LoadSingleSpacecraft(scenario)).tm_port;
       return TmMonitor(port, count, timeout_s);
     } catch (const std::exception& e) {
       std::fprintf(stderr, "satsim-ground tm: %s\n", e.what());

@@ -13,6 +13,11 @@
 // mask in the plant's truth, checked at the contact's start and at every step within it. Telemetry and
 // ACKs are heard only then, telecommands wait for their spacecraft's next contact. In a fleet the station
 // is a shared node serving every spacecraft, each planned from its own downlinked telemetry.
+//
+// With `link: ccsds` the station speaks through the spacecraft's CCSDS/PUS-C ground link (its ccsds_link
+// node, docs/ground-link.md) instead of `satsim/tc`: each step's telecommands go as one TC(11,4) of
+// time-tagged activities over UDP, and the link's TM(1,x) reports are its ACKs. The downlinked orbit stays
+// the FSW's telemetry topic.
 #include <spdlog/spdlog.h>
 
 #include <cmath>
@@ -24,6 +29,8 @@
 #include "satsim/astro/kepler.h"
 #include "satsim/ground/site.h"
 #include "satsim/ground/telecommand_plan.h"
+#include "satsim/link/loopback_udp.h"
+#include "satsim/link/pus.h"
 #include "satsim/link/telecommand_frame.h"
 #include "satsim/nodes/registry.h"
 #include "satsim/runtime/files.h"
@@ -68,6 +75,14 @@ struct Served {
   uint64_t plans = 0, planned_burns = 0, sent = 0, relayed = 0, acked = 0, nacked = 0, executed = 0,
            execution_failures = 0, contacts = 0, missed = 0, lost = 0, heard = 0, unheard = 0, expired = 0;
   double planned_dv = 0, contact_time = 0;
+  // On the CCSDS link (`link: ccsds`): its ends, the socket, this step's telecommands, the requests sent.
+  CcsdsLinkEnds link;
+  std::unique_ptr<link::LoopbackUdp> udp;
+  uint16_t pus_count = 0;
+  std::vector<link::TcFrame> batch;
+  std::map<uint32_t, std::vector<uint32_t>> insertions;   // a TC(11,4)'s request ID -> its activities' IDs
+  std::map<uint32_t, std::string> activities;       // an activity's request ID -> what it is
+  uint64_t link_packets = 0, link_send_failures = 0, link_tm = 0;
 };
 
 class GroundStationNode final : public Node {
@@ -78,6 +93,7 @@ class GroundStationNode final : public Node {
     for (const char* k : {"planner", "cycle_days", "maintenance"}) r.Has(k);   // read by ReadMaintenanceSetup
     contact_ns_ = Ns(r.Number("contact_period_s", 1.0, 86400.0, 3600.0));
     const uint32_t first_sequence = static_cast<uint32_t>(r.Integer("first_sequence", 1, 1000000000, 1));
+    via_link_ = r.Choice("link", {"dds", "ccsds"}, "dds") == "ccsds";
     if (r.Has("site")) {
       const ConfigReader s = r.Child("site");
       site_ = ReadGroundSite(s);
@@ -103,7 +119,10 @@ class GroundStationNode final : public Node {
     } else {
       AddServed("", spec.spacecraft_id, ReadMaintenanceSetup(sc));
     }
-    for (Served& s : served_) s.next_sequence = first_sequence;
+    for (Served& s : served_) {
+      s.next_sequence = first_sequence;
+      if (via_link_) s.link = FindCcsdsLink(sc, s.id);   // (its fields are checked by the link node itself)
+    }
     planner_ = served_.front().setup.planner;
     cycle_ns_ = Ns(served_.front().setup.cycle);
     telemetry_ = &DeclareInput<msg::FswTelemetry>(GroundStationPorts(), "telemetry");
@@ -118,6 +137,12 @@ class GroundStationNode final : public Node {
 
   void Initialize(const InitContext& init) override {
     for (Served& s : served_) {
+      if (via_link_) {
+        s.udp = std::make_unique<link::LoopbackUdp>();
+        s.udp->Open(s.link.tm_port, s.link.tc_port, "ground station '" + name() + "': the tm_port of ccsds_link '" + s.link.node + "'");
+        spdlog::info("ground: {}telecommands through ccsds_link '{}' (APID {}): TC to 127.0.0.1:{}, its TM on 127.0.0.1:{}", Prefix(s),
+                     s.link.node, s.link.apid, s.link.tc_port, s.link.tm_port);
+      }
       const astro::CartesianState c = astro::ElementsToCartesian(s.setup.initial, constants::kEgm96_Mu);
       s.ref = ground::ReferenceOf(epoch_, {c.p_NB_N, c.v_NB_N, s.setup.mass}, s.setup.config);
       s.orbit = {c.p_NB_N, c.v_NB_N, s.setup.mass};   // the launch elements, until the first downlink
@@ -147,13 +172,23 @@ class GroundStationNode final : public Node {
   }
 
   int64_t Step(const StepContext& ctx) override {
-    if (!has_site_) return StepAlwaysInContact(ctx);
+    if (via_link_) {
+      for (Served& s : served_) PollLink(s);
+    }
+    const int64_t next = has_site_ ? StepAtSite(ctx) : StepAlwaysInContact(ctx);
+    if (via_link_) {
+      for (Served& s : served_) FlushLink(ctx, s);
+    }
+    return next;
+  }
+
+  int64_t StepAtSite(const StepContext& ctx) {
     for (const auto& t : truth_->samples()) OnTruth(t);
     if (ctx.t_ns >= next_schedule_ns_) Schedule(ctx);
     AdvanceContacts(ctx);
     for (const auto& a : acks_->samples()) {
       Served* s = Find(a.spacecraft_id());
-      if (s && Heard(*s, a.header().sim_time_ns())) OnAck(*s, a);
+      if (s && !via_link_ && Heard(*s, a.header().sim_time_ns())) OnAck(*s, a);
     }
     for (const auto& t : telemetry_->samples()) {
       Served* s = Find(t.spacecraft_id());
@@ -189,6 +224,17 @@ class GroundStationNode final : public Node {
   }
 
   void Finalize(nlohmann::json& m) override {
+    if (via_link_) {
+      uint64_t packets = 0, failures = 0, tm = 0, unanswered = 0;
+      for (Served& s : served_) {
+        PollLink(s);
+        packets += s.link_packets, failures += s.link_send_failures, tm += s.link_tm, unanswered += s.activities.size();
+      }
+      m["ground_link_tc_packets"] = packets;
+      m["ground_link_send_failures"] = failures;
+      m["ground_link_tm_heard"] = tm;
+      m["ground_link_activities_unfinished"] = unanswered;   // not executed (or refused) when the run ended
+    }
     // A contact still up when the run ends: its row says so (its link time counted to its last check).
     for (size_t i = first_open_; i < contacts_.size(); ++i) {
       Contact& c = contacts_[i];
@@ -271,7 +317,9 @@ class GroundStationNode final : public Node {
   // ---------------------------------------------------------------- without a site: always in contact
   int64_t StepAlwaysInContact(const StepContext& ctx) {
     Served& s = served_.front();
-    for (const auto& a : acks_->samples()) OnAck(s, a);
+    for (const auto& a : acks_->samples()) {
+      if (!via_link_) OnAck(s, a);
+    }
     for (const auto& t : telemetry_->samples()) OnTelemetry(s, t);
     for (const auto& tc : uplink_->samples()) Relay(tc);
     if (planner_ != "none" && ctx.t_ns >= s.next_plan_ns) Plan(ctx, s);
@@ -469,7 +517,7 @@ class GroundStationNode final : public Node {
           LogUplink(ctx, s, 0, tc, "expired");
           continue;
         }
-        tc_out_->Write(tc);
+        Transmit(s, tc);
         ++s.sent;
         ++c.uplinked;
         LogUplink(ctx, s, c.id, tc, "sent");
@@ -488,11 +536,102 @@ class GroundStationNode final : public Node {
   void Send(Served& s, msg::Telecommand tc, bool count_sent) {
     tc.spacecraft_id(s.id);
     if (!has_site_) {
-      tc_out_->Write(tc);
+      Transmit(s, tc);
       if (count_sent) ++s.sent;
       return;
     }
     s.pending.push_back(tc);
+  }
+
+  // A telecommand on its way: on satsim/tc, or into this step's TC(11,4) for the link.
+  void Transmit(Served& s, const msg::Telecommand& tc) {
+    if (!via_link_) {
+      tc_out_->Write(tc);
+      return;
+    }
+    link::TcFrame f;
+    f.sequence_number = tc.sequence_number();
+    f.command = static_cast<int32_t>(tc.command());
+    f.exec_time_ns = tc.exec_time_ns();
+    f.args.assign(tc.args().begin(), tc.args().end());
+    s.batch.push_back(std::move(f));
+  }
+
+  static double TaiOf(int64_t t_ns, const void* self) {
+    const auto* x = static_cast<const std::pair<const astro::Epoch*, int>*>(self);
+    return link::TaiSecondsOf(x->first->UnixTimeNs(t_ns), x->second);
+  }
+
+  // This step's telecommands of s as TC(11,4) (each a time-tagged activity released at its execution time,
+  // acceptance, start and completion reported), sent to the link.
+  void FlushLink(const StepContext& ctx, Served& s) {
+    if (s.batch.empty()) return;
+    const std::pair<const astro::Epoch*, int> tai{&epoch_, s.link.leap_seconds};
+    const auto uplinks = link::EncodeActivityUplinks(s.batch, s.link.apid, kLinkSourceId, &s.pus_count, &TaiOf, &tai,
+                                                     link::kAckAcceptance | link::kAckStart | link::kAckCompletion);
+    for (const link::ActivityUplink& u : uplinks) {
+      if (!s.udp->Send(u.packet)) {
+        ++s.link_send_failures;
+        spdlog::error("ground: {}t = {:.0f} s: TC(11,4) of {} activities not sent: nothing listens on ccsds_link '{}''s 127.0.0.1:{}",
+                      Prefix(s), ctx.t(), u.frames.size(), s.link.node, s.link.tc_port);
+        continue;
+      }
+      ++s.link_packets;
+      s.insertions[u.request_id] = u.activity_requests;
+      for (size_t k = 0; k < u.frames.size(); ++k) {
+        const link::TcFrame& f = s.batch[u.frames[k]];
+        char what[96];
+        std::snprintf(what, sizeof what, "%s for t = %.1f s", link::TcName(f.command), f.exec_time_ns * 1e-9);
+        s.activities[u.activity_requests[k]] = what;
+      }
+      spdlog::info("ground: {}t = {:.0f} s: TC(11,4) 0x{:08x} of {} activities to ccsds_link '{}'", Prefix(s), ctx.t(), u.request_id,
+                   u.frames.size(), s.link.node);
+    }
+    s.batch.clear();
+  }
+
+  // The link's answers: its request verification reports are the station's ACKs (as OnAck counts them).
+  void PollLink(Served& s) {
+    std::vector<uint8_t> d;
+    while (s.udp->Receive(d)) {
+      const link::TmCheck c = link::CheckTm(d.data(), d.size());
+      if (!c.ok || c.packet.apid != s.link.apid) continue;
+      ++s.link_tm;
+      const link::TmPacket& p = c.packet;
+      if (p.service != link::kServiceVerification || p.source_data.size() < 4 || p.destination_id != kLinkSourceId) continue;
+      const uint32_t id = link::RequestIdOf(p.source_data.data());
+      const bool failed = p.subtype % 2 == 0;
+      if (auto in = s.insertions.find(id); in != s.insertions.end()) {
+        if (failed) {   // none of its activities was inserted
+          s.nacked += in->second.size();
+          spdlog::warn("ground: {}TC(11,4) 0x{:08x} of {} activities refused: {}", Prefix(s), id, in->second.size(), link::DescribeTm(p));
+          for (uint32_t a : in->second) s.activities.erase(a);
+        }
+        if (failed || p.subtype == 7) s.insertions.erase(in);
+        continue;
+      }
+      auto a = s.activities.find(id);
+      if (a == s.activities.end()) continue;
+      switch (p.subtype) {
+        case 1: ++s.acked; break;
+        case 2:
+          ++s.nacked;
+          spdlog::warn("ground: {}NACK for {}: {}", Prefix(s), a->second, link::DescribeTm(p));
+          s.activities.erase(a);
+          break;
+        case 7:
+          ++s.executed;
+          s.activities.erase(a);
+          break;
+        case 4:
+        case 8:
+          ++s.execution_failures;
+          spdlog::warn("ground: {}{} accepted but not executed: {}", Prefix(s), a->second, link::DescribeTm(p));
+          s.activities.erase(a);
+          break;
+        default: break;
+      }
+    }
   }
 
   // ---------------------------------------------------------------- planning and its bookkeeping
@@ -622,8 +761,10 @@ class GroundStationNode final : public Node {
                  burns.size(), cost.total_dv, cost.propellant, frames.size(), has_site_ ? "queued for contacts" : "uplinked");
   }
 
+  static constexpr uint16_t kLinkSourceId = 1;   // the station's source ID on the link (satsim-ground uplink's too)
   astro::Epoch epoch_;
   int64_t duration_ns_;
+  bool via_link_ = false;
   std::vector<Served> served_;
   std::string planner_;
   int64_t cycle_ns_ = 0, contact_ns_ = 0;

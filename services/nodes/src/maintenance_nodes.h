@@ -26,6 +26,7 @@
 //   device_health  in   satsim/dev/failure/status  DeviceFailureStatus  on each health change
 //   tc             out  satsim/tc                  Telecommand          on uplink
 //   telemetry      in   satsim/fsw/telemetry       FswTelemetry         downlink rate
+//   truth          in   satsim/plant/truth         PlantTruth           every step (read with a `site`: the contacts)
 //
 // Ports of kind `maintenance_evaluator` (port, direction, default topic, type; the topic's rate, docs/icd.md):
 //   environment  in  satsim/plant/environment    Environment     every step

@@ -29,6 +29,9 @@ class OrbitFswNode final : public Node {
     telemetry_ns_ = static_cast<int64_t>(std::llround(r.Number("telemetry_period_s", 1.0, 86400.0, 3600.0) * 1e9));
     fsw::ExecutiveConfig c;
     c.aim_step = r.Number("aim_step_s", 1.0, 3600.0, 60.0);
+    // Paced runs (docs/runtime.md): a node runs only at its own times, so a telecommand waits for the FSW's next
+    // one; this makes it look at least this often (0: only at its telemetry, burns and queue times).
+    poll_ns_ = static_cast<int64_t>(std::llround(r.Number("command_poll_s", 0.0, 3600.0, 0.0) * 1e9));
     c.limits.max_queue = static_cast<size_t>(r.Integer("max_queue", 1, 10000, 256));
     c.limits.sequence_window = static_cast<uint32_t>(r.Integer("sequence_window", 1, 1000000, 1024));
     c.limits.max_burn_s = r.Number("max_burn_s", 1.0, 86400.0, 6 * 3600.0);
@@ -120,7 +123,8 @@ class OrbitFswNode final : public Node {
     // The periodic telemetry keeps its grid (multiples of the period) whatever else made this step, so that
     // it falls on the plant's steps and adds none of its own.
     if (ctx.t_ns >= next_telemetry_ns_) next_telemetry_ns_ = (ctx.t_ns / telemetry_ns_ + 1) * telemetry_ns_;
-    return std::min(exec_.NextWake(), next_telemetry_ns_);
+    const int64_t next = std::min(exec_.NextWake(), next_telemetry_ns_);
+    return poll_ns_ > 0 ? std::min(next, (ctx.t_ns / poll_ns_ + 1) * poll_ns_) : next;
   }
 
   void Finalize(nlohmann::json& m) override {
@@ -174,6 +178,7 @@ class OrbitFswNode final : public Node {
   int64_t last_fix_ns_ = INT64_MIN;   // paced: the time of the last fix used
   int64_t telemetry_ns_ = 0;
   int64_t next_telemetry_ns_ = 0;
+  int64_t poll_ns_ = 0;
   fsw::OrbitExecutive exec_;
   Vector3d p_N_ = Vector3d::Zero(), v_N_ = Vector3d::Zero();
   double propellant_ = 0;

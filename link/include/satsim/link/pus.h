@@ -86,10 +86,10 @@ enum class FailureCode : uint16_t {
   kSequence = 8,            // the on-board sequence window refused the request
   kQueueFull = 9,           // the on-board telecommand queue or the time-based schedule is full
   kReleaseTime = 10,        // a time-tagged activity's release time is not ahead of on-board time
-  kScheduleDisabled = 11,   // reserved: the schedule's release is disabled (TC(11,2)) and the request needs it
+  kScheduleDisabled = 11,   // an activity's release time came while the schedule's release was disabled (TC(11,2))
   kRefused = 12,            // the flight software refused it for another reason (the text is its own)
   kExecutionFailed = 13,    // accepted, but its execution failed
-  kNotInContact = 14,       // reserved: the ground station is not in contact
+  kNotInContact = 14,       // the ground station is not in contact: the TC waits for the next contact
 };
 struct FailureCodeInfo {
   FailureCode code;
@@ -194,14 +194,34 @@ struct ActivitiesDecode {
 };
 ActivitiesDecode DecodeActivities(const std::vector<uint8_t>& data);
 
+// A sender's telecommand frames as ST[11] activities (what `satsim-ground uplink --ccsds` and the ground
+// station's planner on the link send): each frame a TC(128,x) with `activity_flags`, released at
+// `tai_of(frame.exec_time_ns)`, at most `per_packet` in one TC(11,4), which asks for acceptance and
+// completion. `*sequence_count` is the sender's count for the APID (each packet takes the next, modulo 16,384).
+// The frames' own sequence numbers and CRC-32 are not sent (the link numbers the on-board telecommands).
+struct ActivityUplink {
+  std::vector<uint8_t> packet;                 // the TC(11,4)
+  uint32_t request_id = 0;                     // its request ID
+  std::vector<uint32_t> activity_requests;     // each activity's request ID, in order
+  std::vector<size_t> frames;                  // each activity's index in the frames given
+};
+std::vector<ActivityUplink> EncodeActivityUplinks(const std::vector<TcFrame>& frames, uint16_t apid, uint16_t source_id,
+                                                  uint16_t* sequence_count, double (*tai_of)(int64_t, const void*),
+                                                  const void* tai_context, uint8_t activity_flags, size_t per_packet = 1000);
+
 // ST[03]'s housekeeping structures (TM(3,25): the structure ID, then its parameters in order, each an IEEE
-// binary64; a parameter the flight software did not report is NaN). Each parameter is a point of the FSW's
-// telemetry (FswTelemetry's points, named as there).
+// binary64; a parameter not known yet, or of a device the spacecraft does not have, is NaN). A parameter is
+// a point of the FSW's telemetry (FswTelemetry's points, named as there), or one of the link's own values:
+// "link.health.<device kind>" (the health of the spacecraft's device of that kind, instance 1: the
+// DeviceHealth value, 0 NOMINAL .. 5 FAILED) and "link.schedule.<name>" (the time-based schedule's state).
 struct HousekeepingParameter {
   std::string name;    // "p_NB_N_0" (the mission database's name)
-  std::string point;   // "p_NB_N[0]" (the FSW telemetry point)
+  std::string point;   // "p_NB_N[0]" (the FSW telemetry point) or "link.health.gnss"
   std::string unit;    // "m"
 };
+// The device kinds of the device-health structure (2), in its order.
+const std::vector<std::string>& HealthStructureDeviceKinds();
+constexpr uint16_t kStructureOrbitFsw = 1, kStructureDeviceHealth = 2, kStructureSchedule = 3;
 struct HousekeepingStructure {
   uint16_t id;
   std::string name;
@@ -220,7 +240,9 @@ struct EventDefinition {
 const std::vector<EventDefinition>& EventDefinitions();
 enum EventId : uint16_t {
   kEventTcExecuted = 1, kEventTcRefused = 2, kEventTcExecutionFailed = 3, kEventModeChanged = 4, kEventBurnStarted = 5,
-  kEventBurnEnded = 6, kEventDeviceRecovered = 7, kEventDeviceDegraded = 8, kEventDeviceFailed = 9
+  kEventBurnEnded = 6, kEventDeviceRecovered = 7, kEventDeviceDegraded = 8, kEventDeviceFailed = 9,
+  kEventActivityNotReleased = 10, kEventScheduleReleaseEnabled = 11, kEventScheduleReleaseDisabled = 12,
+  kEventScheduleReset = 13, kEventTcWaitingForContact = 14, kEventContactAcquired = 15, kEventContactLost = 16
 };
 const EventDefinition* FindEvent(uint16_t id);
 std::vector<uint8_t> EventData(uint16_t event_id, uint32_t request_id, FailureCode code, const std::string& text);

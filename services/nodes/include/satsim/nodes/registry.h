@@ -42,6 +42,20 @@ runtime::ConfigReader NodeConfig(const runtime::NodeSpec& spec, const runtime::S
 // ground station's commands read it the same way.)
 astro::OrbitalElements ReadOrbitElements(const runtime::ConfigReader& orbit);
 
+// The UDP ends of a ccsds_link node (docs/ground-link.md) as its fields give them, with the node's defaults:
+// what the node binds and sends to, and what a ground program (satsim-ground, the ground station on the link)
+// must use. Reads only these fields (the node's reader checks the rest).
+struct CcsdsLinkEnds {
+  std::string node;   // the ccsds_link node's name
+  uint16_t spacecraft_id = 1;
+  uint16_t apid = 100;
+  int tc_port = 10025, tm_port = 10015, leap_seconds = 37;
+};
+CcsdsLinkEnds CcsdsLinkEndsOf(const runtime::ConfigReader& link_fields, const runtime::NodeSpec& spec);
+// The ccsds_link node of spacecraft `spacecraft_id` (0: the scenario's only one). Throws ScenarioError-like
+// std::runtime_error naming the file when there is none, or more than one for it.
+CcsdsLinkEnds FindCcsdsLink(const runtime::Scenario& scenario, uint16_t spacecraft_id = 0);
+
 }  // namespace satsim::nodes
 
 #include "satsim/ground/planner.h"
