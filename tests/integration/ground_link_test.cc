@@ -10,6 +10,7 @@
 #include <cstdio>
 #include <functional>
 #include <map>
+#include <memory>
 #include <set>
 #include <sstream>
 #include <thread>
@@ -32,15 +33,17 @@ constexpr int kTcPort = 20025, kTmPort = 20015;   // not the defaults: a user's 
 // The test's end of the link: sends TCs, keeps every TM that comes.
 class GroundSystem {
  public:
-  GroundSystem() { udp_.Open(kTmPort, kTcPort, "the test's TM port"); }
-  void Send(const std::vector<uint8_t>& p) { ASSERT_TRUE(udp_.Send(p)); }
+  GroundSystem() : udp_(std::make_unique<link::LoopbackUdp>()) { udp_->Open(kTmPort, kTcPort, "the test's TM port"); }
+  void Send(const std::vector<uint8_t>& p) { ASSERT_TRUE(udp_->Send(p)); }
+  // Frees the TM port for another ground program; what was heard stays.
+  void Close() { udp_.reset(); }
   // Waits (wall time) until `done` holds for the TM heard so far.
   bool WaitFor(const std::function<bool(const std::vector<link::TmPacket>&)>& done, double timeout_s) {
     const double end = Now() + timeout_s;
     std::vector<uint8_t> d;
     while (!done(tm_)) {
       if (Now() > end) return false;
-      if (!udp_.Receive(d, 100)) continue;
+      if (!udp_->Receive(d, 100)) continue;
       const link::TmCheck c = link::CheckTm(d.data(), d.size());
       EXPECT_TRUE(c.ok) << c.reason;   // every TM the link emits decodes
       if (c.ok) {
@@ -60,7 +63,7 @@ class GroundSystem {
   }
 
  private:
-  link::LoopbackUdp udp_;
+  std::unique_ptr<link::LoopbackUdp> udp_;
   std::vector<link::TmPacket> tm_;
   std::vector<std::vector<uint8_t>> raw_;
 };
@@ -288,17 +291,36 @@ TEST(GroundLink, AGroundSystemFliesMolniyaOpsThroughPusAndEveryBadPacketGetsItsC
     }
   }
 
+  // What a user runs (docs/ground-link.md): `satsim-ground uplink PLAN --ccsds` sends a plan (molniya_maintenance's
+  // days 180..208) as one TC(11,4) and prints the TM(1,x) answers; it listens on the TM port, so the test's
+  // ground system gives it up first.
+  Launcher plan({"plan", SourceDir() + "/scenarios/molniya_maintenance.yaml", "--from", "15552000", "--to", "18000000", "--out",
+                 dir + "/plan.json"},
+                kDomain, dir + "/plan.txt", "satsim-ground");
+  ASSERT_EQ(plan.Wait(120).exit_code, 0);
+  const int planned = static_cast<int>(ReadJson(dir + "/plan.json")["telecommands"].size());
+  ASSERT_GE(planned, 3);
+  gs.Close();
+  Launcher up({"uplink", dir + "/plan.json", "--scenario", scenario, "--ccsds", "127.0.0.1:" + std::to_string(kTcPort), "--tm-port",
+               std::to_string(kTmPort), "--timeout-s", "60"},
+              kDomain, dir + "/uplink.txt", "satsim-ground");
+  const Result u = up.Wait(120);
+  EXPECT_EQ(u.exit_code, 0) << u.output;
+  EXPECT_NE(u.output.find(std::to_string(planned) + " telecommands of " + dir + "/plan.json as 1 TC(11,4)"), std::string::npos) << u.output;
+  EXPECT_NE(u.output.find("TM(1,1) successful acceptance"), std::string::npos) << u.output;
+  EXPECT_NE(u.output.find("1 TC(11,4) accepted, 0 refused"), std::string::npos) << u.output;
+
   const Result r = run.Wait(300);
   ExpectCompleted(r, dir + "/run");
   const auto m = ReadJson(dir + "/run/summary.json")["metrics"];
   EXPECT_EQ(m["link_tc_other_apid"].get<int>(), 1);
   EXPECT_EQ(m["link_tc_refused"].get<int>(), 5);   // CRC, length, service, range, release time
   EXPECT_EQ(m["link_telecommands_sent"].get<int>(), 2);
-  EXPECT_EQ(m["link_activities_inserted"].get<int>(), 4);
+  EXPECT_EQ(m["link_activities_inserted"].get<int>(), 4 + planned);
   EXPECT_EQ(m["link_activities_released"].get<int>(), 2);
   EXPECT_EQ(m["link_activities_not_released"].get<int>(), 1);
   EXPECT_EQ(m["link_activities_deleted"].get<int>(), 1);
-  EXPECT_EQ(m["link_activities_left"].get<int>(), 0);
+  EXPECT_EQ(m["link_activities_left"].get<int>(), planned);   // the plan's, held for day 180 on
   EXPECT_EQ(m["link_tm_send_failures"].get<int>(), 0);
   EXPECT_EQ(m["fsw_tc_accepted"].get<int>(), 2);
   EXPECT_EQ(m["fsw_tc_executed"].get<int>(), 2);
