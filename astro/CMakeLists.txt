@@ -10,6 +10,7 @@ add_library(satsim_astro
   src/ephemeris.cc
   src/gravity.cc
   src/orbit_propagator.cc
+  src/equinoctial.cc
   src/shadow.cc
   src/atmosphere.cc
   src/igrf.cc)
@@ -21,6 +22,6 @@ if(SATSIM_BUILD_TESTS)
   satsim_add_test(astro_test
     SOURCES test/epoch_test.cc test/kepler_test.cc test/dipole_field_test.cc test/ephemeris_test.cc
             test/orbit_propagator_test.cc test/frames_test.cc test/shadow_and_drag_test.cc test/igrf_test.cc
-            test/ode_test.cc test/gravity_test.cc
+            test/ode_test.cc test/gravity_test.cc test/equinoctial_test.cc
     LIBS satsim_astro)
 endif()

@@ -2,7 +2,8 @@
 //   satsim-bench-plant [--years 7] [--rel-tol 1e-11]
 // 1. Orbit: a Molniya orbit (a = 26,554 km, e = 0.72, i = 63.4 deg, w = 270 deg) for N years with
 //    J2..J6, Sun and Moon: wall time, right-hand-side evaluations, and the final position difference
-//    against the same run at rel_tol 1e-13.
+//    against the same run at rel_tol 1e-13; then in modified equinoctial elements (equinoctial.h) at
+//    rel_tol 1e-9..1e-12 against the equinoctial 1e-13 run (bounded by its 1e-14 run) and Cowell's 1e-13.
 // 2. Attitude + orbit in-process (the spacecraft plant) stepping at 1 Hz for 15 orbits of the SSO
 //    720 km scenario: steps per second.
 #include <CLI/CLI.hpp>
@@ -13,6 +14,7 @@
 
 #include "satsim/astro/constants.h"
 #include "satsim/astro/kepler.h"
+#include "satsim/astro/equinoctial.h"
 #include "satsim/astro/orbit_propagator.h"
 #include "satsim/plant/spacecraft_plant.h"
 
@@ -29,6 +31,17 @@ struct OrbitRun {
   double wall_s;
   long rhs;
 };
+
+// The same Molniya orbit in modified equinoctial elements (equinoctial.h).
+OrbitRun MolniyaEquinoctial(double years, double rel_tol) {
+  const OrbitalElements el{26554e3, 0.72, 63.4 * kDegToRad, 0.0, 270 * kDegToRad, 0.0};
+  const CartesianState c = ElementsToCartesian(el, kEgm96_Mu);
+  const auto start = Clock::now();
+  EquinoctialPropagator prop({6, true, true}, Epoch::FromIsoUtc("2026-01-01T00:00:00Z"), {c.p_NB_N, c.v_NB_N, 1500.0}, rel_tol);
+  prop.PropagateTo(years * 365.25 * 86400.0);
+  return {prop.state().p_NB_N, prop.state().v_NB_N, std::chrono::duration<double>(Clock::now() - start).count(),
+          prop.rhs_evaluations()};
+}
 
 OrbitRun Molniya(double years, double rel_tol) {
   const OrbitalElements el{26554e3, 0.72, 63.4 * kDegToRad, 0.0, 270 * kDegToRad, 0.0};
@@ -62,6 +75,20 @@ int main(int argc, char** argv) {
               "%.3f km, RAAN %.5f deg, semi-major axis %.3f km\n",
               (run.p_final - ref.p_final).norm() * 1e-3, (hp_a - hp_b) * 1e-3,
               std::remainder(a.raan - b.raan, 2 * M_PI) / kDegToRad, (a.semi_major_axis - b.semi_major_axis) * 1e-3);
+
+  // Modified equinoctial elements: the same forces, tolerances from loose to tight, against two references
+  // (Cowell at 1e-13 above, and the equinoctial form at 1e-13): their difference bounds the references' error.
+  const OrbitRun mee_ref = MolniyaEquinoctial(years, 1e-13), mee_tight = MolniyaEquinoctial(years, 1e-14);
+  std::printf("equinoctial elements, Molniya %.1f years, J2..J6 + Sun + Moon (the same forces):\n", years);
+  std::printf("  references: equinoctial 1e-13 (%.2f s, %ld rhs) vs Cowell 1e-13: %.3f km apart; vs equinoctial 1e-14 "
+              "(%.2f s): %.3f km apart (the equinoctial reference's own error is of that order)\n",
+              mee_ref.wall_s, mee_ref.rhs, (mee_ref.p_final - ref.p_final).norm() * 1e-3, mee_tight.wall_s,
+              (mee_ref.p_final - mee_tight.p_final).norm() * 1e-3);
+  for (double tol : {1e-9, 1e-10, 1e-11, 1e-12}) {
+    const OrbitRun m = MolniyaEquinoctial(years, tol);
+    std::printf("  rel_tol %.0e: %.2f s wall, %ld rhs evaluations; final position vs equinoctial 1e-13 %.3f km, vs Cowell 1e-13 %.3f km\n",
+                tol, m.wall_s, m.rhs, (m.p_final - mee_ref.p_final).norm() * 1e-3, (m.p_final - ref.p_final).norm() * 1e-3);
+  }
 
   SpacecraftPlantConfig cfg;
   cfg.J0_B = Vec3(812 - 32, 587 - 16, 910 - 20).asDiagonal();
