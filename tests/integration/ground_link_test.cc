@@ -253,6 +253,20 @@ TEST(GroundLink, AGroundSystemFliesMolniyaOpsThroughPusAndEveryBadPacketGetsItsC
   }
   ASSERT_NE(after_reset, nullptr);
   EXPECT_EQ(link::DecodeActivities(after_reset->source_data).activities.size(), 0u);
+  // More activities than the schedule holds (schedule_capacity 1,024): all refused, QUEUE_FULL naming the limit;
+  // a TC(11,1) with application data: APPLICATION_DATA. Neither changes the schedule.
+  std::vector<link::ScheduledActivity> too_many;
+  for (uint16_t i = 0; i < 1025; ++i) too_many.push_back(activity(static_cast<uint16_t>(100 + i), link::TcCommand::kNoop, {}, reset_s + 7200));
+  const auto overfull = link::EncodeTc(Tc(28, 11, 4, link::EncodeActivities(too_many)));
+  const auto enable_with_data = link::EncodeTc(Tc(29, 11, 1, {0x01}));
+  gs.Send(overfull);
+  gs.Send(enable_with_data);
+  ASSERT_TRUE(gs.WaitFor([&](const auto& tm) { return !ReportsOf(tm, RequestOf(enable_with_data)).empty(); }, 30)) << gs.Log();
+  EXPECT_EQ(ReportsOf(gs.tm(), RequestOf(overfull)), (std::vector<std::string>{"1.2:9"}));
+  EXPECT_NE(FailureTextOf(gs.tm(), RequestOf(overfull)).find("1025 activities do not fit"), std::string::npos)
+      << FailureTextOf(gs.tm(), RequestOf(overfull));
+  EXPECT_NE(FailureTextOf(gs.tm(), RequestOf(overfull)).find("schedule_capacity 1024"), std::string::npos);
+  EXPECT_EQ(ReportsOf(gs.tm(), RequestOf(enable_with_data)), (std::vector<std::string>{"1.2:6"}));
   // The schedule's housekeeping says so at its next report: release disabled, nothing held, one deleted.
   auto last_hk = [&](uint16_t structure) {
     std::map<std::string, double> v;
@@ -314,7 +328,7 @@ TEST(GroundLink, AGroundSystemFliesMolniyaOpsThroughPusAndEveryBadPacketGetsItsC
   ExpectCompleted(r, dir + "/run");
   const auto m = ReadJson(dir + "/run/summary.json")["metrics"];
   EXPECT_EQ(m["link_tc_other_apid"].get<int>(), 1);
-  EXPECT_EQ(m["link_tc_refused"].get<int>(), 5);   // CRC, length, service, range, release time
+  EXPECT_EQ(m["link_tc_refused"].get<int>(), 7);   // CRC, length, service, range, release time, capacity, data
   EXPECT_EQ(m["link_telecommands_sent"].get<int>(), 2);
   EXPECT_EQ(m["link_activities_inserted"].get<int>(), 4 + planned);
   EXPECT_EQ(m["link_activities_released"].get<int>(), 2);
