@@ -6,7 +6,7 @@
 # antenna is a place (Shchelkovo, molniya_constellation's site): the link is up only while the spacecraft is
 # above its 10 deg mask in the plant's truth. The run starts at apogee over it (RAAN and phase chosen so,
 # elevation 81 deg), in contact for 5.5 h, so that a ground system gets its first answers at once; then one
-# contact of ~6 h and one of ~11 h a day. Out of contact TM is stored on board and TCs wait for the next one.
+# contact of ~6 h and one of ~11 h a day (a two-body estimate of the site's elevation, not a measured figure). Out of contact TM is stored on board and TCs wait for the next one.
 scenario:
   name: molniya_ops
   description: Molniya spacecraft on a CCSDS/PUS-C ground link for a ground system, paced at 60x real time

@@ -99,8 +99,12 @@ TEST(Equinoctial, PerturbedMotionIsTheCartesianPropagatorsWithTheSameForces) {
 
 TEST(Equinoctial, AHyperbolicOrbitIsRefusedNamingWhy) {
   const CartesianState c = ElementsToCartesian({7000e3, 0.1, 0.5, 0, 0, 0}, kEgm96_Mu);
-  EXPECT_THROW(EquinoctialPropagator({2}, Epoch::FromIsoUtc("2026-01-01T00:00:00Z"), {c.p_NB_N, 2 * c.v_NB_N, 100}),
-               std::invalid_argument);
+  try {
+    EquinoctialPropagator({2}, Epoch::FromIsoUtc("2026-01-01T00:00:00Z"), {c.p_NB_N, 2 * c.v_NB_N, 100});
+    ADD_FAILURE() << "a hyperbolic orbit was accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("not elliptic"), std::string::npos) << e.what();
+  }
 }
 
 }  // namespace

@@ -45,10 +45,6 @@ const char* CosmosType(WireType t) {
   }
 }
 
-std::string PacketName(const PusPacketDefinition& p) {
-  return std::string(p.telecommand ? "TC_" : "TM_") + std::to_string(p.service) + "_" + std::to_string(p.subtype);
-}
-
 // The header items of a TM, and the ID items that identify (service, subtype).
 void TmHeader(std::ostringstream& o, const PusPacketDefinition& p) {
   o << "  ITEM CCSDS_VERSION 0 3 UINT \"packet version (0)\"\n"

@@ -279,6 +279,10 @@ const std::vector<PusPacketDefinition>& PusPackets() {
   return all;
 }
 
+std::string PacketName(const PusPacketDefinition& p) {
+  return std::string(p.telecommand ? "TC_" : "TM_") + std::to_string(p.service) + "_" + std::to_string(p.subtype);
+}
+
 const PusPacketDefinition* FindPusPacket(bool telecommand, uint8_t service, uint8_t subtype) {
   for (const auto& p : PusPackets()) {
     if (p.telecommand == telecommand && p.service == service && p.subtype == subtype) return &p;
@@ -395,8 +399,8 @@ ActivitiesDecode DecodeActivities(const std::vector<uint8_t>& data) {
 }
 
 std::vector<ActivityUplink> EncodeActivityUplinks(const std::vector<TcFrame>& frames, uint16_t apid, uint16_t source_id,
-                                                  uint16_t* sequence_count, double (*tai_of)(int64_t, const void*),
-                                                  const void* tai_context, uint8_t activity_flags, size_t per_packet) {
+                                                  uint16_t* sequence_count, const std::function<double(int64_t)>& tai_of,
+                                                  uint8_t activity_flags, size_t per_packet) {
   if (per_packet == 0 || per_packet > 65535) throw std::invalid_argument("per_packet = " + std::to_string(per_packet) + " is not 1..65,535");
   std::vector<ActivityUplink> out;
   std::vector<ScheduledActivity> acts;
@@ -432,7 +436,7 @@ std::vector<ActivityUplink> EncodeActivityUplinks(const std::vector<TcFrame>& fr
     p.subtype = SubtypeOfCommand(f.command);
     p.source_id = source_id;
     p.app_data = EncodeCommandData(f);
-    acts.push_back({CucFromSeconds(tai_of(f.exec_time_ns, tai_context)), EncodeTc(p)});
+    acts.push_back({CucFromSeconds(tai_of(f.exec_time_ns)), EncodeTc(p)});
     cur.activity_requests.push_back(RequestIdOf(acts.back().packet.data()));
     cur.frames.push_back(i);
     if (acts.size() == per_packet) flush();

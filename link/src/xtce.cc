@@ -44,10 +44,6 @@ std::string TypeOf(WireType t) {
   return "?";
 }
 
-std::string PacketName(const PusPacketDefinition& p) {
-  return std::string(p.telecommand ? "TC_" : "TM_") + std::to_string(p.service) + "_" + std::to_string(p.subtype);
-}
-
 // A TM field's parameter name: the packet's name and the field's ("TM_1_2.failure_code" would clash in
 // YAMCS's flat names: underscores).
 std::string FieldParam(const PusPacketDefinition& p, const PusField& f) { return PacketName(p) + "_" + f.name; }

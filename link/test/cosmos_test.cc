@@ -77,7 +77,9 @@ std::map<std::string, Packet> Parse(const std::string& text, bool commands) {
     it.id = t[0] != k;
     if (commands && it.type != "BLOCK" && it.type != "STRING") {
       it.default_value = t[7];
-      if (it.id) EXPECT_EQ(t[5], t[6]) << line;
+      if (it.id) {
+        EXPECT_EQ(t[5], t[6]) << line;
+      }
     }
     if (!commands && it.id) it.id_value = t[5];
     if (it.id && commands) it.id_value = t[7];
@@ -174,6 +176,12 @@ std::vector<uint8_t> Build(const Packet& pk, const std::map<std::string, double>
 
 std::string HexOf(const std::vector<uint8_t>& p) { return HexOctets(p.data(), p.size()); }
 
+// COSMOS's names are the tables' in capitals.
+std::string Upper(std::string s) {
+  for (char& c : s) c = static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
+  return s;
+}
+
 const CosmosFile& FileOf(const std::vector<CosmosFile>& files, const std::string& path) {
   for (const auto& f : files) {
     if (f.path == path) return f;
@@ -226,9 +234,7 @@ TEST(Cosmos, EveryCommandBuildsTheOctetsTheLinksEncoderBuilds) {
       for (const auto& a : p.fields) {
         const double v = a.type == WireType::kInt8 ? -1 : a.max;
         f.args.push_back(v);
-        std::string up = a.name;
-        for (char& c : up) c = static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
-        values[up] = v;
+        values[Upper(a.name)] = v;
       }
       tc.app_data = EncodeCommandData(f);
     } else if (!p.layout.empty()) {
@@ -292,15 +298,11 @@ TEST(Cosmos, EveryTmTheLinkEmitsDecodesWithTheTelemetryDefinitions) {
     for (size_t i = 0; i < h.parameters.size(); ++i) w.F64(1000.5 + i);
     raw = EncodeTm(Tm(3, 25, w.bytes()));
     pk = &Identify(tlm, raw);
-    std::string up = h.name;
-    for (char& c : up) c = static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
-    EXPECT_EQ(pk->name, "HK_" + up);
+    EXPECT_EQ(pk->name, "HK_" + Upper(h.name));
     v = DecodeNumbers(*pk, raw);
     check_header(v, raw);
     for (size_t i = 0; i < h.parameters.size(); ++i) {
-      std::string n = h.parameters[i].name;
-      for (char& c : n) c = static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
-      EXPECT_EQ(v[n], 1000.5 + i) << n;
+      EXPECT_EQ(v[Upper(h.parameters[i].name)], 1000.5 + i) << h.parameters[i].name;
     }
   }
   raw = EncodeTm(Tm(11, 10, EncodeActivities({{CucFromSeconds(5.5), {1, 2, 3, 4, 5, 6, 7}}})));

@@ -492,16 +492,9 @@ int UplinkCcsds(const std::string& plan_path, std::string scenario_path, const s
   std::vector<std::vector<uint8_t>> packets;
   std::map<uint32_t, Request> outer, inner;
   uint16_t count = 0;
-  struct Tai {
-    astro::Epoch epoch;
-    int leap;
-  } tai{epoch, ends.leap_seconds};
-  auto tai_of = [](int64_t t_ns, const void* c) {
-    const Tai& x = *static_cast<const Tai*>(c);
-    return link::TaiSecondsOf(x.epoch.UnixTimeNs(t_ns), x.leap);
-  };
-  for (const link::ActivityUplink& u : link::EncodeActivityUplinks(plan.telecommands, ends.apid, 1, &count, tai_of, &tai,
-                                                                   link::kAckStart | link::kAckCompletion)) {
+  auto tai_of = [&](int64_t t_ns) { return link::TaiSecondsOf(epoch.UnixTimeNs(t_ns), ends.leap_seconds); };
+  for (const link::ActivityUplink& u :
+       link::EncodeActivityUplinks(plan.telecommands, ends.apid, 1, &count, tai_of, link::kAckStart | link::kAckCompletion)) {
     packets.push_back(u.packet);
     outer[u.request_id] = {u.request_id, "TC(11,4) of " + std::to_string(u.frames.size()) + " activities"};
     for (size_t k = 0; k < u.frames.size(); ++k) {

@@ -95,12 +95,10 @@ class CcsdsLinkNode final : public Node {
       health_point_of_device_[n.name] = "link.health." + n.kind;
       points_["link.health." + n.kind] = static_cast<double>(devices::Health::kNominal);
     }
-    points_["link.schedule.capacity"] = static_cast<double>(capacity_);
   }
 
   void Initialize(const InitContext&) override {
     udp_.Open(tc_port_, tm_port_, "ground link '" + name() + "': tc_port");
-    UpdateSchedulePoints();
     spdlog::info("{}: CCSDS/PUS-C ground link for APID {}: TC on 127.0.0.1:{}, TM to 127.0.0.1:{}; CUC time in TAI seconds "
                  "since 1958 (TAI - UTC = {} s)",
                  name(), apid_, tc_port_, tm_port_, leap_seconds_);
@@ -291,7 +289,6 @@ class CcsdsLinkNode final : public Node {
         for (const auto& [t, a] : schedule_) pending.push_back({a.release, a.packet});
         Tm(link::kServiceScheduling, 10, link::EncodeActivities(pending), src);
       }
-      UpdateSchedulePoints();
       if (p.ack_flags & link::kAckCompletion) Verify(7, c.request_id, src);
       return;
     }
@@ -351,18 +348,15 @@ class CcsdsLinkNode final : public Node {
       schedule_.emplace(t, std::move(x));   // equal times keep their insertion order
     }
     inserted_ += checked.size();
-    UpdateSchedulePoints();
     if (p.ack_flags & link::kAckCompletion) Verify(7, c.request_id, p.source_id);
   }
 
   // The activities due (release time within `release_lead_s`): sent to the FSW to be executed at their
   // release time; with release disabled, deleted instead (a time-tagged burn must not fire late) and reported.
   void Release() {
-    bool changed = false;
     while (!schedule_.empty() && schedule_.begin()->first - release_lead_ns_ <= now_ns_) {
       Activity x = std::move(schedule_.begin()->second);
       schedule_.erase(schedule_.begin());
-      changed = true;
       if (release_enabled_) {
         ++released_;
         Send(x.frame, x.request.exec_time_ns, x.request);
@@ -371,15 +365,15 @@ class CcsdsLinkNode final : public Node {
       ++not_released_;
       const std::string why = std::string(link::TcName(x.frame.command)) + " due at t = " + std::to_string(x.request.exec_time_ns * 1e-9) +
                               " s not released: the schedule's release is disabled (TC(11,2) or TC(11,3)); deleted";
-      spdlog::warn("{}: t = {:.1f} s: TC 0x{:08x}: {}", name(), now_ns_ * 1e-9, x.request.request_id, why);
       Verify(4, x.request.request_id, x.request.source_id, FailureCode::kScheduleDisabled, why);
-      Tm(link::kServiceEvent, 2, link::EventData(link::kEventActivityNotReleased, x.request.request_id, FailureCode::kScheduleDisabled, why));
+      Event(link::kEventActivityNotReleased, why, x.request.request_id, FailureCode::kScheduleDisabled);
     }
-    if (changed) UpdateSchedulePoints();
   }
 
-  void UpdateSchedulePoints() {
+  // The schedule structure's values, from the schedule itself (at each report).
+  void SchedulePoints() {
     points_["link.schedule.release_enabled"] = release_enabled_ ? 1 : 0;
+    points_["link.schedule.capacity"] = static_cast<double>(capacity_);
     points_["link.schedule.activities"] = static_cast<double>(schedule_.size());
     points_["link.schedule.inserted"] = static_cast<double>(inserted_);
     points_["link.schedule.released"] = static_cast<double>(released_);
@@ -537,6 +531,7 @@ class CcsdsLinkNode final : public Node {
   }
 
   void Housekeeping(const link::HousekeepingStructure& h) {
+    if (h.id == link::kStructureSchedule) SchedulePoints();
     link::OctetWriter w;
     w.U16(h.id);
     for (const auto& p : h.parameters) {

@@ -557,17 +557,12 @@ class GroundStationNode final : public Node {
     s.batch.push_back(std::move(f));
   }
 
-  static double TaiOf(int64_t t_ns, const void* self) {
-    const auto* x = static_cast<const std::pair<const astro::Epoch*, int>*>(self);
-    return link::TaiSecondsOf(x->first->UnixTimeNs(t_ns), x->second);
-  }
-
   // This step's telecommands of s as TC(11,4) (each a time-tagged activity released at its execution time,
   // acceptance, start and completion reported), sent to the link.
   void FlushLink(const StepContext& ctx, Served& s) {
     if (s.batch.empty()) return;
-    const std::pair<const astro::Epoch*, int> tai{&epoch_, s.link.leap_seconds};
-    const auto uplinks = link::EncodeActivityUplinks(s.batch, s.link.apid, kLinkSourceId, &s.pus_count, &TaiOf, &tai,
+    auto tai_of = [&](int64_t t_ns) { return link::TaiSecondsOf(epoch_.UnixTimeNs(t_ns), s.link.leap_seconds); };
+    const auto uplinks = link::EncodeActivityUplinks(s.batch, s.link.apid, kLinkSourceId, &s.pus_count, tai_of,
                                                      link::kAckAcceptance | link::kAckStart | link::kAckCompletion);
     for (const link::ActivityUplink& u : uplinks) {
       if (!s.udp->Send(u.packet)) {

@@ -34,6 +34,8 @@ class EquinoctialPropagator {
                         double t0 = 0.0);
   // Thrust force [N] in N and propellant mass flow [kg/s], held from now on (the integrator restarts).
   void SetThrust(const Vec3& F_thrust_N, double mass_flow);
+  // Each call restarts the integrator (a new time to find as a root): for long arcs and few stops, not for a
+  // plant stepping every second (the Cartesian propagator is that).
   void PropagateTo(double t);
   OrbitState state() const;
   double time() const { return t_; }

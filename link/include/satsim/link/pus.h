@@ -14,6 +14,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -160,6 +161,8 @@ struct PusPacketDefinition {
   int32_t command = -1;             // the dictionary's TelecommandId for service 128, else -1
 };
 const std::vector<PusPacketDefinition>& PusPackets();
+// The packet's name in the mission database and the COSMOS definitions: "TC_17_1", "TM_1_2".
+std::string PacketName(const PusPacketDefinition& p);
 const PusPacketDefinition* FindPusPacket(bool telecommand, uint8_t service, uint8_t subtype);
 
 // The spacecraft's telecommands as TC(128, command + 1) (subtype 0 is not used): the arguments in the
@@ -206,8 +209,8 @@ struct ActivityUplink {
   std::vector<size_t> frames;                  // each activity's index in the frames given
 };
 std::vector<ActivityUplink> EncodeActivityUplinks(const std::vector<TcFrame>& frames, uint16_t apid, uint16_t source_id,
-                                                  uint16_t* sequence_count, double (*tai_of)(int64_t, const void*),
-                                                  const void* tai_context, uint8_t activity_flags, size_t per_packet = 1000);
+                                                  uint16_t* sequence_count, const std::function<double(int64_t)>& tai_of,
+                                                  uint8_t activity_flags, size_t per_packet = 1000);
 
 // ST[03]'s housekeeping structures (TM(3,25): the structure ID, then its parameters in order, each an IEEE
 // binary64; a parameter not known yet, or of a device the spacecraft does not have, is NaN). A parameter is
