@@ -13,6 +13,7 @@ PACKAGES=(
   libsqlite3-dev sqlite3 libgtest-dev libgmock-dev libbenchmark-dev gnuplot-nox
   iproute2 procps mmdebstrap zlib1g-dev libssl-dev openssl python3-yaml
   clang libclang-rt-14-dev libomp-14-dev
+  libcivetweb-dev libjs-chart.js python3-websockets chromium fonts-dejavu-core
 )
 
 missing=()

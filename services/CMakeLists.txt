@@ -87,6 +87,30 @@ if(SATSIM_BUILD_TESTS)
                   LIBS satsim_recording satsim_runtime)
 endif()
 
+# The live console (docs/console.md): the Foxglove WebSocket protocol and the console's own page, on one
+# loopback port (civetweb). The library has no DDS; satsim-console (below) feeds it from a run or a recording.
+# (Debian 12's civetweb CMake config names the civetweb server program, another package: the library directly.)
+find_path(CIVETWEB_INCLUDE_DIR civetweb.h REQUIRED)
+find_library(CIVETWEB_LIBRARY civetweb REQUIRED)
+add_library(satsim_civetweb INTERFACE)
+target_include_directories(satsim_civetweb INTERFACE ${CIVETWEB_INCLUDE_DIR})
+target_link_libraries(satsim_civetweb INTERFACE ${CIVETWEB_LIBRARY} ${CMAKE_DL_LIBS})
+file(GLOB SATSIM_WEB_FILES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/console/web/*)
+set(SATSIM_WEB_HEADER ${CMAKE_BINARY_DIR}/generated/satsim_web_files.h)
+string(REPLACE ";" "|" SATSIM_WEB_FILE_LIST "${SATSIM_WEB_FILES}")
+add_custom_command(OUTPUT ${SATSIM_WEB_HEADER}
+  COMMAND ${CMAKE_COMMAND} "-DFILES=${SATSIM_WEB_FILE_LIST}" -DOUT=${SATSIM_WEB_HEADER}
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/console/embed_web.cmake
+  DEPENDS ${SATSIM_WEB_FILES} ${CMAKE_CURRENT_SOURCE_DIR}/console/embed_web.cmake VERBATIM)
+add_library(satsim_console console/src/foxglove.cc console/src/hub.cc console/src/figures.cc console/src/web_server.cc
+  ${SATSIM_WEB_HEADER})
+target_include_directories(satsim_console PUBLIC console/include ${CMAKE_BINARY_DIR}/generated)
+target_link_libraries(satsim_console PUBLIC satsim_recording satsim_fsw satsim_astro satsim_civetweb spdlog::spdlog
+  nlohmann_json::nlohmann_json)
+if(SATSIM_BUILD_TESTS)
+  satsim_add_test(console_test SOURCES console/test/foxglove_test.cc console/test/hub_test.cc LIBS satsim_console satsim_runtime)
+endif()
+
 add_executable(satsim-fake-magnetometer apps/fake_magnetometer_main.cc)
 target_link_libraries(satsim-fake-magnetometer PRIVATE satsim_devices CLI11::CLI11)
 
@@ -124,6 +148,10 @@ if(SATSIM_WITH_DDS)
 
   add_executable(satsim-record apps/record_main.cc)
   target_link_libraries(satsim-record PRIVATE satsim_nodes satsim_dds satsim_recording CLI11::CLI11)
+
+  add_executable(satsim-console apps/console_main.cc)
+  target_link_libraries(satsim-console PRIVATE satsim_console satsim_nodes satsim_dds satsim_ground CLI11::CLI11)
+  target_compile_definitions(satsim-console PRIVATE SATSIM_CHARTJS="/usr/share/javascript/chart.js/chart.min.js")
 
   add_executable(satsim-replay apps/replay_main.cc)
   target_link_libraries(satsim-replay PRIVATE satsim_dds satsim_recording CLI11::CLI11)

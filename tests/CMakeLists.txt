@@ -24,7 +24,8 @@ if(SATSIM_WITH_DDS)
     integration/interop_test.cc
     integration/fleet_test.cc
     integration/constellation_test.cc
-    integration/ground_link_test.cc)
+    integration/ground_link_test.cc
+    integration/console_test.cc)
   target_link_libraries(integration_test PRIVATE satsim_dds satsim_recording satsim_idl satsim_link satsim_astro Eigen3::Eigen yaml-cpp nlohmann_json::nlohmann_json
     GTest::gtest GTest::gtest_main)
   # (GroundLink.*: the ground system's XTCE decoder of link_test)
@@ -34,7 +35,7 @@ if(SATSIM_WITH_DDS)
   target_compile_definitions(integration_test PRIVATE
     SATSIM_SOURCE_DIR_DEFAULT="${CMAKE_SOURCE_DIR}" SATSIM_BIN_DIR_DEFAULT="${CMAKE_BINARY_DIR}/bin")
   set_target_properties(integration_test PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
-  add_dependencies(integration_test satsim satsim-plant satsim-devices satsim-fsw satsim-ground satsim-ground-link satsim-fake-magnetometer satsim-record satsim-replay satsim-export
+  add_dependencies(integration_test satsim satsim-plant satsim-devices satsim-fsw satsim-ground satsim-ground-link satsim-fake-magnetometer satsim-record satsim-replay satsim-export satsim-console
     satsim-cyclone-observer satsim-cyclone-magnetometer)
   # Each test runs several processes: serial, so that two cores are not oversubscribed.
   gtest_discover_tests(integration_test DISCOVERY_TIMEOUT 60

@@ -290,16 +290,7 @@ int main(int argc, char** argv) {
       for (const auto& c : sc.spacecraft) fleet[c.name] = c.id;
       writer.SetMeta("spacecraft", fleet.dump());
     }
-    runtime::DdsOptions dds;
-    dds.domain_id = runtime::EffectiveDomainId(sc);
-    dds.participant_name = "satsim-record";
-    dds.run_id = run_id;
-    dds.scenario = sc.name;
-    dds.fleet = sc.fleet();
-    dds.discovery = sc.dds.discovery;
-    dds.server_host = sc.dds.server_host;
-    dds.server_port = sc.dds.server_port;
-    dds.paced = sc.mode == runtime::TimeMode::kPaced;
+    runtime::DdsOptions dds = runtime::RunToolOptions(sc, "satsim-record", run_id);
     dds.best_effort_readers = best_effort;   // the run never waits for the recorder (docs/recording.md)
     dds.identity_dir = identity;
     if (!sc.dds.security_dir.empty()) dds.default_identity_dir = sc.dds.security_dir + "/recorder";

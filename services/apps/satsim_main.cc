@@ -137,15 +137,54 @@ std::string WriteDiscoveryServerProfile(const runtime::Scenario& sc, const std::
 }
 
 
+// The live console (docs/console.md), started before the run so that a port in use stops it before anything
+// else has started: running once it has printed its address. Its end, if it ends early, is only logged.
+Child StartConsole(const runtime::Scenario& sc, const std::string& dir, const std::string& scenario_path, bool record,
+                   int port) {
+  Child c;
+  c.process = "console";
+  c.executable = "satsim-console";
+  std::vector<std::string> args = {"--scenario", scenario_path, "--port", std::to_string(port)};
+  // Lockstep runs that record: the node processes' taps (the run has no reader per topic for it to slow).
+  if (record && sc.mode == runtime::TimeMode::kLockstep) args.push_back("--taps");
+  const std::string log = dir + "/logs/console.log";
+  c.pid = Spawn(BinDir() + "/satsim-console", args, log);
+  const auto deadline = Clock::now() + std::chrono::seconds(20);
+  while (Clock::now() < deadline) {
+    int status = 0;
+    if (waitpid(c.pid, &status, WNOHANG) == c.pid) {
+      c.exited = true;
+      c.how = Describe(status, &c.exit_code);
+      const std::string reason = FirstError(c.pid);
+      throw std::runtime_error("the console ended at start-up with " + c.how + (reason.empty() ? "" : ": " + reason) +
+                               " (see " + log + ")");
+    }
+    std::ifstream in(log);
+    std::string line;
+    while (std::getline(in, line)) {
+      const auto at = line.find("http://127.0.0.1:");
+      if (line.rfind("[satsim-console]", 0) == 0 && at != std::string::npos) {
+        std::printf("[satsim] console: %s\n", line.substr(at, line.find(' ', at) - at).c_str());
+        std::fflush(stdout);
+        spdlog::info("started satsim-console (pid {}): {}", c.pid, line);
+        return c;
+      }
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  kill(c.pid, SIGKILL);
+  throw std::runtime_error("the console did not start within 20 s (see " + log + ")");
+}
+
 int RunDistributed(const runtime::Scenario& sc, const std::string& dir_arg, const std::string& scenario_path, bool record,
-                   bool docker_mode, double grace_s) {
+                   bool docker_mode, double grace_s, int console_port) {
   const std::string dir = docker_mode ? fs::absolute(dir_arg).lexically_normal().string() : dir_arg;
   runtime::InitLogging("satsim", dir + "/logs/launcher.log", spdlog::level::info);
   // DDS Security: every identity the run needs checked before anything starts (docs/security.md).
   const std::string secdir = sc.dds.security_dir;
   std::map<std::string, std::string> identities;
   if (!secdir.empty()) {
-    identities = CheckSecurityDir(sc, secdir, record, docker_mode || sc.dds.discovery == "server");
+    identities = CheckSecurityDir(sc, secdir, record, docker_mode || sc.dds.discovery == "server", console_port >= 0);
     std::printf("[satsim] secured run: %zu identities from %s\n", identities.size(), secdir.c_str());
     std::fflush(stdout);
     spdlog::info("secured run: identities of {} from {}", fmt::join(sc.Processes(), ", "), secdir);
@@ -223,6 +262,11 @@ int RunDistributed(const runtime::Scenario& sc, const std::string& dir_arg, cons
     server.pid = Spawn("/usr/bin/fast-discovery-server", {"-x", xml}, dir + "/logs/discovery-server.log");
     spdlog::info("started the discovery server on {}:{} (pid {})", sc.dds.server_host, sc.dds.server_port, server.pid);
   }
+  Child console;
+  if (console_port >= 0) {
+    identity_for("console");
+    console = StartConsole(sc, dir, scenario_path, record, console_port);
+  }
   // The recorder first: every process's writers then wait for its readers (SATSIM_RECORDERS).
   Child recorder;
   recorder.process = "recorder";
@@ -297,6 +341,11 @@ int RunDistributed(const runtime::Scenario& sc, const std::string& dir_arg, cons
       recorder.exited = true;
       recorder.how = Describe(status, &recorder.exit_code);
       spdlog::warn("the recorder ended early ({}): the recording is incomplete (see logs/recorder.log)", recorder.how);
+    }
+    if (pid > 0 && pid == console.pid) {
+      console.exited = true;
+      console.how = Describe(status, &console.exit_code);
+      spdlog::warn("the console ended during the run ({}): see logs/console.log; the run goes on", console.how);
     }
     if (pid > 0 && pid == server.pid) {
       server.exited = true;
@@ -382,6 +431,10 @@ int RunDistributed(const runtime::Scenario& sc, const std::string& dir_arg, cons
     }
   }
   StopAll(children, grace_s);
+  if (console.pid > 0 && !console.exited) {
+    std::vector<Child> c{console};
+    StopAll(c, grace_s);
+  }
   StopRecorder(recorder);
   if (server.pid > 0) {
     std::vector<Child> s{server};
@@ -460,8 +513,15 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(0.5, 600.0));
   bool docker_mode = false;
   auto* inprocess_flag = run->get_option("--inprocess");
+  std::string console_port_text;
+  auto* console_opt = run->add_option("--console", console_port_text,
+                                      "a live console (docs/console.md) on 127.0.0.1:PORT (default 8765): the page at "
+                                      "http://127.0.0.1:PORT/ and the Foxglove WebSocket protocol")
+                          ->expected(0, 1);
+  console_opt->excludes(inprocess_flag);
   run->add_flag("--docker", docker_mode, "every process in its own container (docker/build-images.sh builds the images)")
-      ->excludes(inprocess_flag);
+      ->excludes(inprocess_flag)
+      ->excludes(console_opt);
   std::string security_dir;
   auto* security_opt = run->add_option("--security", security_dir,
                                        "a secured run (DDS Security, docs/security.md): the folder of `satsim security "
@@ -480,6 +540,15 @@ int main(int argc, char** argv) {
   std::string info_file;
   auto* info = app.add_subcommand("info", "topics, types, counts, time span and rates of a recording");
   info->add_option("file", info_file, "recording (record.db)")->required();
+  std::string console_file;
+  int console_file_port = 8765;
+  double console_speed = 1000;
+  auto* console_cmd = app.add_subcommand("console", "the console of a finished run: its recording played back, with a "
+                                                    "time slider (docs/console.md)");
+  console_cmd->add_option("file", console_file, "recording (DIR/record.db)")->required();
+  console_cmd->add_option("port", console_file_port, "port on 127.0.0.1 (default 8765; 0: any free one)")
+      ->check(CLI::Range(0, 65535));
+  console_cmd->add_option("--speed", console_speed, "playback speed [sim s per s] (default 1000)")->check(CLI::Range(1e-3, 1e7));
   std::string plot_dir, plot_scenario;
   auto* plot = app.add_subcommand("plot", "the scenario's figures (DIR/plots/*.png) from the run's recording");
   plot->add_option("dir", plot_dir, "run folder holding record.db")->required();
@@ -507,6 +576,14 @@ int main(int argc, char** argv) {
   if (*reap) return RunReaper(reap_parent, reap_task);
   if (*info) return PrintInfo(info_file);
   if (*plot) return PlotFromRecording(plot_dir, plot_scenario);
+  if (*console_cmd) {
+    const std::string exe = BinDir() + "/satsim-console";
+    const std::string port_text = std::to_string(console_file_port), speed_text = fmt::format("{}", console_speed);
+    execl(exe.c_str(), exe.c_str(), "--recording", console_file.c_str(), "--port", port_text.c_str(), "--speed",
+          speed_text.c_str(), static_cast<char*>(nullptr));
+    std::fprintf(stderr, "satsim console: cannot start %s: %s\n", exe.c_str(), std::strerror(errno));
+    return 2;
+  }
   if (*sec_init) {
     if (sec_init_scenarios.empty()) {
       const fs::path dir = fs::path(SATSIM_SOURCE_DIR) / "scenarios";
@@ -580,8 +657,22 @@ int main(int argc, char** argv) {
   fs::remove_all(out_dir + "/status", ec);
   fs::remove(out_dir + "/progress", ec);
   const std::string abs_scenario = fs::absolute(scenario_path).string();
+  int console_port = -1;
+  if (console_opt->count() > 0) {
+    console_port = 8765;
+    if (!console_port_text.empty()) {
+      char* end = nullptr;
+      const long p = std::strtol(console_port_text.c_str(), &end, 10);
+      if (!end || *end || p < 0 || p > 65535) {
+        std::fprintf(stderr, "satsim: --console %s: the port must be an integer in 0..65535\n", console_port_text.c_str());
+        return 2;
+      }
+      console_port = static_cast<int>(p);
+    }
+  }
   try {
-    const int rc = inprocess ? RunInProcess(sc, out_dir) : RunDistributed(sc, out_dir, abs_scenario, !no_record, docker_mode, grace_s);
+    const int rc = inprocess ? RunInProcess(sc, out_dir)
+                             : RunDistributed(sc, out_dir, abs_scenario, !no_record, docker_mode, grace_s, console_port);
     if (rc == 0 && !no_plots) MakePlots(sc, out_dir);
     return rc;
   } catch (const std::exception& e) {

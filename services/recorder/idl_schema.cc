@@ -4,6 +4,7 @@
 #include <cctype>
 #include <cstdio>
 #include <cstring>
+#include <functional>
 #include <set>
 
 namespace satsim::recorder {
@@ -80,7 +81,9 @@ class Parser {
  public:
   explicit Parser(const Lexed& lx) : lx_(lx) {}
 
-  void File(std::map<std::string, IdlStruct>& structs, std::map<std::string, std::vector<std::string>>& enums) {
+  void File(std::map<std::string, IdlStruct>& structs, std::map<std::string, std::vector<std::string>>& enums,
+            std::map<std::string, std::string>& enum_scopes) {
+    enum_scopes_ = &enum_scopes;
     while (!AtEnd()) Definition(structs, enums);
   }
 
@@ -135,10 +138,13 @@ class Parser {
     while (Peek().text[0] == '@') Annotation();
     const std::string kw = Next();
     if (kw == "module") {
-      Identifier();
+      const std::string name = Identifier();
+      const std::string outer = scope_;
+      scope_ += (scope_.empty() ? "" : "::") + name;
       Expect("{");
       while (!Accept("}")) Definition(structs, enums);
       Accept(";");
+      scope_ = outer;
     } else if (kw == "enum") {
       const std::string name = Identifier();
       Expect("{");
@@ -150,9 +156,11 @@ class Parser {
       Expect("}");
       Expect(";");
       enums[name] = values;
+      (*enum_scopes_)[name] = scope_;
     } else if (kw == "struct") {
       IdlStruct st;
       st.name = Identifier();
+      st.scope = scope_;
       if (Accept(";")) return;   // forward declaration
       Expect("{");
       while (!Accept("}")) st.members.push_back(Member());
@@ -242,6 +250,8 @@ class Parser {
   const Lexed& lx_;
   size_t pos_ = 0;
   int depth_ = 0;
+  std::string scope_;   // the enclosing modules ("satsim::msg")
+  std::map<std::string, std::string>* enum_scopes_ = nullptr;
 };
 
 // ------------------------------------------------------------------------------------ decoding
@@ -406,7 +416,7 @@ IdlSchema IdlSchema::Parse(const std::string& idl_text) {
   }
   IdlSchema s;
   const Lexed lx = Lex(idl_text);
-  Parser(lx).File(s.structs_, s.enums_);
+  Parser(lx).File(s.structs_, s.enums_, s.enum_scopes_);
   // Every named member type must exist.
   for (const auto& [name, st] : s.structs_) {
     for (const auto& m : st.members) {
@@ -455,6 +465,78 @@ std::string IdlSchema::UnitFromName(const std::string& name) {
     if (name.size() > n && name.compare(name.size() - n, n, suffix) == 0) return unit;
   }
   return "";
+}
+
+}  // namespace satsim::recorder
+
+namespace satsim::recorder {
+
+namespace {
+
+std::string TypeText(const IdlType& t) {
+  switch (t.kind) {
+    case IdlType::kString:
+      return t.bound > 0 ? "string<" + std::to_string(t.bound) + ">" : "string";
+    case IdlType::kSequence:
+      return "sequence<" + TypeText(*t.element) + (t.bound > 0 ? ", " + std::to_string(t.bound) : "") + ">";
+    default:
+      return t.name;
+  }
+}
+
+// "module a { module b { " and its closing "}; }; " for a scope "a::b".
+std::pair<std::string, std::string> ModuleWrap(const std::string& scope) {
+  std::string open, close;
+  size_t start = 0;
+  while (!scope.empty() && start <= scope.size()) {
+    const size_t end = scope.find("::", start);
+    open += "module " + scope.substr(start, end == std::string::npos ? std::string::npos : end - start) + " {\n";
+    close += "};\n";
+    if (end == std::string::npos) break;
+    start = end + 2;
+  }
+  return {open, close};
+}
+
+}  // namespace
+
+std::string IdlSchema::ScopedName(const std::string& type_name) const {
+  const IdlStruct* st = FindStruct(type_name);
+  if (!st) throw IdlError("type '" + type_name + "' is not defined in the IDL");
+  return st->scope.empty() ? st->name : st->scope + "::" + st->name;
+}
+
+std::string IdlSchema::SelfContainedIdl(const std::string& type_name) const {
+  if (!FindStruct(type_name)) throw IdlError("type '" + type_name + "' is not defined in the IDL");
+  std::string out;
+  std::set<std::string> done;
+  // Depth first, each definition after the ones it references (the IDL has no recursive types: a
+  // definition being written is marked first, so a crafted cycle ends).
+  const std::function<void(const std::string&)> emit = [&](const std::string& name) {
+    if (!done.insert(name).second) return;
+    if (const auto e = enums_.find(name); e != enums_.end()) {
+      const auto [open, close] = ModuleWrap(enum_scopes_.count(name) ? enum_scopes_.at(name) : "");
+      out += open + "enum " + name + " {";
+      for (size_t i = 0; i < e->second.size(); ++i) out += (i ? ", " : " ") + e->second[i];
+      out += " };\n" + close;
+      return;
+    }
+    const IdlStruct& st = structs_.at(name);
+    for (const auto& m : st.members) {
+      const IdlType* t = &m.type;
+      while (t->kind == IdlType::kSequence) t = t->element.get();
+      if (t->kind == IdlType::kNamed) emit(t->name);
+    }
+    const auto [open, close] = ModuleWrap(st.scope);
+    out += open + "struct " + st.name + " {\n";
+    for (const auto& m : st.members) {
+      out += std::string("  ") + (m.key ? "@key " : "") + TypeText(m.type) + " " + m.name +
+             (m.array_length > 0 ? "[" + std::to_string(m.array_length) + "]" : "") + ";\n";
+    }
+    out += "};\n" + close;
+  };
+  emit(Plain(type_name));
+  return out;
 }
 
 }  // namespace satsim::recorder

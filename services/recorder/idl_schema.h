@@ -49,6 +49,7 @@ constexpr uint64_t kMaxIdlDecodedValues = 1000000;      // values (and structs) 
 
 struct IdlStruct {
   std::string name;
+  std::string scope;   // the enclosing modules, "satsim::msg" ("" at file level)
   std::vector<IdlMember> members;
 };
 
@@ -66,10 +67,23 @@ class IdlSchema {
   // A struct by its plain or scoped name ("PlantTruth" or "satsim::msg::PlantTruth"); nullptr if unknown.
   const IdlStruct* FindStruct(const std::string& name) const;
   bool IsEnum(const std::string& name) const { return enums_.count(Plain(name)) > 0; }
+  // An enum's names in the order of their values; nullptr if it is not one.
+  const std::vector<std::string>* EnumValues(const std::string& name) const {
+    auto it = enums_.find(Plain(name));
+    return it == enums_.end() ? nullptr : &it->second;
+  }
 
   // Decodes one payload (with its encapsulation header) of struct `type_name` into flat values, in
   // declaration order. IdlError on a truncated or malformed payload (names the field and the offset).
   std::vector<FlatValue> Decode(const std::string& type_name, const uint8_t* data, size_t size) const;
+
+  // A self-contained IDL text of one struct: every enum and struct it references (each before its first
+  // use, each inside its own modules), then the struct itself, with their @key annotations and bounds. What
+  // a reader that knows nothing else (Foxglove's "omgidl" schema encoding) needs to decode its CDR.
+  // IdlError if the struct is unknown.
+  std::string SelfContainedIdl(const std::string& type_name) const;
+  // "satsim::msg::PlantTruth" for "PlantTruth" or the scoped name; IdlError if unknown.
+  std::string ScopedName(const std::string& type_name) const;
 
   // The unit a name implies by its suffix (_deg -> deg, _km -> km, _ns -> ns, ...); "" for none.
   static std::string UnitFromName(const std::string& name);
@@ -78,6 +92,7 @@ class IdlSchema {
   static std::string Plain(const std::string& name);
   std::map<std::string, IdlStruct> structs_;
   std::map<std::string, std::vector<std::string>> enums_;
+  std::map<std::string, std::string> enum_scopes_;
 };
 
 }  // namespace satsim::recorder

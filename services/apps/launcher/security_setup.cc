@@ -51,7 +51,7 @@ int SecurityInit(const std::string& dir, const std::vector<std::string>& scenari
 }
 
 std::map<std::string, std::string> CheckSecurityDir(const runtime::Scenario& sc, const std::string& dir, bool record,
-                                                    bool discovery_server) {
+                                                    bool discovery_server, bool console) {
   if (discovery_server) {
     // Fast DDS 2.9 gives an authenticated participant a GUID prefix derived from its certificate, so a
     // secured discovery server is not at the well-known prefix its clients are given, and they never find it.
@@ -61,8 +61,9 @@ std::map<std::string, std::string> CheckSecurityDir(const runtime::Scenario& sc,
   }
   std::map<std::string, std::string> subjects;
   for (const auto& role : nodes::SecurityRoles(sc)) {
-    const bool process = role.role != "recorder" && role.role != "operator" && role.role != "observer";
-    if (!process && !(record && role.role == "recorder")) continue;
+    const bool process = role.role != "recorder" && role.role != "operator" && role.role != "observer" &&
+                         role.role != "console";
+    if (!process && !(record && role.role == "recorder") && !(console && role.role == "console")) continue;
     security::Identity id;
     try {
       id = security::LoadIdentity(dir + "/" + role.role);

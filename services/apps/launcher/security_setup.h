@@ -17,8 +17,9 @@ int SecurityInit(const std::string& dir, const std::vector<std::string>& scenari
 // Every identity the run needs (each process; the recorder's when `record`) loads and verifies, and its
 // permissions allow what the scenario declares. Throws std::runtime_error naming the file and the topic.
 // A run that discovers through a server (`discovery_server`: server discovery, docker mode) is refused:
-// Fast DDS 2.9 cannot secure it (docs/security.md). Returns role -> certificate subject.
+// Fast DDS 2.9 cannot secure it (docs/security.md). `console`: the live console's identity is needed too.
+// Returns role -> certificate subject.
 std::map<std::string, std::string> CheckSecurityDir(const runtime::Scenario& sc, const std::string& dir, bool record,
-                                                    bool discovery_server);
+                                                    bool discovery_server, bool console = false);
 
 }  // namespace satsim::launcher

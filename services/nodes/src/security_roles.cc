@@ -15,9 +15,9 @@ std::vector<security::RoleTopics> SecurityRoles(const runtime::Scenario& scenari
   std::map<std::string, security::RoleTopics> by_process;
   std::set<std::string> every_topic = {topics::kStepBegin, topics::kRecorderReady};
   for (const auto& p : processes) {
-    if (p == "recorder" || p == "operator" || p == "observer") {
+    if (p == "recorder" || p == "operator" || p == "observer" || p == "console") {
       throw runtime::ScenarioError(scenario.file + ": process '" + p + "' has the name of a satsim security role "
-                                   "(recorder, operator, observer): rename it");
+                                   "(recorder, operator, observer, console): rename it");
     }
     security::RoleTopics& r = by_process[p];
     r.role = p;
@@ -48,7 +48,11 @@ std::vector<security::RoleTopics> SecurityRoles(const runtime::Scenario& scenari
   security::RoleTopics observer{"observer", "a person or tool that reads every topic and writes nothing", {}, every_topic};
   roles.push_back(recorder);
   roles.push_back(op);
+  // The live console of `satsim run --console` (docs/console.md): reads like the observer; its page can
+  // uplink in a secured run only when the console is started with the operator's identity instead.
+  security::RoleTopics console{"console", "satsim-console: reads every topic, writes nothing", {}, every_topic};
   roles.push_back(observer);
+  roles.push_back(console);
   return roles;
 }
 

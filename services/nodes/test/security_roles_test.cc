@@ -39,13 +39,13 @@ TEST(SecurityRoles, EveryReferenceScenarioFollowsTheWritingRules) {
     std::map<std::string, std::set<std::string>> executables;   // process -> executables of its nodes
     for (const auto& n : sc.nodes) executables[n.process].insert(nodes::ExecutableForKind(n.kind));
     const auto roles = nodes::SecurityRoles(sc);
-    ASSERT_EQ(roles.size(), sc.Processes().size() + 3);
+    ASSERT_EQ(roles.size(), sc.Processes().size() + 4);
     std::map<std::string, std::string> writer_of;
     std::set<std::string> every_written;
     const security::RoleTopics* recorder = nullptr;
     for (const auto& r : roles) {
       if (r.role == "recorder") recorder = &r;
-      if (r.role == "observer") EXPECT_TRUE(r.publish.empty());
+      if (r.role == "observer" || r.role == "console") EXPECT_TRUE(r.publish.empty());
       if (r.role == "recorder") EXPECT_EQ(r.publish, std::set<std::string>{topics::kRecorderReady});
       if (r.role == "operator") {
         EXPECT_EQ(r.publish, (std::set<std::string>{topics::kTelecommand, topics::kGroundUplink}));

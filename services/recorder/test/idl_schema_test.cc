@@ -2,13 +2,11 @@
 // serialization (Fast CDR, as Fast DDS writes them on the wire).
 #include <gtest/gtest.h>
 
-#include <fastcdr/Cdr.h>
-#include <fastcdr/FastBuffer.h>
-
 #include <cmath>
 #include <cstring>
 
 #include "idl_schema.h"
+#include "cdr_serialize.h"
 #include "satsim/runtime/message_traits.h"
 #include "satsim_idl_text.h"
 
@@ -21,13 +19,7 @@ namespace {
 
 template <class T>
 std::vector<uint8_t> Serialize(T& sample) {
-  std::vector<char> buf(T::getCdrSerializedSize(sample) + 4);
-  eprosima::fastcdr::FastBuffer fb(buf.data(), buf.size());
-  eprosima::fastcdr::Cdr out(fb, eprosima::fastcdr::Cdr::DEFAULT_ENDIAN, eprosima::fastcdr::Cdr::DDS_CDR);
-  out.serialize_encapsulation();
-  sample.serialize(out);
-  const auto* p = reinterpret_cast<const uint8_t*>(buf.data());
-  return std::vector<uint8_t>(p, p + out.getSerializedDataLength());
+  return test::SerializeCdr(sample);
 }
 
 std::map<std::string, FlatValue> ByColumn(const std::vector<FlatValue>& v) {
@@ -145,4 +137,41 @@ TEST(IdlSchema, UnitsFromNameSuffixes) {
   EXPECT_EQ(IdlSchema::UnitFromName("angle_deg"), "deg");
   EXPECT_EQ(IdlSchema::UnitFromName("execute_time_ns"), "ns");
   EXPECT_EQ(IdlSchema::UnitFromName("mass"), "");
+}
+
+// The self-contained IDL of a type (what the console advertises as its "omgidl" schema) stands alone: parsed
+// with nothing else it decodes the type's payloads to the very values the whole IDL gives, for every topic
+// type; it names the type's modules and keeps its key.
+template <class T>
+void CheckSelfContained(const char* name, int* checked) {
+  T s;
+  s.spacecraft_id(7);
+  s.header().source_node("node");
+  s.header().sim_time_ns(123456789);
+  const auto bytes = Serialize(s);
+  const std::string text = Schema().SelfContainedIdl(name);
+  IdlSchema alone;
+  ASSERT_NO_THROW(alone = IdlSchema::Parse(text)) << name << ":\n" << text;
+  const auto a = alone.Decode(name, bytes.data(), bytes.size()), b = Schema().Decode(name, bytes.data(), bytes.size());
+  ASSERT_EQ(a.size(), b.size()) << name;
+  for (size_t i = 0; i < a.size(); ++i) {
+    EXPECT_EQ(a[i].column, b[i].column) << name;
+    EXPECT_EQ(a[i].text, b[i].text) << name << " " << a[i].column;
+  }
+  EXPECT_EQ(alone.ScopedName(name), std::string("satsim::msg::") + name);
+  EXPECT_NE(text.find("@key unsigned short spacecraft_id;"), std::string::npos) << text;
+  ++*checked;
+}
+
+TEST(IdlSchema, SelfContainedIdlOfEveryTopicTypeStandsAlone) {
+  int checked = 0;
+#define SATSIM_CHECK_TYPE(T) CheckSelfContained<msg::T>(#T, &checked);
+  SATSIM_ALL_MESSAGE_TYPES(SATSIM_CHECK_TYPE)
+#undef SATSIM_CHECK_TYPE
+  EXPECT_GE(checked, 20);
+  // References come before their use, and a type that references nothing carries nothing else.
+  const std::string truth = Schema().SelfContainedIdl("PlantTruth");
+  EXPECT_LT(truth.find("struct MsgHeader"), truth.find("struct PlantTruth")) << truth;
+  EXPECT_EQ(truth.find("TapBatch"), std::string::npos);
+  EXPECT_THROW(Schema().SelfContainedIdl("NoSuchType"), IdlError);
 }

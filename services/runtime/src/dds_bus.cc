@@ -412,6 +412,20 @@ class DdsReader final : public BusReader, public DataReaderListener {
 
 }  // namespace
 
+DdsOptions RunToolOptions(const Scenario& sc, const std::string& participant_name, const std::string& run_id) {
+  DdsOptions dds;
+  dds.domain_id = EffectiveDomainId(sc);
+  dds.participant_name = participant_name;
+  dds.run_id = run_id;
+  dds.scenario = sc.name;
+  dds.fleet = sc.fleet();
+  dds.discovery = sc.dds.discovery;
+  dds.server_host = sc.dds.server_host;
+  dds.server_port = sc.dds.server_port;
+  dds.paced = sc.mode == TimeMode::kPaced;
+  return dds;
+}
+
 std::string DdsProfilePath() {
   if (const char* env = std::getenv("SATSIM_DDS_PROFILE"); env && *env) return env;
   if (Readable(SATSIM_INSTALLED_PROFILE)) return SATSIM_INSTALLED_PROFILE;

@@ -13,6 +13,7 @@
 
 #include "satsim/runtime/bus.h"
 #include "satsim/runtime/run_id.h"
+#include "satsim/runtime/scenario.h"
 
 namespace eprosima::fastdds::dds {
 class DomainParticipant;
@@ -58,6 +59,10 @@ struct DdsOptions {
   // spacecraft's readers never even match another spacecraft's writers (no sample of theirs is sent to them).
   bool fleet = false;
 };
+
+// The options of a tool that joins a run of scenario `sc` (the recorder, the console): its domain, the
+// run's partition, the scenario's discovery, best-effort data topics in paced runs.
+DdsOptions RunToolOptions(const Scenario& sc, const std::string& participant_name, const std::string& run_id);
 
 // The profile file in force: $SATSIM_DDS_PROFILE, else the one installed beside the binaries,
 // else the source tree's.
