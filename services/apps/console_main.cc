@@ -176,10 +176,12 @@ class Uplinker {
  public:
   Uplinker(runtime::DdsBus& bus, const runtime::Scenario& sc) : sc_(sc) {
     try {
-      writer_ = bus.CreateWriter(topics::kGroundUplink, runtime::MessageTraits<msg::Telecommand>::Ops(),
+      // (Raw, like every reader of this participant: one participant registers a type name once, raw or typed.)
+      writer_ = bus.CreateWriter(topics::kGroundUplink, runtime::MessageTraits<msg::Telecommand>::Ops().raw_ops(),
                                  runtime::QosKind::kCommand);
     } catch (const std::exception& e) {
       refusal_ = std::string("this console may not uplink: ") + e.what();
+      spdlog::info("{} (the page's uplink form is off; docs/console.md)", refusal_);
     }
   }
   bool enabled() const { return writer_ != nullptr; }
@@ -236,7 +238,12 @@ class Uplinker {
         return {{"op", "uplink_result"}, {"ok", false},
                 {"message", "nobody reads " + std::string(topics::kGroundUplink) + " in this run (no ground station?)"}};
       }
-      writer_->Write(&tc);
+      msg::TelecommandPubSubType support;
+      eprosima::fastrtps::rtps::SerializedPayload_t payload(support.getSerializedSizeProvider(&tc)());
+      if (!support.serialize(&tc, &payload)) throw std::runtime_error("cannot serialize the telecommand");
+      runtime::RawSample raw;
+      raw.cdr.assign(payload.data, payload.data + payload.length);
+      writer_->Write(&raw);
       spdlog::info("uplink from the page: #{} {} at t = {:.3f} s to spacecraft {}", c.sequence_number, link::TcName(c.command),
                    c.exec_time_ns * 1e-9, sc_id);
       return {{"op", "uplink_result"}, {"ok", true}, {"sequence_number", c.sequence_number},
@@ -251,18 +258,6 @@ class Uplinker {
   const runtime::Scenario& sc_;
   std::unique_ptr<runtime::BusWriter> writer_;
   std::string refusal_;
-};
-
-// The highest telecommand sequence number seen (the next uplink's comes after it).
-class SequenceSink final : public runtime::SampleSink {
- public:
-  void OnSample(const void* sample) override {
-    const auto& tc = *static_cast<const msg::Telecommand*>(sample);
-    uint32_t cur = last.load();
-    while (tc.sequence_number() > cur && !last.compare_exchange_weak(cur, tc.sequence_number())) {
-    }
-  }
-  std::atomic<uint32_t> last{0};
 };
 
 int RunLive(const std::string& scenario_path, std::string run_id, bool taps, int port, const std::string& identity) {
@@ -303,7 +298,6 @@ int RunLive(const std::string& scenario_path, std::string run_id, bool taps, int
   dds.identity_dir = identity;
   runtime::DdsBus bus(dds);
   Uplinker uplinker(bus, sc);
-  SequenceSink sequences;
   std::vector<std::unique_ptr<runtime::BusReader>> readers;
   std::vector<std::unique_ptr<TopicSink>> sinks;
   TopicSink* clock_sink = nullptr;
@@ -315,15 +309,16 @@ int RunLive(const std::string& scenario_path, std::string run_id, bool taps, int
     if (clock) clock_sink = sinks.back().get();
     readers.push_back(bus.CreateReader(t, ops->raw_ops(), qos_of[t], sinks.back().get()));
   }
-  readers.push_back(bus.CreateReader(topics::kTelecommand, runtime::MessageTraits<msg::Telecommand>::Ops(),
-                                     runtime::QosKind::kCommand, &sequences));
   hub.SetPageRequestHandler([&](int client, const json& req) {
     const std::string op = req["op"].get<std::string>();
     if (op == "uplink") {
       std::map<std::string, double> v;
       int64_t now_ns = 0;
       if (hub.LatestValues(topics::kStepBegin, 0, &v) && v.count("header.sim_time_ns")) now_ns = static_cast<int64_t>(v["header.sim_time_ns"]);
-      hub.SendTo(client, uplinker.Send(req, now_ns, sequences.last.load()));
+      // The next sequence number: after the highest the console has seen uplinked or on the FSW's topic.
+      const double last = std::max(hub.MaxEventValue(topics::kTelecommand, "sequence_number"),
+                                   hub.MaxEventValue(topics::kGroundUplink, "sequence_number"));
+      hub.SendTo(client, uplinker.Send(req, now_ns, static_cast<uint32_t>(last)));
     } else {
       hub.SendTo(client, {{"op", "error"}, {"message", "op '" + op + "' is not known to a live console"}});
     }
@@ -362,7 +357,11 @@ int RunLive(const std::string& scenario_path, std::string run_id, bool taps, int
   }
   readers.clear();
   const auto st = hub.stats();
-  spdlog::info("console stopped: {} samples shown, {} frames dropped for slow clients", st.published, st.dropped);
+  rusage ru{};
+  getrusage(RUSAGE_SELF, &ru);
+  spdlog::info("console stopped: {} samples shown, {} frames dropped for slow clients, {} Foxglove frames; CPU {:.2f} s "
+               "user, {:.2f} s system", st.published, st.dropped, st.foxglove_frames,
+               ru.ru_utime.tv_sec + ru.ru_utime.tv_usec * 1e-6, ru.ru_stime.tv_sec + ru.ru_stime.tv_usec * 1e-6);
   return 0;
 }
 
@@ -441,6 +440,7 @@ int RunRecording(const std::string& path, int port, double speed) {
               path.c_str(), rec.Meta("scenario").c_str(), (t1 - t0) * 1e-9, server.port(), server.port());
   std::fflush(stdout);
   const auto tick = std::chrono::milliseconds(50);
+  uint64_t step = 0;   // the newest step played
   auto last_flush = Clock::now();
   while (!g_stop) {
     int64_t from, to;
@@ -477,6 +477,7 @@ int RunRecording(const std::string& path, int port, double speed) {
           if (any) hub.Publish(ch, last.sim_time_ns, last.payload.data(), last.payload.size());
         }
       }
+      step = 0;
       hub.SetTime(from, 0);
       hub.SendToPages(state());
     }
@@ -484,12 +485,19 @@ int RunRecording(const std::string& path, int port, double speed) {
       rec.ForEach(0, from, to, [&](const recorder::MessageRow& m) {
         auto it = channel.find(m.topic_id);
         if (it != channel.end()) hub.Publish(it->second, m.sim_time_ns, m.payload.data(), m.payload.size());
+        step = std::max(step, m.step);
       });
-      hub.SetTime(to, 0);
+      hub.SetTime(to, step);
       if (to == t1) hub.SendToPages(state());
     }
     if (Clock::now() - last_flush >= std::chrono::milliseconds(100)) {
       FlushWithFigures(hub);
+      json st;
+      {
+        std::lock_guard<std::mutex> lock(mutex);
+        st = state();
+      }
+      hub.SendToPages(st, false);   // (the slider of a page that connected since, or that missed one)
       last_flush = Clock::now();
     }
     std::this_thread::sleep_for(tick);

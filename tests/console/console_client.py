@@ -6,8 +6,9 @@ schema that its own small IDL parser reads), subscribes, and decodes the Message
 advertised IDL alone, as Foxglove would.
 
   console_client.py URL --topic T --count N --out FILE     N frames of topic T, decoded, one JSON per line
-  console_client.py URL --all --seconds S [--slow]         subscribe to every channel for S seconds
-                                                           (--slow: read nothing for the first S/2)
+  console_client.py URL --all --seconds S [--stall-s X]    subscribe to every channel for S seconds
+                                                           (--stall-s: read nothing for the first X s)
+  console_client.py URL --foreign-origin                   a page connection from another site is refused
   console_client.py URL --page-seek T                      the page's protocol on a recording: it plays, then
                                                            a seek to T gives a reset, the playback at T and
                                                            samples from T on
@@ -208,7 +209,7 @@ def decode(idl, type_name, data):
 
 async def run(args):
     async with websockets.connect(args.url, subprotocols=["foxglove.websocket.v1"], max_size=None,
-                                  max_queue=None if not args.slow else 16) as ws:
+                                  max_queue=None if not args.stall_s else 16) as ws:
         if ws.subprotocol != "foxglove.websocket.v1":
             raise SystemExit(f"the server chose subprotocol {ws.subprotocol!r}")
         info = json.loads(await ws.recv())
@@ -234,13 +235,16 @@ async def run(args):
                 {"id": i, "channelId": cid} for i, cid in enumerate(channels)]}))
             loop = asyncio.get_running_loop()
             stop = loop.time() + args.seconds
-            if args.slow:
-                await asyncio.sleep(args.seconds / 2)
+            if args.stall_s:
+                await asyncio.sleep(args.stall_s)
             frames = 0
             while loop.time() < stop:
                 try:
                     m = await asyncio.wait_for(ws.recv(), timeout=max(0.01, stop - loop.time()))
                 except asyncio.TimeoutError:
+                    break
+                except websockets.exceptions.ConnectionClosed:
+                    print("the console closed the connection (its run has ended)", flush=True)
                     break
                 if isinstance(m, bytes) and m[0] == 1:
                     frames += 1
@@ -310,6 +314,23 @@ async def page_seek(args):
         print(f"seek to {args.page_seek}: reset, playback at {state['t_s']}, truth at {ts}", flush=True)
 
 
+async def foreign_origin(args):
+    """The page's subprotocol (which can uplink) from another site's page in the same browser: refused; from
+    the console's own origin: accepted."""
+    host = args.url.split("//", 1)[1].rstrip("/")
+    try:
+        async with websockets.connect(args.url, subprotocols=["satsim.console.v1"], origin="http://example.com") as ws:
+            await asyncio.wait_for(ws.recv(), timeout=5)
+        raise SystemExit("a page connection from origin http://example.com was accepted")
+    except (websockets.exceptions.InvalidHandshake, websockets.exceptions.ConnectionClosed) as e:
+        print(f"origin http://example.com refused: {type(e).__name__}", flush=True)
+    async with websockets.connect(args.url, subprotocols=["satsim.console.v1"], origin=f"http://{host}") as ws:
+        hello = json.loads(await asyncio.wait_for(ws.recv(), timeout=5))
+        if hello.get("op") != "hello":
+            raise SystemExit(f"the console's own origin got {hello}")
+        print(f"origin http://{host} accepted", flush=True)
+
+
 def main():
     p = argparse.ArgumentParser()
     p.add_argument("url")
@@ -318,11 +339,15 @@ def main():
     p.add_argument("--out")
     p.add_argument("--all", action="store_true")
     p.add_argument("--seconds", type=float, default=10)
-    p.add_argument("--slow", action="store_true")
+    p.add_argument("--stall-s", type=float, default=0)
     p.add_argument("--page-seek", type=float)
+    p.add_argument("--foreign-origin", action="store_true")
     args = p.parse_args()
     try:
-        asyncio.run(page_seek(args) if args.page_seek is not None else run(args))
+        if args.foreign_origin:
+            asyncio.run(foreign_origin(args))
+        else:
+            asyncio.run(page_seek(args) if args.page_seek is not None else run(args))
     except (OSError, websockets.exceptions.WebSocketException, ValueError, asyncio.TimeoutError) as e:
         print(f"foxglove_client: {type(e).__name__}: {e}", file=sys.stderr)
         sys.exit(1)

@@ -12,6 +12,7 @@ import asyncio
 import base64
 import json
 import os
+import re
 import shutil
 import socket
 import subprocess
@@ -68,15 +69,31 @@ async def check(args, devtools_port):
         points = await p.eval("S.plots.map(q => q.chart.data.datasets[0].data.length)")
         labels = await p.eval("S.plots.map(q => q.chart.data.datasets[0].label)")
         print(f"#sim-time {t1} -> {t2}; link: {link}; plots {labels} with {points} points", flush=True)
-        if args.uplink:
-            await p.eval("document.getElementById('uplink-delay').value = '5';"
-                         "document.getElementById('uplink-send').click()")
-            await asyncio.sleep(3)
+        if args.expect_no_uplink:
+            disabled = await p.eval("document.getElementById('uplink-send').disabled")
             result = await p.eval("document.getElementById('uplink-result').textContent")
-            rows = await p.eval("document.querySelectorAll('#tc-list tbody tr').length")
-            print(f"uplink: {result}; telecommand rows {rows}", flush=True)
-            if not result.startswith("✓") or rows < 1:
-                raise SystemExit(f"the page's uplink failed: {result!r}, {rows} rows")
+            print(f"uplink button disabled: {disabled}; {result}", flush=True)
+            if not disabled or "not allowed" not in result:
+                raise SystemExit(f"this console's page offers an uplink: disabled {disabled}, {result!r}")
+        if args.uplink is not None:
+            # The form as a person fills it: TC_NOOP (the first command) in UPLINK seconds of sim time.
+            await p.eval(f"document.getElementById('uplink-delay').value = '{args.uplink}';"
+                         "document.getElementById('uplink-send').click()")
+            state, result = "", ""
+            for _ in range(100):
+                await asyncio.sleep(0.2)
+                result = await p.eval("document.getElementById('uplink-result').textContent")
+                m = re.match(r"✓ sent #(\d+)", result)
+                if result.startswith("✗"):
+                    break
+                if m:
+                    state = await p.eval(f"[...S.tcs.values()].filter(r => r.seq === {m.group(1)}).map(r => r.state)"
+                                         ".join()")
+                    if state in ("ACK", "executed"):
+                        break
+            print(f"uplink: {result}; its state in the telecommand list: {state}", flush=True)
+            if not result.startswith("✓") or state not in ("ACK", "executed"):
+                raise SystemExit(f"the page's uplink was not acknowledged: {result!r}, state {state!r}")
         shot = await p.call("Page.captureScreenshot", format="png")
         with open(args.screenshot, "wb") as f:
             f.write(base64.b64decode(shot["data"]))
@@ -98,7 +115,8 @@ def main():
     ap.add_argument("--expect-plot-points", type=int, default=2)
     ap.add_argument("--width", type=int, default=1500)
     ap.add_argument("--height", type=int, default=1250)
-    ap.add_argument("--uplink", action="store_true")
+    ap.add_argument("--uplink", type=float, help="send TC_NOOP from the form, due in this many sim seconds, and wait for its ACK")
+    ap.add_argument("--expect-no-uplink", action="store_true", help="the console may not uplink: the form says so")
     ap.add_argument("--recording", action="store_true", help="a paused recording: the time need not advance")
     args = ap.parse_args()
     chromium = shutil.which("chromium")

@@ -101,9 +101,11 @@ TEST(Console, FoxgloveClientsDecodeTruthByTheAdvertisedIdlAndChangeNothing) {
   Script decoder("console_client.py", url + " --topic satsim/plant/truth --count 300 --out " + dir + "/frames.jsonl",
                  dir + "/decoder.log");
   Script all("console_client.py", url + " --all --seconds 8", dir + "/all.log");
-  Script slow("console_client.py", url + " --all --slow --seconds 8", dir + "/slow.log");
+  Script origin("console_client.py", url + " --foreign-origin", dir + "/origin.log");
+  Script slow("console_client.py", url + " --all --stall-s 4 --seconds 8", dir + "/slow.log");
   EXPECT_EQ(decoder.Wait(), 0) << ReadFile(dir + "/decoder.log");
   EXPECT_EQ(all.Wait(), 0) << ReadFile(dir + "/all.log");
+  EXPECT_EQ(origin.Wait(), 0) << ReadFile(dir + "/origin.log");
   EXPECT_EQ(slow.Wait(), 0) << ReadFile(dir + "/slow.log");
   const Result r = run.Wait(300);
   ExpectCompleted(r, dir + "/with");
@@ -193,4 +195,64 @@ TEST(Console, HeadlessChromiumSeesTheLivePageAdvance) {
   EXPECT_EQ(page.Wait(), 0) << ReadFile(dir + "/page.log");
   ExpectCompleted(run.Wait(300), dir + "/out");
   EXPECT_GT(ReadFile(dir + "/page.png").size(), 10000u);
+}
+
+TEST(Console, ThePagesUplinkFormIsAckedThroughTheGroundStation) {
+  const std::string dir = TestDir("console_uplink");
+  // A year of Molniya with the ground station but no planner of its own: the operator commands.
+  const std::string sc = ScenarioVariant("scenarios/molniya_maintenance.yaml", dir + "/molniya.yaml", [](YAML::Node& r) {
+    NodeNamed(r, "ground")["planner"] = "none";
+    r["scenario"].remove("plots");
+  });
+  const int port = FreePort();
+  Launcher run({"run", sc, "--out", dir + "/out", "--no-plots", "--console", std::to_string(port)}, 71, dir + "/run.log");
+  ASSERT_TRUE(WaitForConsole(dir + "/run.log", 30)) << ReadFile(dir + "/run.log");
+  // TC_NOOP due in 30 days: the form sends it through the checked path, the FSW ACKs it, the page lists it.
+  Script page("page_check.py", "http://127.0.0.1:" + std::to_string(port) + "/ --screenshot " + dir +
+                                   "/page.png --wait 2 --uplink 2592000",
+              dir + "/page.log");
+  EXPECT_EQ(page.Wait(), 0) << ReadFile(dir + "/page.log");
+  ExpectCompleted(run.Wait(300), dir + "/out");
+  // The FSW executed it: its ACK with executed = true is in the recording's telecommand answers (summary).
+  EXPECT_NE(ReadFile(dir + "/out/logs/console.log").find("uplink from the page: #1 NOOP"), std::string::npos);
+}
+
+TEST(Console, InASecuredRunOnlyAConsoleWithTheOperatorsIdentityMayUplink) {
+  const std::string dir = TestDir("console_secured");
+  const std::string sc = ScenarioVariant("scenarios/molniya_maintenance.yaml", dir + "/molniya.yaml", [](YAML::Node& r) {
+    NodeNamed(r, "ground")["planner"] = "none";
+    r["scenario"].remove("plots");
+  });
+  const std::string secdir = dir + "/sec";
+  const Result init = RunSatsim({"security", "init", secdir, "--scenario", sc}, 72, dir + "/init.log");
+  ASSERT_EQ(init.exit_code, 0) << init.output;
+  const int port = FreePort();
+  Launcher run({"run", sc, "--out", dir + "/out", "--no-plots", "--security", secdir, "--run-id", "consolesecured",
+                "--console", std::to_string(port)},
+               72, dir + "/run.log");
+  ASSERT_TRUE(WaitForConsole(dir + "/run.log", 60)) << ReadFile(dir + "/run.log");
+  // The run's console has the console's identity: it reads everything, and its page says it may not uplink.
+  Script ro("page_check.py", "http://127.0.0.1:" + std::to_string(port) + "/ --screenshot " + dir +
+                                 "/ro.png --wait 2 --expect-no-uplink",
+            dir + "/ro.log");
+  EXPECT_EQ(ro.Wait(), 0) << ReadFile(dir + "/ro.log");
+  // A console started with the operator's identity: its page's telecommand is ACKed.
+  const int port2 = FreePort();
+  Launcher op({"--scenario", sc, "--identity", secdir + "/operator", "--run-id", "consolesecured", "--port",
+               std::to_string(port2)},
+              72, dir + "/operator_console.log", "satsim-console");
+  bool up = false;
+  for (int i = 0; i < 400 && !up; ++i) {
+    up = ReadFile(dir + "/operator_console.log").find("http://127.0.0.1:" + std::to_string(port2)) != std::string::npos;
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  ASSERT_TRUE(up) << ReadFile(dir + "/operator_console.log");
+  Script page("page_check.py", "http://127.0.0.1:" + std::to_string(port2) + "/ --screenshot " + dir +
+                                   "/op.png --wait 2 --uplink 2592000",
+              dir + "/op.log");
+  EXPECT_EQ(page.Wait(), 0) << ReadFile(dir + "/op.log");
+  ExpectCompleted(run.Wait(600), dir + "/out");
+  kill(op.pid(), SIGTERM);
+  EXPECT_EQ(op.Wait(30).exit_code, 0);
+  EXPECT_NE(ReadFile(dir + "/out/logs/console.log").find("this console may not uplink"), std::string::npos);
 }

@@ -1,6 +1,7 @@
 #include "satsim/console/hub.h"
 
 #include <chrono>
+#include <algorithm>
 #include <cstdlib>
 
 namespace satsim::console {
@@ -47,16 +48,23 @@ uint64_t ClientQueue::sent() const {
 }
 
 void ClientQueue::Run() {
+  constexpr size_t kBatchBytes = 256u << 10;
+  std::vector<Frame> batch;
   std::unique_lock<std::mutex> lock(mutex_);
   while (true) {
     cv_.wait(lock, [this] { return closed_ || !frames_.empty(); });
     if (closed_) return;
-    auto frame = std::move(frames_.front());
-    frames_.pop_front();
+    batch.clear();
+    size_t batch_bytes = 0;
+    while (!frames_.empty() && (batch.empty() || batch_bytes + frames_.front().second.size() <= kBatchBytes)) {
+      batch_bytes += frames_.front().second.size();
+      batch.push_back(std::move(frames_.front()));
+      frames_.pop_front();
+    }
     lock.unlock();
-    const bool ok = write_(frame.first, frame.second);   // (may block on a slow client: only this thread)
+    const bool ok = write_(batch);   // (may block on a slow client: only this thread)
     lock.lock();
-    bytes_ -= frame.second.size();
+    bytes_ -= batch_bytes;
     if (!ok) {
       gone_ = true;
       frames_.clear();
@@ -64,7 +72,7 @@ void ClientQueue::Run() {
       cv_.wait(lock, [this] { return closed_; });
       return;
     }
-    ++sent_;
+    sent_ += batch.size();
   }
 }
 
@@ -164,6 +172,11 @@ void Hub::Publish(uint32_t channel, int64_t sim_time_ns, const uint8_t* cdr, siz
   }
   if (options_.event_topics.count(c.topic)) {
     json item = DecodeItem(c, sc, sim_time_ns, cdr, size);
+    for (auto it = item["v"].begin(); it != item["v"].end(); ++it) {
+      if (!it.value().is_number()) continue;
+      double& m = event_max_[{c.topic, it.key()}];
+      m = std::max(m, it.value().get<double>());
+    }
     events_.push_back(item);
     while (events_.size() > options_.event_history) events_.pop_front();
     if (any_page) {
@@ -372,6 +385,12 @@ bool Hub::LatestValues(const std::string& topic, uint16_t sc, std::map<std::stri
     return false;
   }
   return true;
+}
+
+double Hub::MaxEventValue(const std::string& topic, const std::string& column) const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  auto it = event_max_.find({topic, column});
+  return it == event_max_.end() ? 0 : it->second;
 }
 
 std::set<uint16_t> Hub::SpacecraftSeen(const std::string& topic) const {

@@ -19,6 +19,26 @@ struct Connection {
   int client = 0;
 };
 
+}  // namespace
+
+void AppendWebSocketFrame(std::string& out, bool binary, const std::string& payload) {
+  out.push_back(static_cast<char>(0x80 | (binary ? 0x2 : 0x1)));   // FIN + opcode
+  const uint64_t n = payload.size();
+  if (n < 126) {
+    out.push_back(static_cast<char>(n));
+  } else if (n <= 0xffff) {
+    out.push_back(126);
+    out.push_back(static_cast<char>(n >> 8));
+    out.push_back(static_cast<char>(n & 0xff));
+  } else {
+    out.push_back(127);
+    for (int i = 7; i >= 0; --i) out.push_back(static_cast<char>((n >> (8 * i)) & 0xff));
+  }
+  out += payload;
+}
+
+namespace {
+
 int OnHttp(mg_connection* conn, void* data) {
   auto* server = static_cast<WebServer*>(data);
   const mg_request_info* ri = mg_get_request_info(conn);
@@ -60,12 +80,16 @@ void OnWsReady(mg_connection* conn, void* data) {
   auto* server = static_cast<WebServer*>(data);
   const mg_request_info* ri = mg_get_request_info(conn);
   auto* c = new Connection;
-  c->client = server->hub().Connect(ri->acceptedWebSocketSubprotocol, [conn](bool binary, const std::string& frame) {
+  // A batch of frames as RFC 6455 server frames (FIN, opcode, length, no mask) in one buffer: one write.
+  auto buffer = std::make_shared<std::string>();
+  c->client = server->hub().Connect(ri->acceptedWebSocketSubprotocol, [conn, buffer](const std::vector<ClientQueue::Frame>& frames) {
+    std::string& out = *buffer;
+    out.clear();
+    for (const auto& [binary, payload] : frames) AppendWebSocketFrame(out, binary, payload);
     mg_lock_connection(conn);
-    const int r = mg_websocket_write(conn, binary ? MG_WEBSOCKET_OPCODE_BINARY : MG_WEBSOCKET_OPCODE_TEXT, frame.data(),
-                                     frame.size());
+    const int r = mg_write(conn, out.data(), out.size());
     mg_unlock_connection(conn);
-    return r > 0;
+    return r == static_cast<int>(out.size());
   });
   mg_set_user_connection_data(conn, c);
   spdlog::info("client {} connected from {}:{} ({})", c->client, ri->remote_addr, ri->remote_port,

@@ -4,6 +4,7 @@
 #include <nlohmann/json.hpp>
 
 #include "satsim/console/foxglove.h"
+#include "satsim/console/web_server.h"
 
 using namespace satsim::console;
 using nlohmann::json;
@@ -79,4 +80,23 @@ TEST(Foxglove, HostileClientFramesGetAnErrorNamingTheField) {
   json many = {{"op", "subscribe"}, {"subscriptions", json::array()}};
   for (size_t i = 0; i <= kMaxSubscriptionsPerRequest; ++i) many["subscriptions"].push_back({{"id", i}, {"channelId", 1}});
   EXPECT_NE(error_of(many.dump()).find("at most"), std::string::npos);
+}
+
+// The WebSocket frames the console writes itself (several in one write), against RFC 6455 section 5.7's
+// examples of unmasked frames.
+TEST(WebSocketFrame, MatchesTheRfc6455Examples) {
+  std::string out;
+  AppendWebSocketFrame(out, false, "Hello");
+  EXPECT_EQ(out, std::string("\x81\x05\x48\x65\x6c\x6c\x6f", 7));
+  out.clear();
+  AppendWebSocketFrame(out, true, std::string(256, 'x'));
+  ASSERT_EQ(out.size(), 4u + 256);
+  EXPECT_EQ(out.substr(0, 4), std::string("\x82\x7E\x01\x00", 4));
+  out.clear();
+  AppendWebSocketFrame(out, true, std::string(65536, 'x'));
+  ASSERT_EQ(out.size(), 10u + 65536);
+  EXPECT_EQ(out.substr(0, 10), std::string("\x82\x7F\x00\x00\x00\x00\x00\x01\x00\x00", 10));
+  out.clear();
+  AppendWebSocketFrame(out, true, std::string(125, 'x'));   // the largest 7-bit length
+  EXPECT_EQ(out.substr(0, 2), std::string("\x82\x7D", 2));
 }

@@ -36,10 +36,10 @@ struct Collector {
   std::vector<std::pair<bool, std::string>> frames;
   std::atomic<bool> block{false};
   ClientQueue::WriteFn Fn() {
-    return [this](bool binary, const std::string& f) {
+    return [this](const std::vector<ClientQueue::Frame>& batch) {
       while (block) std::this_thread::sleep_for(std::chrono::milliseconds(1));
       std::lock_guard<std::mutex> lock(mutex);
-      frames.emplace_back(binary, f);
+      frames.insert(frames.end(), batch.begin(), batch.end());
       return true;
     };
   }

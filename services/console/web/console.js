@@ -333,6 +333,7 @@ function onPlayback(m) {
   $("play").textContent = m.playing ? "pause" : "play";
   if (!S.dragging) $("time-slider").value = m.t_s;
   $("playback-time").textContent = `${m.t_s.toFixed(0)} / ${m.t1_s.toFixed(0)} s`;
+  if (![...$("speed").options].some((o) => o.value === String(m.speed))) $("speed").add(new Option(`${m.speed}×`, m.speed));
   $("speed").value = String(m.speed);
   S.playing = m.playing;
 }

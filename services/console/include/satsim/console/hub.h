@@ -34,10 +34,13 @@ inline constexpr const char* kPageSubprotocol = "satsim.console.v1";
 
 // One connection's outgoing frames, written by a thread of its own. A frame that would take the queue past
 // its byte limit is dropped (counted), unless it is a control frame (serverInfo, advertise, status: small).
+// The thread hands over what has queued since its last write, in order, as one batch (up to 256 KiB): one
+// system call for many small frames, for the console and for the client.
 class ClientQueue {
  public:
-  // write: sends one frame; false when the connection is gone (the queue then drops everything).
-  using WriteFn = std::function<bool(bool binary, const std::string& frame)>;
+  using Frame = std::pair<bool, std::string>;   // (binary, payload)
+  // write: sends the frames in order; false when the connection is gone (the queue then drops everything).
+  using WriteFn = std::function<bool(const std::vector<Frame>& frames)>;
   ClientQueue(WriteFn write, size_t max_bytes);
   ~ClientQueue();
   ClientQueue(const ClientQueue&) = delete;
@@ -55,7 +58,7 @@ class ClientQueue {
   size_t max_bytes_;
   mutable std::mutex mutex_;
   std::condition_variable cv_;
-  std::deque<std::pair<bool, std::string>> frames_;
+  std::deque<Frame> frames_;
   size_t bytes_ = 0;
   uint64_t dropped_ = 0, sent_ = 0;
   bool closed_ = false, gone_ = false;
@@ -105,6 +108,8 @@ class Hub {
 
   // The newest sample of a topic from one spacecraft, decoded to its numeric columns; false if none.
   bool LatestValues(const std::string& topic, uint16_t spacecraft_id, std::map<std::string, double>* out) const;
+  // The largest value of a numeric column over every sample of an event topic so far (0 if none).
+  double MaxEventValue(const std::string& topic, const std::string& column) const;
   // The spacecraft ids seen on a topic.
   std::set<uint16_t> SpacecraftSeen(const std::string& topic) const;
   // Forgets the newest samples and the events (a recording's seek: what comes next replaces them) and tells
@@ -138,6 +143,7 @@ class Hub {
   std::map<std::pair<std::string, uint16_t>, nlohmann::json> derived_;   // pseudo-topic -> newest item
   std::set<std::pair<std::string, uint16_t>> derived_dirty_;
   std::deque<nlohmann::json> events_;
+  std::map<std::pair<std::string, std::string>, double> event_max_;   // (topic, column) -> largest value
   std::function<void(int, const nlohmann::json&)> page_handler_;
   int64_t sim_time_ns_ = 0;
   uint64_t step_ = 0;

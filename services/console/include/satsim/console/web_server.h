@@ -22,6 +22,10 @@ struct WebFile {
   std::string body;
 };
 
+// One server-to-client WebSocket frame (RFC 6455 5.2: FIN, text or binary opcode, 7-, 16- or 64-bit
+// length in network order, unmasked), appended to `out`.
+void AppendWebSocketFrame(std::string& out, bool binary, const std::string& payload);
+
 class WebServer {
  public:
   // port 0: any free port (port() tells). std::runtime_error naming the address when it cannot listen
