@@ -508,17 +508,16 @@ std::string IdlSchema::ScopedName(const std::string& type_name) const {
 
 std::string IdlSchema::SelfContainedIdl(const std::string& type_name) const {
   if (!FindStruct(type_name)) throw IdlError("type '" + type_name + "' is not defined in the IDL");
-  std::string out;
-  std::set<std::string> done;
   // Depth first, each definition after the ones it references (the IDL has no recursive types: a
-  // definition being written is marked first, so a crafted cycle ends).
+  // definition being written is marked first, so a crafted cycle ends); (scope, text) in that order.
+  std::vector<std::pair<std::string, std::string>> defs;
+  std::set<std::string> done;
   const std::function<void(const std::string&)> emit = [&](const std::string& name) {
     if (!done.insert(name).second) return;
     if (const auto e = enums_.find(name); e != enums_.end()) {
-      const auto [open, close] = ModuleWrap(enum_scopes_.count(name) ? enum_scopes_.at(name) : "");
-      out += open + "enum " + name + " {";
-      for (size_t i = 0; i < e->second.size(); ++i) out += (i ? ", " : " ") + e->second[i];
-      out += " };\n" + close;
+      std::string text = "enum " + name + " {";
+      for (size_t i = 0; i < e->second.size(); ++i) text += (i ? ", " : " ") + e->second[i];
+      defs.emplace_back(enum_scopes_.count(name) ? enum_scopes_.at(name) : "", text + " };\n");
       return;
     }
     const IdlStruct& st = structs_.at(name);
@@ -527,15 +526,24 @@ std::string IdlSchema::SelfContainedIdl(const std::string& type_name) const {
       while (t->kind == IdlType::kSequence) t = t->element.get();
       if (t->kind == IdlType::kNamed) emit(t->name);
     }
-    const auto [open, close] = ModuleWrap(st.scope);
-    out += open + "struct " + st.name + " {\n";
+    std::string text = "struct " + st.name + " {\n";
     for (const auto& m : st.members) {
-      out += std::string("  ") + (m.key ? "@key " : "") + TypeText(m.type) + " " + m.name +
-             (m.array_length > 0 ? "[" + std::to_string(m.array_length) + "]" : "") + ";\n";
+      text += std::string("  ") + (m.key ? "@key " : "") + TypeText(m.type) + " " + m.name +
+              (m.array_length > 0 ? "[" + std::to_string(m.array_length) + "]" : "") + ";\n";
     }
-    out += "};\n" + close;
+    defs.emplace_back(st.scope, text + "};\n");
   };
   emit(Plain(type_name));
+  // Consecutive definitions of one scope share one module block (every satsim type: one block).
+  std::string out;
+  for (size_t i = 0; i < defs.size();) {
+    const auto [open, close] = ModuleWrap(defs[i].first);
+    out += open;
+    size_t j = i;
+    for (; j < defs.size() && defs[j].first == defs[i].first; ++j) out += defs[j].second;
+    out += close;
+    i = j;
+  }
   return out;
 }
 

@@ -73,7 +73,7 @@ function addSpacecraftPanel(c) {
   div.className = "sc";
   div.innerHTML = `<h2>${c.name} (id ${c.id})</h2>
     <canvas id="view-${c.id}" class="view3d" width="260" height="220"></canvas>
-    <canvas id="map-${c.id}" class="map" width="440" height="220"></canvas>
+    <canvas id="map-${c.id}" class="map" width="400" height="200"></canvas>
     <div class="values" id="values-${c.id}"></div>`;
   $("spacecraft").appendChild(div);
 }

@@ -173,5 +173,7 @@ TEST(IdlSchema, SelfContainedIdlOfEveryTopicTypeStandsAlone) {
   const std::string truth = Schema().SelfContainedIdl("PlantTruth");
   EXPECT_LT(truth.find("struct MsgHeader"), truth.find("struct PlantTruth")) << truth;
   EXPECT_EQ(truth.find("TapBatch"), std::string::npos);
+  // One module block for the one scope: "module satsim {" once.
+  EXPECT_EQ(truth.find("module satsim {"), truth.rfind("module satsim {")) << truth;
   EXPECT_THROW(Schema().SelfContainedIdl("NoSuchType"), IdlError);
 }
