@@ -44,7 +44,8 @@ mkdir -p "$ctx/opt/satsim"
 cp -a "$BUILD/bin" "$BUILD/share" "$ctx/opt/satsim/"
 mkdir -p "$ctx/opt/satsim/lib"
 cp -a "$BUILD"/lib/*.so* "$ctx/opt/satsim/lib/" 2>/dev/null || true
-rm -f "$ctx/opt/satsim/bin/"satsim-bench-* "$ctx/opt/satsim/bin/"satsim-*-study
+# (The console runs beside a run, on the host: docs/console.md; its web library is not in the image.)
+rm -f "$ctx/opt/satsim/bin/"satsim-bench-* "$ctx/opt/satsim/bin/"satsim-*-study "$ctx/opt/satsim/bin/satsim-console"
 # Debug information stays in build/; the image gets the code only.
 strip --strip-debug "$ctx/opt/satsim/bin/"* "$ctx/opt/satsim/lib/"* 2>/dev/null || true
 cp -a scenarios "$ctx/opt/satsim/scenarios"
