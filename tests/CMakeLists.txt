@@ -25,7 +25,8 @@ if(SATSIM_WITH_DDS)
     integration/fleet_test.cc
     integration/constellation_test.cc
     integration/ground_link_test.cc
-    integration/console_test.cc)
+    integration/console_test.cc
+    integration/multihost_test.cc)
   target_link_libraries(integration_test PRIVATE satsim_dds satsim_recording satsim_idl satsim_link satsim_astro Eigen3::Eigen yaml-cpp nlohmann_json::nlohmann_json
     GTest::gtest GTest::gtest_main)
   # (GroundLink.*: the ground system's XTCE decoder of link_test)

@@ -34,28 +34,12 @@ int FreePort() {
 }
 
 // A Python client in the background; Wait() gives its exit code (its output in `log`).
-class Script {
+class Script : public Background {
  public:
-  Script(const std::string& script, const std::string& args, const std::string& log) : rc_path_(log + ".rc") {
-    std::remove(rc_path_.c_str());
-    // (Debian's python3, which has python3-websockets: not a python3 earlier on the PATH.)
-    const std::string cmd = "( timeout 120 /usr/bin/python3 " + SourceDir() + "/tests/console/" + script + " " + args +
-                            " > " + log + " 2>&1; echo $? > " + rc_path_ + " ) &";
-    EXPECT_EQ(std::system(cmd.c_str()), 0) << cmd;
-  }
-  int Wait(double timeout_s = 130) {
-    const double end = Now() + timeout_s;
-    while (Now() < end) {
-      std::ifstream in(rc_path_);
-      int rc = -1;
-      if (in >> rc) return rc;
-      std::this_thread::sleep_for(std::chrono::milliseconds(100));
-    }
-    return -1;
-  }
-
- private:
-  std::string rc_path_;
+  // (Debian's python3, which has python3-websockets: not a python3 earlier on the PATH.)
+  Script(const std::string& script, const std::string& args, const std::string& log)
+      : Background("timeout 120 /usr/bin/python3 " + SourceDir() + "/tests/console/" + script + " " + args, log) {}
+  int Wait(double timeout_s = 130) { return Background::Wait(timeout_s); }
 };
 
 // truth.csv's rows by step: column -> value.

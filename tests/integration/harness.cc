@@ -194,4 +194,22 @@ std::string ClosedLoopCut(const std::string& out_path, double duration_s, const 
   });
 }
 
+Background::Background(const std::string& cmd, const std::string& log) : rc_path_(log + ".rc") {
+  std::remove(rc_path_.c_str());
+  if (std::system(("( " + cmd + " > " + log + " 2>&1; echo $? > " + rc_path_ + " ) &").c_str()) != 0) {
+    throw std::runtime_error("cannot start in the background: " + cmd);
+  }
+}
+
+int Background::Wait(double timeout_s) {
+  const double end = Now() + timeout_s;
+  while (Now() < end) {
+    std::ifstream in(rc_path_);
+    int rc = -1;
+    if (in >> rc) return rc;
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  }
+  return -1;
+}
+
 }  // namespace satsim::test

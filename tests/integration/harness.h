@@ -47,6 +47,16 @@ class Launcher {
   Result result_;
 };
 
+// A shell command in the background (its output to `log`); Wait() gives its exit code, -1 on timeout.
+class Background {
+ public:
+  Background(const std::string& cmd, const std::string& log);
+  int Wait(double timeout_s);
+
+ private:
+  std::string rc_path_;
+};
+
 // The run in `dir` completed: exit 0, summary.json says so, every node completed (gtest assertions).
 void ExpectCompleted(const Result& r, const std::string& dir);
 
