@@ -116,8 +116,10 @@ TEST(Console, FoxgloveClientsDecodeTruthByTheAdvertisedIdlAndChangeNothing) {
     ++checked;
   }
   EXPECT_EQ(checked, 300);
-  // The clients subscribed to everything got frames; the console counted what it dropped for the slow one.
+  // The clients subscribed to everything got frames, the stalled one too; the console logged its drop count.
   EXPECT_NE(ReadFile(dir + "/all.log").find("message frames"), std::string::npos);
+  EXPECT_NE(ReadFile(dir + "/slow.log").find("message frames"), std::string::npos);
+  EXPECT_NE(ReadFile(dir + "/with/logs/console.log").find("frames dropped for slow clients"), std::string::npos);
 
   // The same cut without a console: the same truth, byte for byte.
   const Result bare = RunSatsim({"run", cut, "--out", dir + "/without", "--no-plots"}, 64, dir + "/without.log");

@@ -377,9 +377,8 @@ bool Hub::LatestValues(const std::string& topic, uint16_t sc, std::map<std::stri
   out->clear();
   try {
     for (const auto& f : schema_.Decode(type_names_[ch->second - 1], it->second.cdr.data(), it->second.cdr.size())) {
-      char* end = nullptr;
-      const double d = std::strtod(f.text.c_str(), &end);
-      if (!f.text.empty() && end && *end == '\0') (*out)[f.column] = d;
+      const json v = ValueOf(f.text);
+      if (v.is_number()) (*out)[f.column] = v.get<double>();
     }
   } catch (const recorder::IdlError&) {
     return false;
