@@ -49,8 +49,10 @@ void OnSignal(int) { g_stop = true; }
 
 // The topics whose every sample the page gets (rare: commands and their answers, failures, plans, events).
 std::set<std::string> EventTopics() {
-  return {topics::kTelecommand,  topics::kTelecommandAck, topics::kGroundUplink, topics::kDeviceFailure,
-          topics::kDeviceFailureStatus, topics::kCorrectionPlan, topics::kOrbitEvent, topics::kGroundContact};
+  return {topics::kTelecommand,         topics::kTelecommandAck,      topics::kGroundUplink,
+          topics::kGroundUplinkImmediate, topics::kGroundUplinkStatus, topics::kDeviceFailure,
+          topics::kDeviceFailureStatus, topics::kCorrectionPlan,      topics::kOrbitEvent,
+          topics::kGroundContact};
 }
 
 std::map<std::string, console::WebFile> PageFiles() {

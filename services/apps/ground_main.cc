@@ -273,16 +273,40 @@ struct Overrides {
 };
 
 // The acknowledgements of a running simulation's FSW (satsim/tc/ack), as they come.
-class AckSink final : public runtime::SampleSink {
+// What answers an uplink, in arrival order: the FSW's ACKs (satsim/tc/ack) and the ground station's decisions
+// (satsim/ground/uplink/status).
+struct Answer {
+  bool from_station = false;
+  msg::TelecommandAck ack;
+  msg::UplinkStatus status;
+};
+class Answers {
  public:
-  void OnSample(const void* sample) override {
-    std::lock_guard<std::mutex> lock(mutex);
-    acks.push_back(*static_cast<const msg::TelecommandAck*>(sample));
-    cv.notify_all();
-  }
+  template <class T>
+  class Sink final : public runtime::SampleSink {
+   public:
+    explicit Sink(Answers& to) : to_(to) {}
+    void OnSample(const void* sample) override {
+      std::lock_guard<std::mutex> lock(to_.mutex);
+      Answer a;
+      if constexpr (std::is_same_v<T, msg::UplinkStatus>) {
+        a.from_station = true;
+        a.status = *static_cast<const T*>(sample);
+      } else {
+        a.ack = *static_cast<const T*>(sample);
+      }
+      to_.all.push_back(std::move(a));
+      to_.cv.notify_all();
+    }
+
+   private:
+    Answers& to_;
+  };
   std::mutex mutex;
   std::condition_variable cv;
-  std::vector<msg::TelecommandAck> acks;
+  std::vector<Answer> all;
+  Sink<msg::TelecommandAck> acks{*this};
+  Sink<msg::UplinkStatus> statuses{*this};
 };
 
 // The run of scenario `name` on the domain, found from its participants' USER_DATA (docs/reliability.md):
@@ -335,7 +359,7 @@ ground::PlanFile LoadPlan(const std::string& plan_path, std::string& scenario_pa
   return plan;
 }
 
-int Uplink(const std::string& plan_path, std::string scenario_path, bool wait_executed, double timeout_s,
+int Uplink(const std::string& plan_path, std::string scenario_path, bool wait_executed, bool immediate, double timeout_s,
            std::string run_id, const std::string& identity) {
   const ground::PlanFile plan = LoadPlan(plan_path, scenario_path);
   if (!g_spacecraft.empty() && !plan.spacecraft.empty() && g_spacecraft != plan.spacecraft) {
@@ -372,14 +396,17 @@ int Uplink(const std::string& plan_path, std::string scenario_path, bool wait_ex
   }
   dds.run_id = run_id;
   runtime::DdsBus bus(dds);
-  AckSink sink;
-  std::unique_ptr<runtime::BusReader> reader;
+  Answers sink;
+  std::unique_ptr<runtime::BusReader> reader, status_reader;
   std::unique_ptr<runtime::BusWriter> writer;
+  // Immediate delivery (--immediate): the station refuses, rather than queues, what it cannot send at once.
+  const char* uplink_topic = immediate ? topics::kGroundUplinkImmediate : topics::kGroundUplink;
   try {
     reader = bus.CreateReader(topics::kTelecommandAck, runtime::MessageTraits<msg::TelecommandAck>::Ops(),
-                              runtime::QosKind::kCommand, &sink);
-    writer = bus.CreateWriter(topics::kGroundUplink, runtime::MessageTraits<msg::Telecommand>::Ops(),
-                              runtime::QosKind::kCommand);
+                              runtime::QosKind::kCommand, &sink.acks);
+    status_reader = bus.CreateReader(topics::kGroundUplinkStatus, runtime::MessageTraits<msg::UplinkStatus>::Ops(),
+                                     runtime::QosKind::kCommand, &sink.statuses);
+    writer = bus.CreateWriter(uplink_topic, runtime::MessageTraits<msg::Telecommand>::Ops(), runtime::QosKind::kCommand);
   } catch (const std::exception& e) {
     // A secured domain's access control: this identity (the observer's, say) may not uplink.
     std::fprintf(stderr, "satsim-ground uplink: cannot reach the FSW: %s\n", e.what());
@@ -387,13 +414,14 @@ int Uplink(const std::string& plan_path, std::string scenario_path, bool wait_ex
   }
   using Clock = std::chrono::steady_clock;
   const auto deadline = Clock::now() + std::chrono::duration<double>(timeout_s);
-  while ((writer->matched() < 1 || reader->matched() < 1) && Clock::now() < deadline) {
+  const auto all_matched = [&] { return writer->matched() >= 1 && reader->matched() >= 1 && status_reader->matched() >= 1; };
+  while (!all_matched() && Clock::now() < deadline) {
     std::this_thread::sleep_for(std::chrono::milliseconds(50));
   }
-  if (writer->matched() < 1 || reader->matched() < 1) {
+  if (!all_matched()) {
     std::fprintf(stderr, "satsim-ground uplink: no ground station and FSW answer in run %s on domain %d within %.0f s "
                  "(%s on %s, acks on %s): is a simulation of %s running?\n", run_id.c_str(), dds.domain_id, timeout_s,
-                 writer->matched() < 1 ? "nobody reads" : "somebody reads", topics::kGroundUplink, topics::kTelecommandAck,
+                 writer->matched() < 1 ? "nobody reads" : "somebody reads", uplink_topic, topics::kTelecommandAck,
                  sc.file.c_str());
     if (bus.identity().empty()) {
       std::fprintf(stderr, "satsim-ground uplink: (a secured run, docs/security.md, answers only an authenticated "
@@ -420,21 +448,53 @@ int Uplink(const std::string& plan_path, std::string scenario_path, bool wait_ex
   while (!done()) {
     // (With the predicate: answers that came before the first wait, or while the last ones were printed, are
     // not waited for again: without it an uplink whose ACKs all came at once sat out its whole timeout.)
-    if (!sink.cv.wait_until(lock, deadline, [&] { return seen < sink.acks.size(); })) break;
-    for (; seen < sink.acks.size(); ++seen) {
-      const msg::TelecommandAck& a = sink.acks[seen];
-      auto it = state.find(a.sequence_number());
+    if (!sink.cv.wait_until(lock, deadline, [&] { return seen < sink.all.size(); })) break;
+    for (; seen < sink.all.size(); ++seen) {
+      const Answer& answer = sink.all[seen];
+      const uint32_t sequence = answer.from_station ? answer.status.sequence_number() : answer.ack.sequence_number();
+      // (A fleet numbers each spacecraft's telecommands on its own: another spacecraft's answer is not ours.)
+      if ((answer.from_station ? answer.status.spacecraft_id() : answer.ack.spacecraft_id()) != sc.spacecraft_id) continue;
+      auto it = state.find(sequence);
       if (it == state.end()) continue;
       const char* name = "";
       for (const auto& tc : tcs) {
-        if (tc.sequence_number() == a.sequence_number()) name = link::TcName(static_cast<int32_t>(tc.command()));
+        if (tc.sequence_number() == sequence) name = link::TcName(static_cast<int32_t>(tc.command()));
       }
+      if (answer.from_station) {
+        const msg::UplinkStatus& u = answer.status;
+        const double t = u.header().sim_time_ns() * 1e-9;
+        switch (u.disposition()) {
+          case msg::UPLINK_QUEUED:
+            if (u.next_contact_ns() >= 0) {
+              std::printf("  #%-6u %-14s waits at the ground station (t = %.1f s) for the next contact, at t = %.1f s\n",
+                          sequence, name, t, u.next_contact_ns() * 1e-9);
+            } else {
+              std::printf("  #%-6u %-14s waits at the ground station (t = %.1f s) for a contact (none scheduled yet)\n",
+                          sequence, name, t);
+            }
+            break;
+          case msg::UPLINK_SENT:
+            std::printf("  #%-6u %-14s sent to the spacecraft at t = %.1f s\n", sequence, name, t);
+            break;
+          case msg::UPLINK_REFUSED:
+          case msg::UPLINK_EXPIRED:
+            if (it->second == 0) {
+              it->second = 2;
+              ++refused;
+            }
+            std::printf("  #%-6u %-14s %s by the ground station at t = %.1f s: %s\n", sequence, name,
+                        u.disposition() == msg::UPLINK_REFUSED ? "refused" : "expired", t, u.reason().c_str());
+            break;
+        }
+        continue;
+      }
+      const msg::TelecommandAck& a = answer.ack;
       if (a.executed()) {
         it->second = 3;
         std::printf("  #%-6u %-14s executed at t = %.1f s\n", a.sequence_number(), name, a.header().sim_time_ns() * 1e-9);
       } else if (!a.accepted()) {
+        if (it->second != 2) ++refused;
         it->second = 2;
-        ++refused;
         std::printf("  #%-6u %-14s NACK: %s\n", a.sequence_number(), name, a.reason().c_str());
       } else if (a.reason().size() > 0) {
         it->second = 4;
@@ -653,6 +713,10 @@ int main(int argc, char** argv) {
     u->add_option("plan", plan, "the plan (JSON, from satsim-ground plan)")->required();
     u->add_option("--scenario", scenario, "the running simulation's scenario (default: the one the plan names)");
     u->add_flag("--wait-executed", wait_executed, "also wait until every accepted telecommand has been executed");
+    bool immediate = false;
+    u->add_flag("--immediate", immediate,
+                "immediate delivery: a telecommand whose spacecraft is not in contact when the ground station reads it "
+                "is refused with the reason (and its next contact), not queued for that contact (docs/ground.md)");
     u->add_option("--timeout-s", timeout_s, "wall time to wait for the simulation and its answers")->check(CLI::Range(1.0, 86400.0));
     std::string run_id;
     u->add_option("--run-id", run_id,
@@ -671,10 +735,12 @@ int main(int argc, char** argv) {
     CLI11_PARSE(app, argc, argv);
     try {
       if (ccsds_opt->count() > 0) {
-        if (!identity.empty() || !run_id.empty()) throw std::runtime_error("--identity and --run-id are DDS options; --ccsds speaks UDP");
+        if (!identity.empty() || !run_id.empty() || immediate) {
+          throw std::runtime_error("--identity, --run-id and --immediate are DDS options; --ccsds speaks UDP");
+        }
         return UplinkCcsds(plan, scenario, ccsds, tm_port, wait_executed, timeout_s);
       }
-      return Uplink(plan, scenario, wait_executed, timeout_s, run_id, identity);
+      return Uplink(plan, scenario, wait_executed, immediate, timeout_s, run_id, identity);
     } catch (const std::exception& e) {
       std::fprintf(stderr, "satsim-ground: %s\n", e.what());
       return 2;

@@ -107,6 +107,7 @@ TEST(Maintenance, OperatorPlanUplinkedIntoARunningSimulationIsAckedExecutedAndAR
   const Result u = up.Wait(120);
   ASSERT_EQ(u.exit_code, 0) << u.output;
   EXPECT_NE(u.output.find(std::to_string(n) + " accepted, 0 refused"), std::string::npos) << u.output;
+  EXPECT_NE(u.output.find("sent to the spacecraft at t = "), std::string::npos) << u.output;   // the station's word
   // The same plan again: every number is not above the last accepted one: refused, named, nothing changed.
   Launcher again({"uplink", dir + "/plan.json", "--timeout-s", "60"}, 78, dir + "/again.txt", "satsim-ground");
   const Result a = again.Wait(120);
@@ -125,4 +126,52 @@ TEST(Maintenance, OperatorPlanUplinkedIntoARunningSimulationIsAckedExecutedAndAR
   // The burns did what the plan said (its orbit and this run's are the same uncorrected orbit up to then).
   EXPECT_NEAR(m["propellant_kg"].get<double>(), plan["propellant_kg"].get<double>(), 1e-3 * plan["propellant_kg"].get<double>());
   EXPECT_NEAR(m["total_dv_mps"].get<double>(), plan["total_dv_mps"].get<double>(), 2e-3 * plan["total_dv_mps"].get<double>());
+}
+
+// Immediate delivery (docs/ground.md): a ground station that is a place (Shchelkovo), the spacecraft at
+// molniya_maintenance's phase (below the mask for the first ~2.35 h), paced so that the uplink certainly
+// arrives out of contact: `satsim-ground uplink --immediate` is refused by the station with the reason and
+// the next contact, exits 1, and nothing reaches the FSW (the queued case: KindGroundStation.APlace…).
+TEST(Maintenance, AnImmediateUplinkOutOfContactIsRefusedNamingTheNextContact) {
+  const std::string dir = TestDir("maintenance_immediate");
+  const std::string scenario = ScenarioVariant("scenarios/molniya_maintenance.yaml", dir + "/scenario.yaml", [](YAML::Node& root) {
+    root["scenario"]["duration_s"] = 3 * 3600;
+    root["scenario"]["plots"] = YAML::Node(YAML::NodeType::Sequence);
+    root["runtime"]["mode"] = "paced";
+    root["runtime"]["pace"] = 600;
+    root["runtime"]["paced_step_s"] = 10;
+    YAML::Node g = NodeNamed(root, "ground");
+    g["planner"] = "none";
+    g["operator_poll_s"] = 60;   // (the station reads the operator every minute, not only at its contacts)
+    g["site"]["latitude_deg"] = 55.9;
+    g["site"]["longitude_deg"] = 38.0;
+    g["site"]["height_m"] = 150;
+    g["site"]["elevation_mask_deg"] = 10;
+    NodeNamed(root, "evaluator")["compare_with_library"] = false;
+  });
+  Launcher p({"plan", scenario, "--from", "15552000", "--to", "18000000", "--first-sequence", "100", "--out",
+              dir + "/plan.json"},
+             82, dir + "/plan.txt", "satsim-ground");
+  ASSERT_EQ(p.Wait(120).exit_code, 0);
+  const size_t n = ReadJson(dir + "/plan.json")["telecommands"].size();
+  ASSERT_GE(n, 1u);
+  Launcher run({"run", scenario, "--no-record", "--out", dir + "/run"}, 82, dir + "/run.txt");
+  ASSERT_TRUE(WaitForStep(dir + "/run", 1, 60));
+  Launcher up({"uplink", dir + "/plan.json", "--immediate", "--timeout-s", "30"}, 82, dir + "/uplink.txt", "satsim-ground");
+  const Result u = up.Wait(60);
+  EXPECT_EQ(u.exit_code, 1) << u.output;
+  EXPECT_NE(u.output.find("refused by the ground station at t = "), std::string::npos) << u.output;
+  EXPECT_NE(u.output.find("is not in contact at t = "), std::string::npos) << u.output;
+  EXPECT_NE(u.output.find("its next contact starts at t = "), std::string::npos) << u.output;
+  EXPECT_NE(u.output.find("0 accepted, " + std::to_string(n) + " refused"), std::string::npos) << u.output;
+  const Result rr = run.Wait(120);
+  ASSERT_EQ(rr.exit_code, 0) << rr.output;
+  const auto m = ReadJson(dir + "/run/summary.json")["metrics"];
+  EXPECT_EQ(m["ground_telecommands_refused_not_in_contact"].get<size_t>(), n);
+  EXPECT_EQ(m["ground_telecommands_relayed"].get<size_t>(), 0u);
+  EXPECT_EQ(m["fsw_tc_accepted"].get<size_t>() + m["fsw_tc_rejected"].get<size_t>(), 0u);   // nothing reached the FSW
+  const std::string csv = ReadFile(dir + "/run/uplinks.csv");
+  size_t refused_rows = 0;
+  for (size_t at = csv.find(",refused\n"); at != std::string::npos; at = csv.find(",refused\n", at + 1)) ++refused_rows;
+  EXPECT_EQ(refused_rows, n);
 }

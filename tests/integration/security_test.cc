@@ -217,3 +217,31 @@ TEST(Security, AServerDiscoveredRunIsRefusedSayingWhy) {
     EXPECT_FALSE(fs::exists(dir + "/run/summary.json"));
   }
 }
+
+// A fleet secured by role and spacecraft (docs/security.md "Fleets"): each spacecraft's FSW process has a
+// grant for its own spacecraft's partition only, and the 12 processes of safe_mode_fleet (a 120 s cut) still
+// give every spacecraft the unsecured truth, byte for byte.
+TEST(Security, AFleetSecuredBySpacecraftGivesTheUnsecuredTruth) {
+  const std::string dir = TestDir("security_fleet");
+  const std::string cut = ScenarioVariant("scenarios/safe_mode_fleet.yaml", dir + "/fleet_cut.yaml", [](YAML::Node& r) {
+    r["scenario"]["duration_s"] = 120;
+    r["scenario"].remove("plots");
+    r["scenario"].remove("fleet_plots");
+  });
+  SecurityInit(dir + "/sec", {cut}, 84, dir + "/init.txt");
+  const std::string xml = ReadFile(dir + "/sec/sat3_fsw/permissions.xml");
+  EXPECT_NE(xml.find("<partition>satsim.run.*/sc3</partition>"), std::string::npos) << xml;
+  EXPECT_EQ(xml.find("/sc5<"), std::string::npos) << xml;
+  const std::string plain = dir + "/plain", secured = dir + "/secured";
+  ExpectCompleted(RunSatsim({"run", cut, "--out", plain, "--no-plots", "--no-record"}, 84, plain + ".txt"), plain);
+  ExpectCompleted(RunSatsim({"run", cut, "--out", secured, "--no-plots", "--no-record", "--security", dir + "/sec"}, 84,
+                            secured + ".txt"),
+                  secured);
+  for (int n = 1; n <= 8; ++n) {
+    const std::string sat = "sat" + std::to_string(n);
+    const std::string truth = ReadFile(plain + "/" + sat + "/truth.csv");
+    EXPECT_GT(truth.size(), 100u * 100u) << sat;
+    EXPECT_TRUE(ReadFile(secured + "/" + sat + "/truth.csv") == truth) << sat << "'s secured truth differs";
+  }
+  EXPECT_EQ(ReadJson(secured + "/summary.json")["security"]["identities"]["sat3_fsw"], "CN=sat3_fsw,O=satsim");
+}

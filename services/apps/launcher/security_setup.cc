@@ -11,12 +11,18 @@
 namespace satsim::launcher {
 namespace {
 
-std::string Missing(const std::set<std::string>& wanted, const std::set<std::string>& allowed) {
+// The topics of `wanted` that `allowed` does not list, or lists in a narrower partition than `needed` uses them
+// (a grant for one spacecraft of a fleet given to a process of another, or to a shared one).
+std::string Missing(const std::set<std::string>& wanted, const std::set<std::string>& allowed,
+                    const security::RoleTopics& needed, const security::RoleTopics& grant) {
   std::string out;
   int n = 0;
   for (const auto& t : wanted) {
-    if (allowed.count(t)) continue;
-    if (n++ < 3) out += (out.empty() ? "" : ", ") + t;
+    if (allowed.count(t) && grant.Covers(needed, t)) continue;
+    const std::string what = allowed.count(t) ? t + " in partition " + needed.PartitionOf(t) + " (it allows " +
+                                                    grant.PartitionOf(t) + ")"
+                                              : t;
+    if (n++ < 3) out += (out.empty() ? "" : ", ") + what;
   }
   if (n > 3) out += " and " + std::to_string(n - 3) + " more";
   return out;
@@ -73,7 +79,8 @@ std::map<std::string, std::string> CheckSecurityDir(const runtime::Scenario& sc,
                                "; `satsim security init " + dir + " --scenario " + sc.file + "` makes what is missing)");
     }
     const security::RoleTopics allowed = security::ReadPermissionsTopics(id.permissions_xml);
-    const std::string no_write = Missing(role.publish, allowed.publish), no_read = Missing(role.subscribe, allowed.subscribe);
+    const std::string no_write = Missing(role.publish, allowed.publish, role, allowed),
+                      no_read = Missing(role.subscribe, allowed.subscribe, role, allowed);
     if (!no_write.empty() || !no_read.empty()) {
       throw std::runtime_error("security: " + id.dir + "/permissions.p7s does not let '" + role.role + "' " +
                                (no_write.empty() ? "" : "write " + no_write) +

@@ -232,7 +232,7 @@ function refreshColumns() {
 function onEvent(item) {
   const v = item.v, t = item.t;
   switch (item.topic) {
-    case "satsim/tc": case "satsim/ground/uplink": {
+    case "satsim/tc": case "satsim/ground/uplink": case "satsim/ground/uplink/immediate": {
       const key = `${item.sc}|${v.sequence_number}`;
       const row = S.tcs.get(key) || { seq: v.sequence_number, sc: item.sc, state: "sent", reason: "" };
       row.command = v.command; row.exec = v.exec_time_ns * 1e-9;
@@ -249,6 +249,14 @@ function onEvent(item) {
       row.reason = v.reason || row.reason;
       S.tcs.set(key, row); drawTcs(); break;
     }
+    case "satsim/ground/uplink/status": {   // the ground station's decision on an operator's telecommand
+      const key = `${item.sc}|${v.sequence_number}`;
+      const row = S.tcs.get(key) || { seq: v.sequence_number, sc: item.sc, command: "?", exec: NaN, reason: "" };
+      if (v.disposition === "UPLINK_REFUSED") { row.state = "refused"; row.reason = v.reason; }
+      else if (v.disposition === "UPLINK_EXPIRED") { row.state = "expired"; row.reason = v.reason; }
+      else if (v.disposition === "UPLINK_QUEUED" && row.state === "sent") row.state = "waiting for contact";
+      S.tcs.set(key, row); drawTcs(); break;
+    }
     case "satsim/dev/failure/status":
       S.health.set(`${item.sc}|${v.device}`, { health: v.health, t, note: v.accepted ? v.reason : `refused: ${v.reason}` });
       drawHealth(); break;
@@ -260,7 +268,10 @@ function onEvent(item) {
 function summary(item) {
   const v = item.v;
   switch (item.topic) {
-    case "satsim/tc": case "satsim/ground/uplink": return `#${v.sequence_number} ${v.command} at ${fmt(v.exec_time_ns * 1e-9, 1)} s`;
+    case "satsim/tc": case "satsim/ground/uplink": case "satsim/ground/uplink/immediate":
+      return `#${v.sequence_number} ${v.command} at ${fmt(v.exec_time_ns * 1e-9, 1)} s`;
+    case "satsim/ground/uplink/status":
+      return `#${v.sequence_number} ${v.disposition}${v.next_contact_ns >= 0 ? ` (next contact ${fmt(v.next_contact_ns * 1e-9, 1)} s)` : ""} ${v.reason}`;
     case "satsim/tc/ack": return `#${v.sequence_number} ${v.executed ? "executed" : v.accepted ? "ACK" : "NACK"} ${v.reason}`;
     case "satsim/dev/failure": return `${v.device} → ${v.health}`;
     case "satsim/dev/failure/status": return `${v.device} ${v.health} ${v.accepted ? "" : "refused"} ${v.reason}`;

@@ -23,6 +23,7 @@
 #include <cmath>
 #include <deque>
 #include <map>
+#include <set>
 
 #include "maintenance_nodes.h"
 #include "satsim/astro/constants.h"
@@ -68,12 +69,14 @@ struct Served {
   int64_t next_plan_ns = 0;   // when its next planning cycle starts
   std::vector<ground::PlannedBurn> committed;   // every burn uplinked (or queued), in time order
   std::deque<msg::Telecommand> pending;   // waiting for a contact (with a site)
+  std::set<uint32_t> operators;           // the sequence numbers in `pending` that are an operator's (relayed)
   bool have_truth = false;
   int64_t truth_t_ns = 0;
   astro::Vec3 p_NB_N_truth = astro::Vec3::Zero();
   double last_contact_end = -std::numeric_limits<double>::infinity();
   uint64_t plans = 0, planned_burns = 0, sent = 0, relayed = 0, acked = 0, nacked = 0, executed = 0,
-           execution_failures = 0, contacts = 0, missed = 0, lost = 0, heard = 0, unheard = 0, expired = 0;
+           execution_failures = 0, contacts = 0, missed = 0, lost = 0, heard = 0, unheard = 0, expired = 0,
+           refused_immediate = 0;
   double planned_dv = 0, contact_time = 0;
   // On the CCSDS link (`link: ccsds`): its ends, the socket, this step's telecommands, the requests sent.
   CcsdsLinkEnds link;
@@ -92,6 +95,9 @@ class GroundStationNode final : public Node {
     ConfigReader r = NodeConfig(spec, sc);
     for (const char* k : {"planner", "cycle_days", "maintenance"}) r.Has(k);   // read by ReadMaintenanceSetup
     contact_ns_ = Ns(r.Number("contact_period_s", 1.0, 86400.0, 3600.0));
+    // An operator's telecommands are read at the station's steps (a sample does not wake a node): with a poll the
+    // station also steps on this grid, so that they are judged — and an immediate one refused — within it.
+    operator_poll_ns_ = Ns(r.Number("operator_poll_s", 0.0, 86400.0, 0.0));
     const uint32_t first_sequence = static_cast<uint32_t>(r.Integer("first_sequence", 1, 1000000000, 1));
     via_link_ = r.Choice("link", {"dds", "ccsds"}, "dds") == "ccsds";
     if (r.Has("site")) {
@@ -129,10 +135,13 @@ class GroundStationNode final : public Node {
     acks_ = &DeclareInput<msg::TelecommandAck>(GroundStationPorts(), "acks");
     uplink_ = &DeclareInput<msg::Telecommand>(GroundStationPorts(), "uplink");
     uplink_->AcceptExternal();
+    uplink_immediate_ = &DeclareInput<msg::Telecommand>(GroundStationPorts(), "uplink_immediate");
+    uplink_immediate_->AcceptExternal();
     truth_ = &DeclareInput<msg::PlantTruth>(GroundStationPorts(), "truth");
     tc_out_ = &DeclareOutput<msg::Telecommand>(GroundStationPorts(), "tc");
     plan_out_ = &DeclareOutput<msg::CorrectionPlan>(GroundStationPorts(), "plan");
     contact_out_ = &DeclareOutput<msg::GroundContact>(GroundStationPorts(), "contact");
+    uplink_status_out_ = &DeclareOutput<msg::UplinkStatus>(GroundStationPorts(), "uplink_status");
   }
 
   void Initialize(const InitContext& init) override {
@@ -201,7 +210,8 @@ class GroundStationNode final : public Node {
         ++s->unheard;
       }
     }
-    for (const auto& tc : uplink_->samples()) Relay(tc);
+    for (const auto& tc : uplink_->samples()) Relay(ctx, tc, false);
+    for (const auto& tc : uplink_immediate_->samples()) Relay(ctx, tc, true);
     for (Served& s : served_) {
       if (s.next_plan_ns == INT64_MAX && s.have_orbit) s.next_plan_ns = ctx.t_ns;   // its first orbit heard
       if (planner_ != "none" && ctx.t_ns >= s.next_plan_ns) Plan(ctx, s);
@@ -220,7 +230,7 @@ class GroundStationNode final : public Node {
       }
       if (c.state == Contact::kUp) next = std::min({next, c.end_ns, ctx.t_ns + contact_ns_});
     }
-    return next;
+    return PolledNext(ctx, next);
   }
 
   void Finalize(nlohmann::json& m) override {
@@ -249,12 +259,13 @@ class GroundStationNode final : public Node {
       }
     }
     uint64_t plans = 0, burns = 0, sent = 0, relayed = 0, acked = 0, nacked = 0, executed = 0, failures = 0,
-             contacts = 0, missed = 0, lost = 0, heard = 0, unheard = 0, expired = 0;
+             contacts = 0, missed = 0, lost = 0, heard = 0, unheard = 0, expired = 0, refused = 0;
     double dv = 0, contact_time = 0;
     for (const Served& s : served_) {
       plans += s.plans, burns += s.planned_burns, sent += s.sent, relayed += s.relayed, acked += s.acked;
       nacked += s.nacked, executed += s.executed, failures += s.execution_failures, contacts += s.contacts;
       missed += s.missed, lost += s.lost, heard += s.heard, unheard += s.unheard, expired += s.expired;
+      refused += s.refused_immediate;
       dv += s.planned_dv, contact_time += s.contact_time;
       if (s.name.empty()) continue;
       // A fleet's spacecraft: its own figures, which the summary puts under metrics_by_spacecraft.<name>.
@@ -285,6 +296,7 @@ class GroundStationNode final : public Node {
     m["ground_telemetry_heard"] = heard;
     m["ground_telemetry_unheard"] = unheard;
     m["ground_telecommands_expired"] = expired;
+    m["ground_telecommands_refused_not_in_contact"] = refused;   // asked immediate out of contact (docs/ground.md)
     m["ground_relays_for_unknown_spacecraft"] = unknown_relays_;   // dropped, each named in a warning
     m["ground_telecommands_waiting"] = [&] {
       uint64_t n = 0;
@@ -321,11 +333,18 @@ class GroundStationNode final : public Node {
       if (!via_link_) OnAck(s, a);
     }
     for (const auto& t : telemetry_->samples()) OnTelemetry(s, t);
-    for (const auto& tc : uplink_->samples()) Relay(tc);
+    for (const auto& tc : uplink_->samples()) Relay(ctx, tc, false);
+    for (const auto& tc : uplink_immediate_->samples()) Relay(ctx, tc, true);
     if (planner_ != "none" && ctx.t_ns >= s.next_plan_ns) Plan(ctx, s);
     int64_t next = (ctx.t_ns / contact_ns_ + 1) * contact_ns_;   // contacts on a fixed grid
     if (planner_ != "none") next = std::min(next, s.next_plan_ns);
-    return next;
+    return PolledNext(ctx, next);
+  }
+
+  // `next`, or the operator poll's next grid time when earlier (operator_poll_s > 0).
+  int64_t PolledNext(const StepContext& ctx, int64_t next) const {
+    if (operator_poll_ns_ <= 0) return next;
+    return std::min(next, (ctx.t_ns / operator_poll_ns_ + 1) * operator_poll_ns_);
   }
 
   // ---------------------------------------------------------------- the place and its antenna
@@ -515,12 +534,17 @@ class GroundStationNode final : public Node {
           spdlog::warn("ground: telecommand #{} ({}) for {} expired unsent: its time t = {:.0f} s came before a contact (less than the uplink margin ahead)",
                        tc.sequence_number(), link::TcName(static_cast<int32_t>(tc.command())), Label(s), tc.exec_time_ns() * 1e-9);
           LogUplink(ctx, s, 0, tc, "expired");
+          if (s.operators.erase(tc.sequence_number())) {
+            PublishUplinkStatus(ctx, s, tc.sequence_number(), msg::UPLINK_EXPIRED,
+                                "its execution time came less than uplink_margin_s ahead before a contact");
+          }
           continue;
         }
         Transmit(s, tc);
         ++s.sent;
         ++c.uplinked;
         LogUplink(ctx, s, c.id, tc, "sent");
+        if (s.operators.erase(tc.sequence_number())) PublishUplinkStatus(ctx, s, tc.sequence_number(), msg::UPLINK_SENT, "");
       }
     }
   }
@@ -678,7 +702,10 @@ class GroundStationNode final : public Node {
     s.have_orbit = true;
   }
 
-  void Relay(const msg::Telecommand& in) {
+  // An operator's telecommand (satsim/ground/uplink, or .../immediate for immediate delivery): relayed to its
+  // spacecraft at once when the link is up, else queued for its next acquired contact — or, asked immediate,
+  // refused then (not kept). Each decision is answered on satsim/ground/uplink/status.
+  void Relay(const StepContext& ctx, const msg::Telecommand& in, bool immediate) {
     Served* s = has_site_ ? Find(in.spacecraft_id()) : &served_.front();
     if (!s) {
       spdlog::warn("ground: operator telecommand #{} from '{}' is for spacecraft {}, which this station does not serve: dropped",
@@ -686,15 +713,69 @@ class GroundStationNode final : public Node {
       ++unknown_relays_;
       return;
     }
+    const bool up = !has_site_ || LinkUp(s->id, ctx.t_ns);
+    if (immediate && !up) {
+      const int64_t next = NextContactStart(s->id);
+      char why[160];
+      if (next >= 0) {
+        std::snprintf(why, sizeof why, "spacecraft %s is not in contact at t = %.1f s (its next contact starts at t = %.1f s)",
+                      Label(*s).c_str(), ctx.t(), next * 1e-9);
+      } else {
+        std::snprintf(why, sizeof why, "spacecraft %s is not in contact at t = %.1f s (no contact of it scheduled yet)", Label(*s).c_str(),
+                      ctx.t());
+      }
+      spdlog::warn("ground: operator telecommand #{} ({}) for immediate delivery refused: {}", in.sequence_number(),
+                   link::TcName(static_cast<int32_t>(in.command())), why);
+      ++s->refused_immediate;
+      LogUplink(ctx, *s, 0, in, "refused");
+      PublishUplinkStatus(ctx, *s, in.sequence_number(), msg::UPLINK_REFUSED, why);
+      return;
+    }
     spdlog::info("ground: relaying operator telecommand #{} ({}) from '{}' for {}t = {:.1f} s{}", in.sequence_number(),
                  link::TcName(static_cast<int32_t>(in.command())), in.header().source_node().to_string(), Prefix(*s),
-                 in.exec_time_ns() * 1e-9, has_site_ ? " (at its next contact)" : "");
+                 in.exec_time_ns() * 1e-9, up ? "" : " (at its next contact)");
+    s->operators.insert(in.sequence_number());
     Send(*s, in, false);
+    if (!has_site_) PublishUplinkStatus(ctx, *s, in.sequence_number(), msg::UPLINK_SENT, "");
+    else if (!up) PublishUplinkStatus(ctx, *s, in.sequence_number(), msg::UPLINK_QUEUED, "");
+    // (In contact: UplinkPending sends it at this step and says SENT.)
     ++s->relayed;
     // The planner's numbering continues above what was relayed (the FSW refuses a number not above the last).
     // (In 64 bits: a relayed 4294967295 must not wrap the planner's numbering to 0.)
     const uint64_t after = static_cast<uint64_t>(in.sequence_number()) + 1;
     s->next_sequence = static_cast<uint32_t>(std::min<uint64_t>(std::max<uint64_t>(s->next_sequence, after), UINT32_MAX));
+  }
+
+  // Whether spacecraft `id`'s link is up now: an acquired contact of it, not ended.
+  bool LinkUp(uint16_t id, int64_t t_ns) const {
+    for (size_t i = first_open_; i < contacts_.size(); ++i) {
+      const Contact& c = contacts_[i];
+      if (c.spacecraft_id == id && c.state == Contact::kUp && t_ns < c.end_ns) return true;
+    }
+    return false;
+  }
+
+  // The start of spacecraft `id`'s next scheduled contact, or -1.
+  int64_t NextContactStart(uint16_t id) const {
+    for (size_t i = first_open_; i < contacts_.size(); ++i) {
+      const Contact& c = contacts_[i];
+      if (c.spacecraft_id == id && c.state == Contact::kScheduled) return c.start_ns;
+    }
+    return -1;
+  }
+
+  void PublishUplinkStatus(const StepContext& ctx, const Served& s, uint32_t sequence, msg::UplinkDisposition d,
+                           const std::string& reason) {
+    msg::UplinkStatus u;
+    u.spacecraft_id(s.id);
+    u.header().sim_time_ns(ctx.t_ns);
+    u.header().step(ctx.step);
+    u.header().source_node(name());
+    u.sequence_number(sequence);
+    u.disposition(d);
+    u.next_contact_ns(d == msg::UPLINK_QUEUED || d == msg::UPLINK_REFUSED ? NextContactStart(s.id) : -1);
+    u.reason(reason.substr(0, 255));
+    uplink_status_out_->Write(u);
   }
 
   void Plan(const StepContext& ctx, Served& sv) {
@@ -762,7 +843,7 @@ class GroundStationNode final : public Node {
   bool via_link_ = false;
   std::vector<Served> served_;
   std::string planner_;
-  int64_t cycle_ns_ = 0, contact_ns_ = 0;
+  int64_t cycle_ns_ = 0, contact_ns_ = 0, operator_poll_ns_ = 0;
   // The place (with a site).
   bool has_site_ = false;
   ground::GroundSite site_;
@@ -778,6 +859,8 @@ class GroundStationNode final : public Node {
   Input<msg::FswTelemetry>* telemetry_;
   Input<msg::TelecommandAck>* acks_;
   Input<msg::Telecommand>* uplink_;
+  Input<msg::Telecommand>* uplink_immediate_;
+  Output<msg::UplinkStatus>* uplink_status_out_;
   Input<msg::PlantTruth>* truth_;
   Output<msg::Telecommand>* tc_out_;
   Output<msg::CorrectionPlan>* plan_out_;
@@ -791,10 +874,12 @@ const runtime::PortTable& GroundStationPorts() {
       runtime::InPort<msg::FswTelemetry>("telemetry", topics::kFswTelemetry),
       runtime::InPort<msg::TelecommandAck>("acks", topics::kTelecommandAck, QosKind::kCommand),
       runtime::InPort<msg::Telecommand>("uplink", topics::kGroundUplink, QosKind::kCommand),
+      runtime::InPort<msg::Telecommand>("uplink_immediate", topics::kGroundUplinkImmediate, QosKind::kCommand),
       runtime::InPort<msg::PlantTruth>("truth", topics::kPlantTruth),
       runtime::OutPort<msg::Telecommand>("tc", topics::kTelecommand, QosKind::kCommand),
       runtime::OutPort<msg::CorrectionPlan>("plan", topics::kCorrectionPlan, QosKind::kState),
       runtime::OutPort<msg::GroundContact>("contact", topics::kGroundContact),
+      runtime::OutPort<msg::UplinkStatus>("uplink_status", topics::kGroundUplinkStatus, QosKind::kCommand),
   };
   return table;
 }

@@ -20,6 +20,8 @@
 //   telemetry  in   satsim/fsw/telemetry   FswTelemetry    downlink rate
 //   truth      in   satsim/plant/truth     PlantTruth      every step
 //   uplink     in   satsim/ground/uplink   Telecommand     on an operator's uplink
+//   uplink_immediate  in   satsim/ground/uplink/immediate  Telecommand   on an operator's uplink
+//   uplink_status     out  satsim/ground/uplink/status     UplinkStatus  one per decision on an operator's telecommand: QUEUED (with the next contact), SENT, REFUSED (immediate, out of contact), EXPIRED
 //
 // Ports of kind `ccsds_link` (port, direction, default topic, type; the topic's rate, docs/icd.md):
 //   acks           in   satsim/tc/ack              TelecommandAck       one per telecommand (ACK/NACK), then one at its execution

@@ -39,12 +39,26 @@ std::vector<security::RoleTopics> SecurityRoles(const runtime::Scenario& scenari
       every_topic.insert(port.topic);
     }
   }
+  // A fleet spacecraft's process (docs/security.md "Fleets"): every node of it belongs to one spacecraft and it
+  // is not the clock's (which writes StepDones for every spacecraft): its endpoints live in that spacecraft's
+  // partition (runtime: DdsBus::PublisherFor), so that is all its grant allows, but for its tap and the clock's
+  // step_begin, which it reaches through its shared publisher and subscriber.
+  std::map<std::string, std::set<uint16_t>> spacecraft_of;
+  for (const auto& spec : scenario.nodes) spacecraft_of[spec.process].insert(spec.spacecraft.empty() ? 0 : spec.spacecraft_id);
   std::vector<security::RoleTopics> roles;
-  for (const auto& p : processes) roles.push_back(by_process[p]);
+  for (const auto& p : processes) {
+    security::RoleTopics r = by_process[p];
+    const std::set<uint16_t>& of = spacecraft_of[p];
+    if (p != clock_process && of.size() == 1 && *of.begin() != 0) {
+      r.spacecraft = *of.begin();
+      r.run_wide = {std::string(topics::kRecordTap) + "/" + p, topics::kStepBegin};
+    }
+    roles.push_back(r);
+  }
   security::RoleTopics recorder{"recorder", "satsim-record: reads every topic, writes only its READY",
                                 {topics::kRecorderReady}, every_topic};
   security::RoleTopics op{"operator", "a person uplinking telecommands (satsim-ground uplink)",
-                          {topics::kTelecommand, topics::kGroundUplink}, every_topic};
+                          {topics::kTelecommand, topics::kGroundUplink, topics::kGroundUplinkImmediate}, every_topic};
   security::RoleTopics observer{"observer", "a person or tool that reads every topic and writes nothing", {}, every_topic};
   roles.push_back(recorder);
   roles.push_back(op);

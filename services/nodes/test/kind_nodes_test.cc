@@ -476,6 +476,8 @@ TEST(KindGroundStation, PlansUplinksWithValidFramesAndRelaysTheOperator) {
 // telecommand relayed at t = 20 min, when the spacecraft is below the mask. Against the truth's geometry
 // (site.h, itself checked against closed forms): every contact is acquired only above the mask, the
 // relayed telecommand waits for the first acquired contact, telemetry is heard exactly in the contacts.
+// Immediate delivery (satsim/ground/uplink/immediate): asked at t = 20 min it is refused, naming the first
+// contact; asked within that contact it goes up at once. The station says each decision on .../status.
 TEST(KindGroundStation, APlaceHearsAndUplinksOnlyInContactsTheTruthAllows) {
   const std::string file = std::string(SATSIM_SOURCE_DIR_DEFAULT) + "/scenarios/molniya_maintenance.yaml";
   Scenario sc = LoadScenario(file);
@@ -492,16 +494,30 @@ TEST(KindGroundStation, APlaceHearsAndUplinksOnlyInContactsTheTruthAllows) {
     n.config["site"]["elevation_mask_deg"] = site.elevation_mask_deg;
     n.config["schedule"]["min_contact_s"] = 1800;
     n.config["schedule"]["sample_s"] = 300;
+    n.config["operator_poll_s"] = 600;   // (else it reads the operator first at the contact's start)
   }
   const astro::Epoch epoch = astro::Epoch::FromIsoUtc(sc.epoch_utc);
   auto p = std::make_unique<Probe>(sc.spacecraft_id, 600 * kSecond);
   auto& tm = p->Write<msg::FswTelemetry>(topics::kFswTelemetry);
   auto& uplink = p->Write<msg::Telecommand>(topics::kGroundUplink, QosKind::kCommand);
+  auto& immediate = p->Write<msg::Telecommand>(topics::kGroundUplinkImmediate, QosKind::kCommand);
   const auto& truth = p->Read<msg::PlantTruth>(topics::kPlantTruth);
   const auto& tcs = p->Read<msg::Telecommand>(topics::kTelecommand, QosKind::kCommand);
   const auto& contacts = p->Read<msg::GroundContact>(topics::kGroundContact);
+  const auto& statuses = p->Read<msg::UplinkStatus>(topics::kGroundUplinkStatus, QosKind::kCommand);
   std::vector<int64_t> tm_times;
   bool below_at_relay = false;
+  int64_t immediate_in_contact_ns = -1;
+  const auto noop = [](uint32_t sequence) {
+    link::TcFrame fr{sequence, static_cast<int32_t>(link::TcCommand::kNoop), 40 * 3600 * kSecond, {}, 0};
+    fr.crc32 = link::TelecommandCrc32(fr);
+    msg::Telecommand op;
+    op.sequence_number(fr.sequence_number);
+    op.command(msg::TC_NOOP);
+    op.exec_time_ns(fr.exec_time_ns);
+    op.crc32(fr.crc32);
+    return op;
+  };
   p->act = [&](const StepContext& ctx) {
     if (truth.empty() || ctx.t_ns % (600 * kSecond) != 0) return;
     const auto& s = truth.back();
@@ -509,14 +525,16 @@ TEST(KindGroundStation, APlaceHearsAndUplinksOnlyInContactsTheTruthAllows) {
     tm_times.push_back(ctx.t_ns);
     if (ctx.t_ns == 1200 * kSecond) {
       below_at_relay = ground::LookAnglesOf(site, epoch.Gmst(ctx.t_ns), V(s.p_NB_N().data())).elevation < 10 * kDeg;
-      link::TcFrame fr{77, static_cast<int32_t>(link::TcCommand::kNoop), 40 * 3600 * kSecond, {}, 0};
-      fr.crc32 = link::TelecommandCrc32(fr);
-      msg::Telecommand op;
-      op.sequence_number(fr.sequence_number);
-      op.command(msg::TC_NOOP);
-      op.exec_time_ns(fr.exec_time_ns);
-      op.crc32(fr.crc32);
-      uplink.Write(op);
+      uplink.Write(noop(77));
+      immediate.Write(noop(78));
+    }
+    // Within the first acquired contact (the probe heard its start): immediate again.
+    const bool acquired = std::any_of(contacts.begin(), contacts.end(), [](const msg::GroundContact& c) {
+      return c.event() == msg::CONTACT_ACQUIRED;
+    });
+    if (acquired && immediate_in_contact_ns < 0) {
+      immediate.Write(noop(79));
+      immediate_in_contact_ns = ctx.t_ns;
     }
   };
   auto run = Start(sc, std::move(p));
@@ -565,9 +583,32 @@ TEST(KindGroundStation, APlaceHearsAndUplinksOnlyInContactsTheTruthAllows) {
   ASSERT_GE(up.size(), 2u);
   EXPECT_EQ(static_cast<int>(up.size()), scheduled);
   // The relayed telecommand goes up at the first contact, not before; nothing goes up outside a contact.
-  ASSERT_EQ(tcs.size(), 1u);
+  // The immediate one asked out of contact never goes up; the one asked in contact goes up in that contact.
+  ASSERT_EQ(tcs.size(), 2u);
   EXPECT_EQ(tcs[0].sequence_number(), 77u);
   EXPECT_EQ(tcs[0].header().sim_time_ns(), up[0].first);
+  EXPECT_EQ(tcs[1].sequence_number(), 79u);
+  EXPECT_GE(tcs[1].header().sim_time_ns(), immediate_in_contact_ns);
+  EXPECT_LT(tcs[1].header().sim_time_ns(), up[0].second);
+  // What the station said of each: 77 queued for the first contact, then sent at it; 78 refused naming it;
+  // 79 sent at once.
+  std::vector<std::string> said;
+  for (const auto& u : statuses) {
+    said.push_back(std::to_string(u.sequence_number()) + " " + std::to_string(static_cast<int>(u.disposition())));
+    if (u.disposition() == msg::UPLINK_QUEUED || u.disposition() == msg::UPLINK_REFUSED) {
+      EXPECT_EQ(u.next_contact_ns(), up[0].first) << u.sequence_number();
+      EXPECT_GE(u.header().sim_time_ns(), 1200 * kSecond);   // (at the station's first step after the probe's)
+      EXPECT_LT(u.header().sim_time_ns(), up[0].first);
+    }
+    if (u.disposition() == msg::UPLINK_REFUSED) {
+      EXPECT_NE(u.reason().to_string().find("is not in contact at t = "), std::string::npos) << u.reason();
+      EXPECT_NE(u.reason().to_string().find("(its next contact starts at t = "), std::string::npos) << u.reason();
+    }
+    if (u.disposition() == msg::UPLINK_SENT) {
+      EXPECT_EQ(u.header().sim_time_ns(), u.sequence_number() == 77 ? tcs[0].header().sim_time_ns() : tcs[1].header().sim_time_ns());
+    }
+  }
+  EXPECT_EQ(said, (std::vector<std::string>{"77 0", "78 2", "77 1", "79 1"}));
   // Telemetry heard: exactly the frames written within a contact.
   int expected_heard = 0;
   for (int64_t t : tm_times) {
@@ -578,7 +619,8 @@ TEST(KindGroundStation, APlaceHearsAndUplinksOnlyInContactsTheTruthAllows) {
   EXPECT_EQ(m["ground_telemetry_heard"], expected_heard);
   EXPECT_EQ(m["ground_telemetry_unheard"], static_cast<int>(tm_times.size()) - expected_heard);
   EXPECT_EQ(m["contacts"], up.size());
-  EXPECT_EQ(m["ground_telecommands_relayed"], 1);
+  EXPECT_EQ(m["ground_telecommands_relayed"], 2);
+  EXPECT_EQ(m["ground_telecommands_refused_not_in_contact"], 1);
 }
 
 // ----------------------------------------------------------------------------- safe_mode_evaluator

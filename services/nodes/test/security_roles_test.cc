@@ -48,7 +48,7 @@ TEST(SecurityRoles, EveryReferenceScenarioFollowsTheWritingRules) {
       if (r.role == "observer" || r.role == "console") EXPECT_TRUE(r.publish.empty());
       if (r.role == "recorder") EXPECT_EQ(r.publish, std::set<std::string>{topics::kRecorderReady});
       if (r.role == "operator") {
-        EXPECT_EQ(r.publish, (std::set<std::string>{topics::kTelecommand, topics::kGroundUplink}));
+        EXPECT_EQ(r.publish, (std::set<std::string>{topics::kTelecommand, topics::kGroundUplink, topics::kGroundUplinkImmediate}));
         continue;   // (the one role that shares a topic with a process: the ground station's satsim/tc)
       }
       for (const auto& t : r.publish) {
@@ -111,4 +111,23 @@ TEST(SecurityRoles, AProcessNamedLikeARoleIsRefused) {
   } catch (const runtime::ScenarioError& e) {
     EXPECT_NE(std::string(e.what()).find("has the name of a satsim security role"), std::string::npos) << e.what();
   }
+}
+
+// A fleet (docs/security.md "Fleets"): each spacecraft's FSW process is granted its spacecraft's partition only
+// (its tap and the clock's step_begin in the run's); the plant (the clock) and the processes shared by every
+// spacecraft keep every partition.
+TEST(SecurityRoles, AFleetSpacecraftsProcessIsGrantedItsSpacecraftsPartitionOnly) {
+  const runtime::Scenario sc = runtime::LoadScenario(std::string(SATSIM_SOURCE_DIR_DEFAULT) + "/scenarios/safe_mode_fleet.yaml");
+  int spacecraft_roles = 0;
+  for (const auto& r : nodes::SecurityRoles(sc)) {
+    if (r.role.size() == 8 && r.role.rfind("sat", 0) == 0 && r.role.substr(4) == "_fsw") {
+      ++spacecraft_roles;
+      EXPECT_EQ(r.spacecraft, r.role[3] - '0') << r.role;
+      EXPECT_EQ(r.run_wide, (std::set<std::string>{"satsim/record/tap/" + r.role, topics::kStepBegin})) << r.role;
+      EXPECT_EQ(r.PartitionOf(topics::kMtbCommand), "satsim.run.*/sc" + r.role.substr(3, 1));
+    } else {
+      EXPECT_EQ(r.spacecraft, 0) << r.role;   // plant (the clock), sensors, actuators, evaluators, people
+    }
+  }
+  EXPECT_EQ(spacecraft_roles, 8);
 }

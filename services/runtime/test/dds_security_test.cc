@@ -218,3 +218,56 @@ TEST(DdsSecurity, ASignedTopicDeliversBetweenParticipantsIntact) {
   ASSERT_EQ(sink.got.size(), 50u);
   for (int i = 0; i < 50; ++i) EXPECT_EQ(sink.got[i].detail().size(), static_cast<size_t>(i));
 }
+
+// A fleet (docs/security.md "Fleets"): the grant of spacecraft 3's process allows its topics only in sc3's
+// partition; a writer of it in spacecraft 5's partition, or in the shared ones (which meet every spacecraft's
+// readers), is refused by access control; its tap stays in the run's partition.
+TEST(DdsSecurity, AFleetSpacecraftsIdentityWritesOnlyInItsSpacecraftsPartition) {
+  const std::string d = std::filesystem::temp_directory_path().string() + "/satsim_dds_security_fleet_" +
+                        std::to_string(getpid());
+  std::filesystem::remove_all(d);
+  security::RoleTopics sat3{"sat3_fsw", "test", {"satsim/tc/ack", "satsim/record/tap/sat3_fsw"}, {"satsim/tc"}};
+  sat3.spacecraft = 3;
+  sat3.run_wide = {"satsim/record/tap/sat3_fsw"};
+  security::InitSecurityDir(d, {sat3, {"ground", "test", {}, {"satsim/tc/ack"}}});
+  runtime::DdsOptions o3 = Options("sat3_fsw", d + "/sat3_fsw"), og = Options("ground", d + "/ground");
+  o3.fleet = og.fleet = true;
+  runtime::DdsBus fsw(o3);
+  runtime::DdsBus ground(og);
+  const auto& ack = runtime::MessageTraits<msg::TelecommandAck>::Ops();
+  for (uint16_t other : {uint16_t{5}, uint16_t{0}}) {
+    try {
+      fsw.CreateWriter("satsim/tc/ack", ack, runtime::QosKind::kCommand, other);
+      FAIL() << "sat3_fsw got a writer of satsim/tc/ack in spacecraft " << other << "'s partition";
+    } catch (const std::exception& e) {
+      EXPECT_NE(std::string(e.what()).find("CN=sat3_fsw,O=satsim may not write"), std::string::npos) << e.what();
+    }
+  }
+  EXPECT_NO_THROW(fsw.CreateWriter("satsim/record/tap/sat3_fsw", runtime::MessageTraits<msg::TapBatch>::Ops(),
+                                   runtime::QosKind::kCommand));
+  // In its own partition it writes, and the shared ground station (every spacecraft's partition) hears it.
+  class KeepAcks final : public runtime::SampleSink {
+   public:
+    explicit KeepAcks(runtime::Bus& bus) : bus_(bus) {}
+    void OnSample(const void*) override {
+      std::lock_guard<std::mutex> l(bus_.mutex());
+      ++got;
+    }
+    int got = 0;
+
+   private:
+    runtime::Bus& bus_;
+  } keep(ground);
+  auto r = ground.CreateReader("satsim/tc/ack", ack, runtime::QosKind::kCommand, &keep);
+  auto w = fsw.CreateWriter("satsim/tc/ack", ack, runtime::QosKind::kCommand, 3);
+  ASSERT_TRUE(Matched(*w, *r, 20));
+  msg::TelecommandAck a;
+  a.spacecraft_id(3);
+  w->Write(&a);
+  EXPECT_TRUE(w->Flush(10));
+  std::unique_lock<std::mutex> l(ground.mutex());
+  ground.cv().wait_for(l, std::chrono::seconds(10), [&] { return keep.got > 0; });
+  EXPECT_EQ(keep.got, 1);
+  l.unlock();
+  std::filesystem::remove_all(d);
+}

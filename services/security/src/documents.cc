@@ -45,12 +45,24 @@ std::string TopicRule(const std::string& expression, const char* metadata, const
          "      </topic_rule>\n";
 }
 
-// The topics, in any run's partition (docs/reliability.md: every endpoint of a run is in
-// "satsim.run.<run id>"; an identity is a role, for every run).
-std::string TopicList(const std::set<std::string>& topics) {
+constexpr const char* kRunPartitions = "satsim.run.*";
+
+// The topics, in the partitions `partition` (docs/reliability.md: every endpoint of a run is in
+// "satsim.run.<run id>", a fleet spacecraft's in "satsim.run.<run id>/sc<id>"; an identity is a role, for every run).
+std::string TopicList(const std::set<std::string>& topics, const std::string& partition) {
   std::string s = "          <topics>\n";
   for (const auto& t : topics) s += "            <topic>" + Escape(t) + "</topic>\n";
-  return s + "          </topics>\n          <partitions><partition>satsim.run.*</partition></partitions>\n";
+  return s + "          </topics>\n          <partitions><partition>" + Escape(partition) + "</partition></partitions>\n";
+}
+
+// One allow rule: `publish` and `subscribe` in `partition`. (Fast DDS decides a topic by the first rule that lists
+// it and checks every partition of the endpoint against that rule's: a topic is in one rule only.)
+std::string AllowRule(const std::set<std::string>& publish, const std::set<std::string>& subscribe,
+                      const std::string& partition) {
+  std::string rule = std::string("      <allow_rule>\n        ") + kDomains + "\n";
+  if (!publish.empty()) rule += "        <publish>\n" + TopicList(publish, partition) + "        </publish>\n";
+  if (!subscribe.empty()) rule += "        <subscribe>\n" + TopicList(subscribe, partition) + "        </subscribe>\n";
+  return rule + "      </allow_rule>\n";
 }
 
 // The text between <tag> and </tag> from `from` on, or npos.
@@ -76,7 +88,8 @@ std::set<std::string> ReadTopics(const std::string& section) {
 }  // namespace
 
 const std::vector<std::string>& EncryptedTopics() {
-  static const std::vector<std::string> topics = {"satsim/tc", "satsim/tc/ack", "satsim/ground/uplink"};
+  static const std::vector<std::string> topics = {"satsim/tc", "satsim/tc/ack", "satsim/ground/uplink",
+                                                   "satsim/ground/uplink/immediate", "satsim/ground/uplink/status"};
   return topics;
 }
 
@@ -108,12 +121,29 @@ std::string GovernanceXml() {
          "</dds>\n";
 }
 
+std::string RoleTopics::PartitionOf(const std::string& topic) const {
+  if (spacecraft == 0 || run_wide.count(topic)) return kRunPartitions;
+  return std::string(kRunPartitions) + "/sc" + std::to_string(spacecraft);
+}
+
+bool RoleTopics::Covers(const RoleTopics& needed, const std::string& topic) const {
+  const std::string mine = PartitionOf(topic);
+  return mine == kRunPartitions || mine == needed.PartitionOf(topic);
+}
+
 std::string PermissionsXml(const RoleTopics& topics, const std::string& subject_name, const std::string& not_before,
                            const std::string& not_after) {
-  std::string rule = std::string("      <allow_rule>\n        ") + kDomains + "\n";
-  if (!topics.publish.empty()) rule += "        <publish>\n" + TopicList(topics.publish) + "        </publish>\n";
-  if (!topics.subscribe.empty()) rule += "        <subscribe>\n" + TopicList(topics.subscribe) + "        </subscribe>\n";
-  rule += "      </allow_rule>\n";
+  // (Also with no topic: the domain is allowed, or the participant could not even be made.)
+  std::string rules;
+  if (topics.spacecraft == 0) {
+    rules = AllowRule(topics.publish, topics.subscribe, kRunPartitions);
+  } else {
+    std::set<std::string> own_publish, own_subscribe, wide_publish, wide_subscribe;
+    for (const auto& t : topics.publish) (topics.run_wide.count(t) ? wide_publish : own_publish).insert(t);
+    for (const auto& t : topics.subscribe) (topics.run_wide.count(t) ? wide_subscribe : own_subscribe).insert(t);
+    rules = AllowRule(own_publish, own_subscribe, topics.PartitionOf(""));
+    if (!wide_publish.empty() || !wide_subscribe.empty()) rules += AllowRule(wide_publish, wide_subscribe, kRunPartitions);
+  }
   return "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n"
          "<!-- satsim permissions of '" + Escape(topics.role) + "' (" + Escape(topics.description) +
          "); written by `satsim security init` from the scenario's declared ports. -->\n"
@@ -123,7 +153,7 @@ std::string PermissionsXml(const RoleTopics& topics, const std::string& subject_
          "    <grant name=\"satsim_" + Escape(topics.role) + "\">\n"
          "      <subject_name>" + Escape(subject_name) + "</subject_name>\n"
          "      <validity><not_before>" + not_before + "</not_before><not_after>" + not_after + "</not_after></validity>\n" +
-         rule +   // (also with no topic: the domain is allowed, or the participant could not even be made)
+         rules +
          "      <default>DENY</default>\n"
          "    </grant>\n"
          "  </permissions>\n"
@@ -132,11 +162,35 @@ std::string PermissionsXml(const RoleTopics& topics, const std::string& subject_
 
 RoleTopics ReadPermissionsTopics(const std::string& xml) {
   RoleTopics t;
-  std::string inner;
-  size_t end = 0;
   if (xml.find("<grant ") == std::string::npos) throw SecurityError("permissions document: no <grant>");
-  if (Between(xml, "publish", 0, &end, &inner) != std::string::npos) t.publish = ReadTopics(inner);
-  if (Between(xml, "subscribe", 0, &end, &inner) != std::string::npos) t.subscribe = ReadTopics(inner);
+  std::set<std::string> in_run_partitions;
+  const std::string spacecraft_prefix = std::string(kRunPartitions) + "/sc";
+  std::string rule, section, partition;
+  size_t rule_end = 0, end = 0;
+  for (size_t r = 0; Between(xml, "allow_rule", r, &rule_end, &rule) != std::string::npos; r = rule_end) {
+    for (const char* kind : {"publish", "subscribe"}) {
+      if (Between(rule, kind, 0, &end, &section) == std::string::npos) continue;
+      if (Between(section, "partition", 0, &end, &partition) == std::string::npos) {
+        throw SecurityError(std::string("permissions document: a <") + kind + "> without a <partition>");
+      }
+      partition = Unescape(partition);
+      const std::set<std::string> topics = ReadTopics(section);
+      (std::string(kind) == "publish" ? t.publish : t.subscribe).insert(topics.begin(), topics.end());
+      if (partition == kRunPartitions) {
+        in_run_partitions.insert(topics.begin(), topics.end());
+      } else if (partition.rfind(spacecraft_prefix, 0) == 0) {
+        const std::string id = partition.substr(spacecraft_prefix.size());
+        if (id.empty() || id.size() > 5 || id.find_first_not_of("0123456789") != std::string::npos ||
+            std::stoul(id) == 0 || std::stoul(id) > 65535 || (t.spacecraft != 0 && t.spacecraft != std::stoul(id))) {
+          throw SecurityError("permissions document: partition '" + partition + "' is not one satsim writes");
+        }
+        t.spacecraft = static_cast<uint16_t>(std::stoul(id));
+      } else {
+        throw SecurityError("permissions document: partition '" + partition + "' is not one satsim writes");
+      }
+    }
+  }
+  if (t.spacecraft != 0) t.run_wide = in_run_partitions;
   return t;
 }
 

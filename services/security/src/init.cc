@@ -92,8 +92,14 @@ class Init {
     for (auto& r : ReadRoles(dir_)) roles[r.role] = r;
     for (const auto& r : given) {
       CheckRoleName(r.role);
+      const bool known = roles.count(r.role) > 0;
       RoleTopics& into = roles[r.role];
       into.role = r.role;
+      // A role one scenario gives to a fleet spacecraft's process and another to a shared one (or another
+      // spacecraft's) keeps the wider grant: every partition of the run.
+      if (!known) into.spacecraft = r.spacecraft;
+      else if (into.spacecraft != r.spacecraft) into.spacecraft = 0;
+      into.run_wide.insert(r.run_wide.begin(), r.run_wide.end());
       if (into.description.empty() || into.description.find(r.description) == std::string::npos) {
         into.description = into.description.empty() ? r.description : into.description + "; " + r.description;
       }
@@ -173,7 +179,14 @@ class Init {
       for (const auto& t : r.publish) y << t;
       y << YAML::EndSeq << YAML::Key << "subscribe" << YAML::Value << YAML::BeginSeq;
       for (const auto& t : r.subscribe) y << t;
-      y << YAML::EndSeq << YAML::EndMap;
+      y << YAML::EndSeq;
+      if (r.spacecraft != 0) {
+        y << YAML::Key << "spacecraft" << YAML::Value << r.spacecraft;
+        y << YAML::Key << "run_wide" << YAML::Value << YAML::BeginSeq;
+        for (const auto& t : r.run_wide) y << t;
+        y << YAML::EndSeq;
+      }
+      y << YAML::EndMap;
     }
     y << YAML::EndMap << YAML::EndMap;
     Put(dir_ + "/roles.yaml", std::string(y.c_str()) + "\n");
@@ -197,6 +210,8 @@ std::vector<RoleTopics> ReadRoles(const std::string& dir) {
       r.description = kv.second["description"].as<std::string>("");
       for (const auto& t : kv.second["publish"]) r.publish.insert(t.as<std::string>());
       for (const auto& t : kv.second["subscribe"]) r.subscribe.insert(t.as<std::string>());
+      r.spacecraft = kv.second["spacecraft"].as<uint16_t>(0);
+      for (const auto& t : kv.second["run_wide"]) r.run_wide.insert(t.as<std::string>());
       out.push_back(std::move(r));
     }
   } catch (const YAML::Exception& e) {

@@ -162,6 +162,43 @@ TEST(Documents, PermissionsListExactlyTheRolesTopicsAndDenyTheRest) {
   EXPECT_THROW(ReadPermissionsTopics("<dds/>"), SecurityError);
 }
 
+// A fleet spacecraft's process: its topics in its spacecraft's partition, its tap in the run's; each topic in one
+// rule (Fast DDS decides by the first rule listing it).
+TEST(Documents, AFleetSpacecraftsPermissionsAllowItsTopicsInItsPartitionOnly) {
+  RoleTopics r = Role("sat3_fsw", {"satsim/tc/ack", "satsim/record/tap/sat3_fsw"}, {"satsim/tc", "satsim/clock/step_begin"});
+  r.spacecraft = 3;
+  r.run_wide = {"satsim/record/tap/sat3_fsw", "satsim/clock/step_begin"};
+  const std::string xml = PermissionsXml(r, "CN=sat3_fsw,O=satsim", "2026-01-01T00:00:00", "2031-01-01T00:00:00");
+  const size_t own = xml.find("<partition>satsim.run.*/sc3</partition>"), wide = xml.find("<partition>satsim.run.*</partition>");
+  ASSERT_NE(own, std::string::npos) << xml;
+  ASSERT_NE(wide, std::string::npos) << xml;
+  const size_t second_rule = xml.find("<allow_rule>", xml.find("<allow_rule>") + 1);
+  ASSERT_NE(second_rule, std::string::npos);
+  EXPECT_LT(own, second_rule);
+  EXPECT_GT(wide, second_rule);
+  EXPECT_GT(xml.find("<topic>satsim/tc/ack</topic>"), 0u);
+  EXPECT_LT(xml.find("<topic>satsim/tc/ack</topic>"), second_rule);
+  EXPECT_GT(xml.find("<topic>satsim/record/tap/sat3_fsw</topic>"), second_rule);
+  const RoleTopics back = ReadPermissionsTopics(xml);
+  EXPECT_EQ(back.publish, r.publish);
+  EXPECT_EQ(back.subscribe, r.subscribe);
+  EXPECT_EQ(back.spacecraft, 3);
+  EXPECT_EQ(back.run_wide, r.run_wide);
+  EXPECT_EQ(back.PartitionOf("satsim/tc/ack"), "satsim.run.*/sc3");
+  // What covers what: a run-wide grant covers sc3's use, sc3's does not cover sc5's nor a shared process's.
+  RoleTopics sat5 = r, shared = Role("fsw", {"satsim/tc/ack"}, {});
+  sat5.spacecraft = 5;
+  EXPECT_TRUE(shared.Covers(r, "satsim/tc/ack"));
+  EXPECT_TRUE(back.Covers(r, "satsim/tc/ack"));
+  EXPECT_FALSE(back.Covers(sat5, "satsim/tc/ack"));
+  EXPECT_FALSE(back.Covers(shared, "satsim/tc/ack"));
+  EXPECT_TRUE(back.Covers(sat5, "satsim/clock/step_begin"));
+  // A partition satsim never writes is refused on reading.
+  std::string odd = xml;
+  odd.replace(odd.find("satsim.run.*/sc3"), 16, "satsim.run.*/scX");
+  EXPECT_THROW(ReadPermissionsTopics(odd), SecurityError);
+}
+
 TEST(InitDir, MakesSelfContainedIdentitiesWithPrivateKeysAndKeepsThemWhenRunAgain) {
   const std::string d = Dir("init");
   const InitReport first = InitSecurityDir(d, {Role("plant", {"satsim/plant/truth"}, {}), Role("observer", {}, {"satsim/plant/truth"})});

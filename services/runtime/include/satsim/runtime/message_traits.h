@@ -80,7 +80,8 @@ bool FromCdr(const uint8_t* cdr, size_t size, void* sample);
   X(Telecommand) \
   X(TelecommandAck) \
   X(CorrectionPlan) \
-  X(GroundContact)
+  X(GroundContact) \
+  X(UplinkStatus)
 
 SATSIM_ALL_MESSAGE_TYPES(SATSIM_MESSAGE_TRAITS)
 // The recording taps' batches (not a recorded topic: the recorder unpacks them; docs/recording.md).

@@ -31,6 +31,8 @@
   X(kThrusterActuation, "satsim/act/thruster", ThrusterActuation, data, false)               \
   X(kAttitudeCommand, "satsim/act/attitude", AttitudeCommand, data, false)                   \
   X(kGroundUplink, "satsim/ground/uplink", Telecommand, command, false)                      \
+  X(kGroundUplinkImmediate, "satsim/ground/uplink/immediate", Telecommand, command, false)   \
+  X(kGroundUplinkStatus, "satsim/ground/uplink/status", UplinkStatus, command, false)        \
   X(kFswStatus, "satsim/fsw/status", FswStatus, data, false)                                 \
   X(kFswTelemetry, "satsim/fsw/telemetry", FswTelemetry, data, false)                        \
   X(kTelecommand, "satsim/tc", Telecommand, command, false)                                  \

@@ -2,6 +2,7 @@
 // one permissions document per identity. Plain XML text here; pki.h signs them.
 #pragma once
 
+#include <cstdint>
 #include <set>
 #include <string>
 #include <vector>
@@ -15,6 +16,17 @@ struct RoleTopics {
   std::string description;           // for people ("process fsw: nodes fsw")
   std::set<std::string> publish;     // exact topic names
   std::set<std::string> subscribe;
+  // A fleet spacecraft's process (every node of it belongs to spacecraft `spacecraft`, and it is not the clock's):
+  // its topics are allowed only in that spacecraft's partition, "satsim.run.*/sc<id>", except `run_wide` (its
+  // recording tap, the clock's step_begin), which its shared endpoints use in the run's own partition.
+  // 0: every partition of a run.
+  uint16_t spacecraft = 0;
+  std::set<std::string> run_wide;
+
+  // The partition expression under which `topic` is allowed.
+  std::string PartitionOf(const std::string& topic) const;
+  // Whether this grant allows `topic` wherever `needed` needs it (the same partition, or every one of the run).
+  bool Covers(const RoleTopics& needed, const std::string& topic) const;
 };
 
 // The topics whose payload and submessages are encrypted (the rest are signed): telecommands, their
@@ -31,8 +43,8 @@ std::string GovernanceXml();
 std::string PermissionsXml(const RoleTopics& topics, const std::string& subject_name, const std::string& not_before,
                            const std::string& not_after);
 
-// The topics a permissions document allows (its <publish> and <subscribe> lists), read back from the text
-// PermissionsXml writes; throws SecurityError on text it did not write.
+// The topics a permissions document allows (its <publish> and <subscribe> lists, with their partitions), read
+// back from the text PermissionsXml writes; throws SecurityError on text it did not write.
 RoleTopics ReadPermissionsTopics(const std::string& xml);
 
 }  // namespace satsim::security
