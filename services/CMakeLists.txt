@@ -8,6 +8,7 @@ configure_file(${SATSIM_PROFILE_SRC} ${SATSIM_PROFILE_INSTALLED} COPYONLY)
 add_library(satsim_runtime
   runtime/src/log.cc
   runtime/src/files.cc
+  runtime/src/csv_line.cc
   runtime/src/config.cc
   runtime/src/scenario.cc
   runtime/src/pacing.cc
@@ -125,7 +126,7 @@ target_compile_definitions(satsim PRIVATE SATSIM_SOURCE_DIR="${CMAKE_SOURCE_DIR}
 
 if(SATSIM_BUILD_TESTS)
   satsim_add_test(runtime_test
-    SOURCES runtime/test/scenario_test.cc runtime/test/fleet_test.cc runtime/test/host_test.cc runtime/test/topic_table_test.cc runtime/test/raw_sample_test.cc
+    SOURCES runtime/test/scenario_test.cc runtime/test/fleet_test.cc runtime/test/host_test.cc runtime/test/topic_table_test.cc runtime/test/raw_sample_test.cc runtime/test/csv_line_test.cc
     LIBS satsim_nodes)
   satsim_add_test(nodes_test SOURCES nodes/test/plant_node_test.cc nodes/test/device_nodes_test.cc nodes/test/ports_test.cc
     nodes/test/kind_nodes_test.cc nodes/test/security_roles_test.cc

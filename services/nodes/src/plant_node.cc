@@ -7,6 +7,7 @@
 #include <stdexcept>
 
 #include "satsim/nodes/registry.h"
+#include "satsim/runtime/csv_line.h"
 #include "satsim/runtime/files.h"
 #include "satsim/astro/constants.h"
 #include "satsim/astro/ephemeris.h"
@@ -241,10 +242,13 @@ class PlantNode final : public Node {
 
     if (truth_csv_.is_open()) {
       // One row per step (a failed write fails the step, naming the file).
-      truth_csv_.Printf("%llu,%lld,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g\n",
-                        static_cast<unsigned long long>(ctx.step), static_cast<long long>(ctx.t_ns), s.p_NB_N[0],
-                        s.p_NB_N[1], s.p_NB_N[2], s.v_NB_N[0], s.v_NB_N[1], s.v_NB_N[2], s.q_NB.w(), s.q_NB.x(),
-                        s.q_NB.y(), s.q_NB.z(), s.w_NB_B[0], s.w_NB_B[1], s.w_NB_B[2]);
+      // (%.17g: an exact round trip; runtime::CsvLine writes what printf would, faster.)
+      line_.Uint(ctx.step).Int(ctx.t_ns);
+      for (const double v : {s.p_NB_N[0], s.p_NB_N[1], s.p_NB_N[2], s.v_NB_N[0], s.v_NB_N[1], s.v_NB_N[2], s.q_NB.w(),
+                             s.q_NB.x(), s.q_NB.y(), s.q_NB.z(), s.w_NB_B[0], s.w_NB_B[1], s.w_NB_B[2]}) {
+        line_.General(v, 17);
+      }
+      truth_csv_.Write(line_.End());
     }
     return ctx.t_ns + max_step_ns_;
   }
@@ -305,6 +309,7 @@ class PlantNode final : public Node {
   Vec3 h0_;
   double e0_ = 0;
   runtime::OutputFile truth_csv_;
+  runtime::CsvLine line_;   // (its buffer, kept from row to row)
   template <class M>
   static Vec3 Finite(const Vec3& v, const char* what, const M& sample) {
     if (!v.allFinite()) {

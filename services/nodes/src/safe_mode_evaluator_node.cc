@@ -11,6 +11,7 @@
 
 #include "safe_mode_nodes.h"
 #include "satsim/nodes/registry.h"
+#include "satsim/runtime/csv_line.h"
 #include "satsim/runtime/files.h"
 #include "satsim/astro/constants.h"
 #include "satsim/runtime/topics.h"
@@ -73,9 +74,13 @@ class SafeModeEvaluatorNode final : public Node {
     gamma_deg_ = g / kDeg;
     const Vector3d w(t->w_NB_B().data());
     if (csv_.is_open()) {
-      csv_.Printf("%.3f,%d,%d,%.6f,%.6f,%.6f,%.6f,%.6e,%.6e,%.6e,%.6e,%.6e,%.6e,%.5f,%.5f,%.5f,%.4f,%.6f,%.6e\n",
-                   ctx.t(), orbit_, stage_, phi, alpha1, alpha2, gamma_deg_, Mm.x(), Mm.y(), Mm.z(), Mg.x(), Mg.y(),
-                   Mg.z(), L.x(), L.y(), L.z(), env->sunlit_fraction(), e0_, w.norm() / kDeg);
+      // %.3f,%d,%d,%.6f x4,%.6e x6,%.5f x3,%.4f,%.6f,%.6e (runtime::CsvLine: what printf would write, faster)
+      line_.Fixed(ctx.t(), 3).Int(orbit_).Int(stage_);
+      for (const double v : {phi, alpha1, alpha2, gamma_deg_}) line_.Fixed(v, 6);
+      for (const double v : {Mm.x(), Mm.y(), Mm.z(), Mg.x(), Mg.y(), Mg.z()}) line_.Scientific(v, 6);
+      for (const double v : {L.x(), L.y(), L.z()}) line_.Fixed(v, 5);
+      line_.Fixed(env->sunlit_fraction(), 4).Fixed(e0_, 6).Scientific(w.norm() / kDeg, 6);
+      csv_.Write(line_.End());
     }
     return ctx.t_ns + period_ns_;
   }
@@ -117,6 +122,7 @@ class SafeModeEvaluatorNode final : public Node {
   Vector3d L_ = Vector3d::Zero();
   std::vector<double> means_, maxes_;
   runtime::OutputFile csv_;
+  runtime::CsvLine line_;
   Input<msg::PlantTruth>* truth_;
   Input<msg::Environment>* env_;
   Input<msg::OrbitEvent>* events_;

@@ -134,10 +134,15 @@ bool Host::InputsComplete(const Entry& e, uint64_t k, std::string* missing) cons
 
 bool Host::RunNode(Entry& e, uint64_t k, int64_t t_ns, int64_t prev_t_ns, bool publish_done, int64_t* next_out) {
   if (!paced_) {
-    const auto deadline = Clock::now() + std::chrono::duration<double>(scenario_.node_timeout_s * 2);
     std::unique_lock<std::mutex> lock(bus_.mutex());
     std::string missing;
+    // (The deadline only when the inputs are not all there at once: in one process they always are.)
+    Clock::time_point deadline{};
     while (!InputsComplete(e, k, nullptr)) {
+      if (deadline == Clock::time_point{}) {
+        deadline = Clock::now() + std::chrono::duration_cast<Clock::duration>(
+                                      std::chrono::duration<double>(scenario_.node_timeout_s * 2));
+      }
       if (Clock::now() > deadline) {
         InputsComplete(e, k, &missing);
         abort_reason_ = BlameLocked("node '" + e.name + "' waited " + std::to_string(scenario_.node_timeout_s * 2) +

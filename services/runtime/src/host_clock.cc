@@ -18,6 +18,7 @@ bool Host::ClockBeginStep(uint64_t k, int64_t t_ns, int64_t prev_t_ns, const std
 // The cumulative per-topic counts of a node's outputs, as StepDone carries them.
 static std::vector<msg::TopicCount> OutputCounts(const Node& node) {
   std::vector<msg::TopicCount> counts;
+  counts.reserve(node.outputs().size());
   for (const auto& out : node.outputs()) {
     msg::TopicCount c;
     c.topic(out->topic());
@@ -55,6 +56,10 @@ void Host::PublishDone(const std::string& node, uint64_t k, int64_t t_ns, int64_
   d.state(static_cast<msg::NodeState>(state));
   d.detail(detail.substr(0, 255));
   if (e) d.written(OutputCounts(*e->node));
+  if (e && e->done_writer) {
+    e->done_writer->Write(&d);
+    return;
+  }
   const Entry* owner = e ? e : &entries_[IndexOf(node)];
   done_writers_.at({e ? owner->process : clock_process_, owner->spacecraft})->Write(&d);
 }

@@ -41,7 +41,7 @@ void Host::BeginSink::OnSampleFrom(const void* s, const WriterId& writer) {
   st.last_heard = Clock::now();
   st.last_step = static_cast<int64_t>(sb.header().step());
   st.next_time_ns = sb.clock_next_time_ns();
-  for (const auto& c : sb.clock_written()) st.counts[c.topic().to_string()] = c.count();
+  UpdateCounts(st.counts, sb.clock_written());
 }
 
 

@@ -31,6 +31,18 @@ void WaitSlice(std::condition_variable& cv, Lock& lock, TimePoint deadline) {
   else cv.wait_until(lock, slice_end);
 }
 
+// Sets a node's cumulative per-topic counts from a StepDone's (or StepBegin's) list, without a string made per
+// topic and step (the names are known after the first).
+template <class Counts, class List>
+void UpdateCounts(Counts& counts, const List& written) {
+  for (const auto& c : written) {
+    const std::string_view topic(c.topic().c_str(), c.topic().size());
+    auto it = counts.find(topic);
+    if (it == counts.end()) counts.emplace(std::string(topic), c.count());
+    else it->second = c.count();
+  }
+}
+
 // Logs a message from a node that the scenario does not know, once per name and place.
 void ReportUnknownSource(const std::string& source, const std::string& where, const std::string& file);
 
@@ -50,11 +62,12 @@ struct Host::Entry {
   Node* node = nullptr;          // (local nodes only)
   NodeDeclaration declaration;   // its ports as wired, every_step: known for every node
   std::vector<std::string> input_topics;
+  BusWriter* done_writer = nullptr;   // (local nodes) its process's StepDone writer for its spacecraft
 };
 
 struct Host::DoneState {
   int64_t last_step = -1;                 // latest StepDone received (steps arrive in order)
-  std::map<std::string, uint64_t> counts; // its cumulative per-topic counts
+  std::map<std::string, uint64_t, std::less<>> counts; // its cumulative per-topic counts
   int64_t next_time_ns = 0;
   bool ready = false;
   bool failed = false;
@@ -127,7 +140,7 @@ class Host::DoneSink final : public SampleSink {
     }
     st.last_step = static_cast<int64_t>(d.header().step());
     st.next_time_ns = d.next_time_ns();
-    for (const auto& c : d.written()) st.counts[c.topic().to_string()] = c.count();
+    host_detail::UpdateCounts(st.counts, d.written());
   }
   std::map<std::string, DoneState> states;
 

@@ -152,6 +152,9 @@ void Host::CreateEndpoints() {
                           writers, DoneTopic(other)});
     }
   }
+  for (auto& e : entries_) {
+    if (e.local) e.done_writer = done_writers_.at({e.process, e.spacecraft});
+  }
   // Data topics: one writer per node output; one reader per (topic, spacecraft) in a process (a fleet's
   // spacecraft reader meets only its spacecraft's writers and the shared ones; a shared reader, 0, meets all).
   std::map<std::pair<std::string, uint16_t>, FanOut*> fan_by_topic;
