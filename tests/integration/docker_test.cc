@@ -1,5 +1,5 @@
 // Runs in containers (satsim run --docker, docs/docker.md): the same truth as the native run, bit for
-// bit; a stopped FSW container is named, the run ends, and no container or network is left, even when
+// bit (a fleet's too, each spacecraft's); a stopped FSW container is named, the run ends, and no container or network is left, even when
 // the launcher itself is killed. The README's plain docker-compose command ends with the run's verdict.
 // The images are built once by the CTest fixture `docker_images` (docker/build-images.sh).
 #include <gtest/gtest.h>
@@ -215,4 +215,34 @@ TEST(Docker, StoppedFswContainerIsNamedAndNothingIsLeft) {
   const std::string error = s["error"];
   EXPECT_NE(error.find("'fsw'"), std::string::npos) << error;
   ExpectNoContainerLeft(run_id);
+}
+
+// A fleet in containers (issue 21: "the docker mode handles several spacecraft"): safe_mode_fleet's 12
+// processes, a container each, for two minutes: every spacecraft's truth equals the native run's, byte for
+// byte, and so do the fleet's and each spacecraft's metrics; nothing is left behind.
+TEST(Docker, AFleetInContainersGivesEverySpacecraftsNativeTruth) {
+  const std::string dir = TestDir("docker_fleet");
+  const std::string scenario = ScenarioVariant("scenarios/safe_mode_fleet.yaml", dir + "/fleet_cut.yaml", [](YAML::Node& r) {
+    r["scenario"]["duration_s"] = 120;
+    r["scenario"].remove("plots");
+    r["scenario"].remove("fleet_plots");
+  });
+  const Result native = RunSatsim({"run", scenario, "--out", dir + "/native", "--no-plots"}, 86, dir + "/native.txt");
+  ASSERT_EQ(native.exit_code, 0) << native.output;
+  Launcher l({"run", scenario, "--docker", "--out", dir + "/docker", "--no-plots"}, 86, dir + "/docker.txt");
+  const Result docker = l.Wait(900);
+  ASSERT_EQ(docker.exit_code, 0) << docker.output;
+  const auto s = ReadJson(dir + "/docker/summary.json"), n = ReadJson(dir + "/native/summary.json");
+  EXPECT_EQ(s["mode"], "docker");
+  EXPECT_EQ(s["recording"]["complete"], true);
+  EXPECT_EQ(s["recording"]["lost_samples"], 0);
+  for (int k = 1; k <= 8; ++k) {
+    const std::string sat = "sat" + std::to_string(k);
+    const std::string a = ReadFile(dir + "/native/" + sat + "/truth.csv");
+    EXPECT_GT(a.size(), 100u * 100u) << sat;
+    EXPECT_TRUE(a == ReadFile(dir + "/docker/" + sat + "/truth.csv")) << sat << "'s truth differs in containers";
+    EXPECT_EQ(n["metrics_by_spacecraft"][sat], s["metrics_by_spacecraft"][sat]) << sat;
+  }
+  EXPECT_EQ(n["metrics"], s["metrics"]);
+  ExpectNoContainerLeft(s["run_id"].get<std::string>());
 }
