@@ -184,7 +184,7 @@ int RunDistributed(const runtime::Scenario& sc, const std::string& dir_arg, cons
   const std::string secdir = sc.dds.security_dir;
   std::map<std::string, std::string> identities;
   if (!secdir.empty()) {
-    identities = CheckSecurityDir(sc, secdir, record, docker_mode || sc.dds.discovery == "server", console_port >= 0);
+    identities = CheckSecurityDir(sc, secdir, record, sc.dds.discovery == "server", console_port >= 0);
     std::printf("[satsim] secured run: %zu identities from %s\n", identities.size(), secdir.c_str());
     std::fflush(stdout);
     spdlog::info("secured run: identities of {} from {}", fmt::join(sc.Processes(), ", "), secdir);
@@ -225,7 +225,12 @@ int RunDistributed(const runtime::Scenario& sc, const std::string& dir_arg, cons
                  dir + "/logs/docker-network.log") != 0) {
       throw std::runtime_error("cannot create the docker network " + docker.network + " (see logs/docker-network.log)");
     }
-    spdlog::info("docker: network {} (internal), containers {}-*", docker.network, docker.run_id);
+    if (RunToEnd("/usr/bin/docker", docker.HolderArgs(), dir + "/logs/docker-holder.log") != 0) {
+      throw std::runtime_error("cannot start the container " + docker.Container("net") +
+                               " that holds the run's network and IPC namespace (see logs/docker-holder.log)");
+    }
+    spdlog::info("docker: network {} (internal), containers {}-* in the namespaces of {}", docker.network,
+                 docker.run_id, docker.Container("net"));
   }
   // Whatever happens to this launcher (SIGKILL too), the reaper removes the run's containers, network and
   // shared-memory segments after it (docs/reliability.md).
@@ -243,23 +248,21 @@ int RunDistributed(const runtime::Scenario& sc, const std::string& dir_arg, cons
   auto start = [&](const std::string& process, const std::string& exe, const std::vector<std::string>& args,
                    const std::string& log) {
     if (!docker.on) return Spawn(exe.front() == '/' ? exe : BinDir() + "/" + exe, args, log);
+    if (const char* id = std::getenv("SATSIM_IDENTITY"); id && *id) {
+      spdlog::info("container {}: identity {} mounted read-only", docker.Container(process), id);
+    }
     return Spawn("/usr/bin/docker", docker.RunArgs(process, fs::path(exe).filename().string(), args), log);
   };
   // Discovery through a Fast DDS discovery server: the launcher runs it for the run, unless
   // SATSIM_EXTERNAL_DISCOVERY_SERVER=1 says one is already there (docker compose runs its own).
   Child server;
   const char* external = std::getenv("SATSIM_EXTERNAL_DISCOVERY_SERVER");
-  if (docker.on) {   // containers always discover through a server: no multicast, no fixed addresses
-    server.process = "discovery-server";
-    server.executable = "fast-discovery-server";
-    server.pid = start("discovery", "/usr/bin/fast-discovery-server", {"-i", "0", "-p", "11811"},
-                       dir + "/logs/discovery-server.log");
-    spdlog::info("started the discovery server container {}", docker.Container("discovery"));
-  } else if (sc.dds.discovery == "server" && !(external && std::string(external) == "1")) {
+  // (In docker mode too: the server's container is in the run's network namespace, on its 127.0.0.1.)
+  if (sc.dds.discovery == "server" && !(external && std::string(external) == "1")) {
     server.process = "discovery-server";
     server.executable = "fast-discovery-server";
     const std::string xml = WriteDiscoveryServerProfile(sc, dir);
-    server.pid = Spawn("/usr/bin/fast-discovery-server", {"-x", xml}, dir + "/logs/discovery-server.log");
+    server.pid = start("discovery", "/usr/bin/fast-discovery-server", {"-x", xml}, dir + "/logs/discovery-server.log");
     spdlog::info("started the discovery server on {}:{} (pid {})", sc.dds.server_host, sc.dds.server_port, server.pid);
   }
   Child console;

@@ -246,3 +246,34 @@ TEST(Docker, AFleetInContainersGivesEverySpacecraftsNativeTruth) {
   EXPECT_EQ(n["metrics"], s["metrics"]);
   ExpectNoContainerLeft(s["run_id"].get<std::string>());
 }
+
+// A secured run in containers (docs/security.md "Docker mode"): the containers share one network and IPC
+// namespace and discover peer to peer, each with its own identity folder only, read-only; tumble gives the
+// native unsecured truth byte for byte, and the summary names who took part.
+TEST(Docker, ASecuredRunInContainersGivesTheNativeTruth) {
+  const std::string dir = TestDir("docker_secured");
+  const std::string tumble = SourceDir() + "/scenarios/tumble.yaml";
+  const Result init = RunSatsim({"security", "init", dir + "/sec", "--scenario", tumble}, 87, dir + "/init.txt");
+  ASSERT_EQ(init.exit_code, 0) << init.output;
+  const Result native = RunSatsim({"run", tumble, "--out", dir + "/native", "--no-plots"}, 87, dir + "/native.txt");
+  ASSERT_EQ(native.exit_code, 0) << native.output;
+  Launcher l({"run", tumble, "--docker", "--security", dir + "/sec", "--out", dir + "/docker", "--no-plots"}, 87,
+             dir + "/docker.txt");
+  const Result docker = l.Wait(900);
+  ASSERT_EQ(docker.exit_code, 0) << docker.output;
+  const auto s = ReadJson(dir + "/docker/summary.json");
+  EXPECT_EQ(s["mode"], "docker");
+  EXPECT_EQ(s["security"]["secured"], true);
+  EXPECT_EQ(s["security"]["identities"]["fsw"], "CN=fsw,O=satsim");
+  EXPECT_EQ(s["recording"]["complete"], true);
+  EXPECT_TRUE(ReadFile(dir + "/native/truth.csv") == ReadFile(dir + "/docker/truth.csv")) << "truth differs";
+  // Each container was given its own identity only (the launcher's log says what it mounted).
+  const std::string log = ReadFile(dir + "/docker/logs/launcher.log");
+  const std::string run = "satsim-" + s["run_id"].get<std::string>();
+  for (const std::string p : {"plant", "devices", "fsw", "recorder"}) {
+    EXPECT_NE(log.find("container " + run + "-" + p + ": identity " + dir + "/sec/" + p + " mounted read-only"),
+              std::string::npos) << p << "\n" << log;
+  }
+  EXPECT_EQ(log.find("/sec/ca"), std::string::npos) << log;
+  ExpectNoContainerLeft(s["run_id"].get<std::string>());
+}

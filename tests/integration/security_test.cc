@@ -199,23 +199,18 @@ TEST(Security, ATamperedPermissionsFileStopsThatProcessAtStartUpNamingIt) {
   EXPECT_NE(fsw.output.find(file), std::string::npos) << fsw.output;
 }
 
-// Server discovery (and so --docker) cannot be secured with Fast DDS 2.9 (docs/security.md): refused
-// before anything starts, saying why, instead of a run that times out in discovery.
+// Server discovery cannot be secured with Fast DDS 2.9 (docs/security.md): refused before anything starts,
+// saying why, instead of a run that times out in discovery. (--docker can: Docker.ASecuredRunInContainers….)
 TEST(Security, AServerDiscoveredRunIsRefusedSayingWhy) {
   const std::string dir = TestDir("security_server");
   const std::string cut = ScenarioVariant("scenarios/tumble.yaml", dir + "/tumble_server.yaml", [](YAML::Node& r) {
     r["dds"]["discovery"] = "server";
   });
   SecurityInit(dir + "/sec", {cut}, 63, dir + "/init.txt");
-  for (const auto& extra : {std::vector<std::string>{}, std::vector<std::string>{"--docker"}}) {
-    std::vector<std::string> args = {"run", extra.empty() ? cut : SourceDir() + "/scenarios/tumble.yaml", "--out",
-                                     dir + "/run", "--no-plots", "--security", dir + "/sec"};
-    args.insert(args.end(), extra.begin(), extra.end());
-    const Result r = RunSatsim(args, 63, dir + "/run.txt");
-    EXPECT_EQ(r.exit_code, 1) << r.output;
-    EXPECT_NE(r.output.find("a secured run discovers peer to peer only"), std::string::npos) << r.output;
-    EXPECT_FALSE(fs::exists(dir + "/run/summary.json"));
-  }
+  const Result r = RunSatsim({"run", cut, "--out", dir + "/run", "--no-plots", "--security", dir + "/sec"}, 63, dir + "/run.txt");
+  EXPECT_EQ(r.exit_code, 1) << r.output;
+  EXPECT_NE(r.output.find("a secured run discovers peer to peer only"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(dir + "/run/summary.json"));
 }
 
 // A fleet secured by role and spacecraft (docs/security.md "Fleets"): each spacecraft's FSW process has a

@@ -8,24 +8,46 @@ extern char** environ;
 
 namespace satsim::launcher {
 
+std::vector<std::string> Docker::HolderArgs() const {
+  // The run's network and IPC namespace: on the run's internal network (no route off the host), /dev/shm for
+  // Fast DDS's shared-memory transport and data sharing. It only sleeps; every process joins it.
+  return {"run", "-d", "--rm", "--init", "--name", Container("net"), "--hostname", "satsim", "--network", network,
+          "--ipc", "shareable", "--shm-size", "1g", "--label", "satsim.run=" + run_id, "satsim:latest",
+          "sleep", "infinity"};
+}
+
 std::vector<std::string> Docker::RunArgs(const std::string& process, const std::string& exe,
                                          const std::vector<std::string>& args) const {
-  std::vector<std::string> a = {"run", "--rm", "--init", "--name", Container(process), "--hostname", process,
-                                "--network", network, "--label", "satsim.run=" + run_id};
+  // Each process in its own container (file system, processes), all in the holder's network and IPC namespace,
+  // like the containers of one pod: 127.0.0.1 and shared memory are the run's, as natively (docs/docker.md).
+  const std::string holder = "container:" + Container("net");
+  std::vector<std::string> a = {"run", "--rm", "--init", "--name", Container(process), "--network", holder, "--ipc",
+                                holder, "--label", "satsim.run=" + run_id};
   for (const auto& m : mounts) {
     a.push_back("-v");
     a.push_back(m + ":" + m);
   }
-  // The run's SATSIM_* settings (domain, recorders, log level) go in; the image sets its own profile.
+  // The run's SATSIM_* settings (domain, recorders, log level, its identity) go in; the DDS profile is the
+  // native one (loopback and shared memory), installed in the image.
+  std::string identity;
   for (char** e = environ; *e; ++e) {
     const std::string kv = *e;
     if (kv.rfind("SATSIM_", 0) == 0 && kv.rfind("SATSIM_DDS_", 0) != 0 && kv.rfind("SATSIM_DISCOVERY_SERVER", 0) != 0) {
       a.push_back("-e");
       a.push_back(kv);
+      if (kv.rfind("SATSIM_IDENTITY=", 0) == 0) identity = kv.substr(std::string("SATSIM_IDENTITY=").size());
     }
   }
+  // A secured run: the container gets its own identity folder only (its key, certificate, permissions and the
+  // two CA certificates), read-only (docs/security.md).
+  if (!identity.empty()) {
+    a.push_back("-v");
+    a.push_back(identity + ":" + identity + ":ro");
+  }
   a.push_back("-e");
-  a.push_back("SATSIM_DISCOVERY_SERVER=" + Container("discovery") + ":11811");
+  a.push_back("SATSIM_DDS_PROFILE=/opt/satsim/share/satsim/satsim_profiles.xml");
+  a.push_back("-e");
+  a.push_back("SATSIM_DDS_DATA_SHARING=auto");
   a.push_back("satsim:latest");
   a.push_back(exe);
   a.insert(a.end(), args.begin(), args.end());

@@ -1,5 +1,6 @@
-// `satsim run --docker`: every process in its own container of satsim:latest on an internal bridge
-// network of this run (no route off the host), discovery through a Fast DDS discovery server container.
+// `satsim run --docker`: every process in its own container of satsim:latest, all of them in the network and
+// IPC namespace of one holder container on an internal bridge network of this run (no route off the host):
+// 127.0.0.1 and shared memory are the run's own, and discovery is the scenario's, as natively.
 // Each container is started attached by `docker run` as a child of the launcher, so the native
 // supervision (exit codes, status files, the clock's verdict) is the same; paths are mounted at the same
 // absolute paths, so the scenario, its files and DIR read the same inside. docs/docker.md.
@@ -20,6 +21,9 @@ struct Docker {
   ~Docker() { CleanUp(); }
 
   std::string Container(const std::string& process) const { return run_id + "-" + process; }
+
+  // The `docker run -d` arguments of the holder of the run's network and IPC namespace (Container("net")).
+  std::vector<std::string> HolderArgs() const;
 
   // The `docker run` argument list for one process (exe: the executable's name inside the image).
   std::vector<std::string> RunArgs(const std::string& process, const std::string& exe,

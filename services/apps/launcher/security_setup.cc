@@ -61,7 +61,7 @@ std::map<std::string, std::string> CheckSecurityDir(const runtime::Scenario& sc,
   if (discovery_server) {
     // Fast DDS 2.9 gives an authenticated participant a GUID prefix derived from its certificate, so a
     // secured discovery server is not at the well-known prefix its clients are given, and they never find it.
-    throw std::runtime_error("security: a secured run discovers peer to peer only (dds.discovery: peers, not --docker): "
+    throw std::runtime_error("security: a secured run discovers peer to peer only (dds.discovery: peers, not server): "
                              "Fast DDS 2.9 moves an authenticated discovery server's GUID prefix away from the one its "
                              "clients are configured with (docs/security.md)");
   }
