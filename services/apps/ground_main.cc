@@ -272,7 +272,6 @@ struct Overrides {
   }
 };
 
-// The acknowledgements of a running simulation's FSW (satsim/tc/ack), as they come.
 // What answers an uplink, in arrival order: the FSW's ACKs (satsim/tc/ack) and the ground station's decisions
 // (satsim/ground/uplink/status).
 struct Answer {

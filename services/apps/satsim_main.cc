@@ -181,7 +181,10 @@ int RunDistributed(const runtime::Scenario& sc, const std::string& dir_arg, cons
   const std::string dir = docker_mode ? fs::absolute(dir_arg).lexically_normal().string() : dir_arg;
   runtime::InitLogging("satsim", dir + "/logs/launcher.log", spdlog::level::info);
   // DDS Security: every identity the run needs checked before anything starts (docs/security.md).
-  const std::string secdir = sc.dds.security_dir;
+  // (Absolute in docker mode: the containers see the host's paths, not the launcher's working directory.)
+  const std::string secdir = docker_mode && !sc.dds.security_dir.empty()
+                                 ? fs::absolute(sc.dds.security_dir).lexically_normal().string()
+                                 : sc.dds.security_dir;
   std::map<std::string, std::string> identities;
   if (!secdir.empty()) {
     identities = CheckSecurityDir(sc, secdir, record, sc.dds.discovery == "server", console_port >= 0);
@@ -206,6 +209,7 @@ int RunDistributed(const runtime::Scenario& sc, const std::string& dir_arg, cons
     docker.network = docker.run_id;
     docker.dir = dir;
     docker.mounts = {fs::path(scenario_path).parent_path().string(), dir};
+    docker.security_dir = secdir;
     for (const auto& n : sc.nodes) {   // files a node names (a replay's recording) outside those folders
       if (n.config["file"]) {
         const fs::path f = fs::absolute(fs::path(scenario_path).parent_path() / n.config["file"].as<std::string>());
@@ -248,9 +252,6 @@ int RunDistributed(const runtime::Scenario& sc, const std::string& dir_arg, cons
   auto start = [&](const std::string& process, const std::string& exe, const std::vector<std::string>& args,
                    const std::string& log) {
     if (!docker.on) return Spawn(exe.front() == '/' ? exe : BinDir() + "/" + exe, args, log);
-    if (const char* id = std::getenv("SATSIM_IDENTITY"); id && *id) {
-      spdlog::info("container {}: identity {} mounted read-only", docker.Container(process), id);
-    }
     return Spawn("/usr/bin/docker", docker.RunArgs(process, fs::path(exe).filename().string(), args), log);
   };
   // Discovery through a Fast DDS discovery server: the launcher runs it for the run, unless

@@ -232,33 +232,46 @@ TEST(Docker, AFleetInContainersGivesEverySpacecraftsNativeTruth) {
   Launcher l({"run", scenario, "--docker", "--out", dir + "/docker", "--no-plots"}, 86, dir + "/docker.txt");
   const Result docker = l.Wait(900);
   ASSERT_EQ(docker.exit_code, 0) << docker.output;
-  const auto s = ReadJson(dir + "/docker/summary.json"), n = ReadJson(dir + "/native/summary.json");
+  const auto s = ReadJson(dir + "/docker/summary.json");
   EXPECT_EQ(s["mode"], "docker");
   EXPECT_EQ(s["recording"]["complete"], true);
   EXPECT_EQ(s["recording"]["lost_samples"], 0);
-  for (int k = 1; k <= 8; ++k) {
-    const std::string sat = "sat" + std::to_string(k);
-    const std::string a = ReadFile(dir + "/native/" + sat + "/truth.csv");
-    EXPECT_GT(a.size(), 100u * 100u) << sat;
-    EXPECT_TRUE(a == ReadFile(dir + "/docker/" + sat + "/truth.csv")) << sat << "'s truth differs in containers";
-    EXPECT_EQ(n["metrics_by_spacecraft"][sat], s["metrics_by_spacecraft"][sat]) << sat;
-  }
-  EXPECT_EQ(n["metrics"], s["metrics"]);
+  ExpectSameFleet(dir + "/native", dir + "/docker", {"sat1", "sat2", "sat3", "sat4", "sat5", "sat6", "sat7", "sat8"},
+                  "in containers");
   ExpectNoContainerLeft(s["run_id"].get<std::string>());
 }
 
 // A secured run in containers (docs/security.md "Docker mode"): the containers share one network and IPC
-// namespace and discover peer to peer, each with its own identity folder only, read-only; tumble gives the
-// native unsecured truth byte for byte, and the summary names who took part.
-TEST(Docker, ASecuredRunInContainersGivesTheNativeTruth) {
+// namespace and discover peer to peer, each with its own identity only. The security folder lies in the
+// scenario's folder (mounted into every container): looked at from inside the running FSW container, it holds
+// the FSW's identity and nothing else (no CA, no other key), read-only. Tumble (9 h of it, to be looked at while
+// it runs) gives the native unsecured truth byte for byte, and the summary names who took part.
+TEST(Docker, ASecuredRunInContainersGivesTheNativeTruthAndEachContainerOnlyItsIdentity) {
   const std::string dir = TestDir("docker_secured");
-  const std::string tumble = SourceDir() + "/scenarios/tumble.yaml";
-  const Result init = RunSatsim({"security", "init", dir + "/sec", "--scenario", tumble}, 87, dir + "/init.txt");
+  const std::string tumble = ScenarioVariant("scenarios/tumble.yaml", dir + "/tumble_long.yaml", [](YAML::Node& r) {
+    r["scenario"]["duration_s"] = 32400;
+  });
+  const std::string sec = dir + "/sec";
+  const Result init = RunSatsim({"security", "init", sec, "--scenario", tumble}, 87, dir + "/init.txt");
   ASSERT_EQ(init.exit_code, 0) << init.output;
   const Result native = RunSatsim({"run", tumble, "--out", dir + "/native", "--no-plots"}, 87, dir + "/native.txt");
   ASSERT_EQ(native.exit_code, 0) << native.output;
-  Launcher l({"run", tumble, "--docker", "--security", dir + "/sec", "--out", dir + "/docker", "--no-plots"}, 87,
+  Launcher l({"run", tumble, "--docker", "--security", sec, "--out", dir + "/docker", "--no-plots"}, 87,
              dir + "/docker.txt");
+  std::string fsw;
+  for (int i = 0; i < 600 && fsw.empty(); ++i) {
+    fsw = Shell("docker ps --filter volume=" + sec + "/fsw --format '{{.Names}}' | head -1");   // (this run's only)
+    if (!fsw.empty()) fsw.pop_back();   // (the newline)
+    else std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  }
+  ASSERT_FALSE(fsw.empty()) << "no fsw container seen";
+  const std::string inside = Shell("docker exec " + fsw + " sh -c 'ls " + sec + "; echo --; ls " + sec +
+                                   "/fsw; echo --; test -r " + sec + "/plant/key.pem && echo plant-key-readable; touch " +
+                                   sec + "/fsw/x 2>&1 || echo read-only'");
+  EXPECT_EQ(inside.substr(0, inside.find("--")), "fsw\n") << inside;
+  EXPECT_NE(inside.find("key.pem"), std::string::npos) << inside;
+  EXPECT_EQ(inside.find("plant-key-readable"), std::string::npos) << inside;
+  EXPECT_NE(inside.find("read-only"), std::string::npos) << inside;
   const Result docker = l.Wait(900);
   ASSERT_EQ(docker.exit_code, 0) << docker.output;
   const auto s = ReadJson(dir + "/docker/summary.json");
@@ -267,13 +280,5 @@ TEST(Docker, ASecuredRunInContainersGivesTheNativeTruth) {
   EXPECT_EQ(s["security"]["identities"]["fsw"], "CN=fsw,O=satsim");
   EXPECT_EQ(s["recording"]["complete"], true);
   EXPECT_TRUE(ReadFile(dir + "/native/truth.csv") == ReadFile(dir + "/docker/truth.csv")) << "truth differs";
-  // Each container was given its own identity only (the launcher's log says what it mounted).
-  const std::string log = ReadFile(dir + "/docker/logs/launcher.log");
-  const std::string run = "satsim-" + s["run_id"].get<std::string>();
-  for (const std::string p : {"plant", "devices", "fsw", "recorder"}) {
-    EXPECT_NE(log.find("container " + run + "-" + p + ": identity " + dir + "/sec/" + p + " mounted read-only"),
-              std::string::npos) << p << "\n" << log;
-  }
-  EXPECT_EQ(log.find("/sec/ca"), std::string::npos) << log;
   ExpectNoContainerLeft(s["run_id"].get<std::string>());
 }

@@ -212,4 +212,16 @@ int Background::Wait(double timeout_s) {
   return -1;
 }
 
+void ExpectSameFleet(const std::string& dir_a, const std::string& dir_b, const std::vector<std::string>& spacecraft,
+                     const std::string& what) {
+  const auto a = ReadJson(dir_a + "/summary.json"), b = ReadJson(dir_b + "/summary.json");
+  for (const auto& sat : spacecraft) {
+    const std::string truth = ReadFile(dir_a + "/" + sat + "/truth.csv");
+    EXPECT_GT(truth.size(), 100u * 100u) << sat;
+    EXPECT_TRUE(ReadFile(dir_b + "/" + sat + "/truth.csv") == truth) << sat << "'s truth differs " << what;
+    EXPECT_EQ(a["metrics_by_spacecraft"][sat], b["metrics_by_spacecraft"][sat]) << sat << " " << what;
+  }
+  EXPECT_EQ(a["metrics"], b["metrics"]) << what;
+}
+
 }  // namespace satsim::test

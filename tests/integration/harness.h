@@ -60,6 +60,12 @@ class Background {
 // The run in `dir` completed: exit 0, summary.json says so, every node completed (gtest assertions).
 void ExpectCompleted(const Result& r, const std::string& dir);
 
+// Two runs of a fleet give every spacecraft of `spacecraft` the same truth.csv (non-trivial, byte for byte) and
+// the same metrics under metrics_by_spacecraft, and the same fleet-wide metrics (gtest assertions; `what`
+// names the second run in the messages).
+void ExpectSameFleet(const std::string& dir_a, const std::string& dir_b, const std::vector<std::string>& spacecraft,
+                     const std::string& what);
+
 // A closed-loop cut for transport comparisons: scenarios/safe_mode_sso.yaml's first `duration_s` (the FSW's
 // magnetorquer commands act on the plant, so a lost, duplicated or foreign sample changes the truth, as it
 // cannot in the open-loop tumble), without plots; `modify` may change it further (another attitude, seed).

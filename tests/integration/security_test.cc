@@ -232,11 +232,6 @@ TEST(Security, AFleetSecuredBySpacecraftGivesTheUnsecuredTruth) {
   ExpectCompleted(RunSatsim({"run", cut, "--out", secured, "--no-plots", "--no-record", "--security", dir + "/sec"}, 84,
                             secured + ".txt"),
                   secured);
-  for (int n = 1; n <= 8; ++n) {
-    const std::string sat = "sat" + std::to_string(n);
-    const std::string truth = ReadFile(plain + "/" + sat + "/truth.csv");
-    EXPECT_GT(truth.size(), 100u * 100u) << sat;
-    EXPECT_TRUE(ReadFile(secured + "/" + sat + "/truth.csv") == truth) << sat << "'s secured truth differs";
-  }
+  ExpectSameFleet(plain, secured, {"sat1", "sat2", "sat3", "sat4", "sat5", "sat6", "sat7", "sat8"}, "secured");
   EXPECT_EQ(ReadJson(secured + "/summary.json")["security"]["identities"]["sat3_fsw"], "CN=sat3_fsw,O=satsim");
 }

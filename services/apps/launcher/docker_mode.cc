@@ -39,7 +39,13 @@ std::vector<std::string> Docker::RunArgs(const std::string& process, const std::
     }
   }
   // A secured run: the container gets its own identity folder only (its key, certificate, permissions and the
-  // two CA certificates), read-only (docs/security.md).
+  // two CA certificates), read-only (docs/security.md). The security folder itself is covered by an empty tmpfs:
+  // it may lie inside a mounted folder (the scenario's: `dds.security_dir: sec`), whose other identities and
+  // CA keys the container must not see.
+  if (!security_dir.empty()) {
+    a.push_back("--mount");
+    a.push_back("type=tmpfs,destination=" + security_dir);
+  }
   if (!identity.empty()) {
     a.push_back("-v");
     a.push_back(identity + ":" + identity + ":ro");
@@ -47,7 +53,7 @@ std::vector<std::string> Docker::RunArgs(const std::string& process, const std::
   a.push_back("-e");
   a.push_back("SATSIM_DDS_PROFILE=/opt/satsim/share/satsim/satsim_profiles.xml");
   a.push_back("-e");
-  a.push_back("SATSIM_DDS_DATA_SHARING=auto");
+  a.push_back("SATSIM_DDS_DATA_SHARING=auto");   // (the image's default, off, is for the compose path's UDP)
   a.push_back("satsim:latest");
   a.push_back(exe);
   a.insert(a.end(), args.begin(), args.end());

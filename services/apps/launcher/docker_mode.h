@@ -17,6 +17,7 @@ struct Docker {
   std::string network;
   std::vector<std::string> mounts;   // absolute host folders mounted at the same path
   std::string dir;                   // the run's folder (logs)
+  std::string security_dir;          // a secured run's identities folder (absolute), hidden but for each one's own
   bool cleaned = false;
   ~Docker() { CleanUp(); }
 

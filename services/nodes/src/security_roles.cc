@@ -56,15 +56,15 @@ std::vector<security::RoleTopics> SecurityRoles(const runtime::Scenario& scenari
     roles.push_back(r);
   }
   security::RoleTopics recorder{"recorder", "satsim-record: reads every topic, writes only its READY",
-                                {topics::kRecorderReady}, every_topic};
+                                {topics::kRecorderReady}, every_topic, 0, {}};
   security::RoleTopics op{"operator", "a person uplinking telecommands (satsim-ground uplink)",
-                          {topics::kTelecommand, topics::kGroundUplink, topics::kGroundUplinkImmediate}, every_topic};
-  security::RoleTopics observer{"observer", "a person or tool that reads every topic and writes nothing", {}, every_topic};
+                          {topics::kTelecommand, topics::kGroundUplink, topics::kGroundUplinkImmediate}, every_topic, 0, {}};
+  security::RoleTopics observer{"observer", "a person or tool that reads every topic and writes nothing", {}, every_topic, 0, {}};
   roles.push_back(recorder);
   roles.push_back(op);
   // The live console of `satsim run --console` (docs/console.md): reads like the observer; its page can
   // uplink in a secured run only when the console is started with the operator's identity instead.
-  security::RoleTopics console{"console", "satsim-console: reads every topic, writes nothing", {}, every_topic};
+  security::RoleTopics console{"console", "satsim-console: reads every topic, writes nothing", {}, every_topic, 0, {}};
   roles.push_back(observer);
   roles.push_back(console);
   return roles;

@@ -56,12 +56,9 @@ void Host::PublishDone(const std::string& node, uint64_t k, int64_t t_ns, int64_
   d.state(static_cast<msg::NodeState>(state));
   d.detail(detail.substr(0, 255));
   if (e) d.written(OutputCounts(*e->node));
-  if (e && e->done_writer) {
-    e->done_writer->Write(&d);
-    return;
-  }
-  const Entry* owner = e ? e : &entries_[IndexOf(node)];
-  done_writers_.at({e ? owner->process : clock_process_, owner->spacecraft})->Write(&d);
+  // A local node's own writer; a node the clock declares lost, the clock process's for its spacecraft.
+  BusWriter* w = e ? e->done_writer : done_writers_.at({clock_process_, entries_[IndexOf(node)].spacecraft});
+  w->Write(&d);
 }
 
 void Host::WriteProgress(int64_t t_ns, uint64_t k, bool force) {

@@ -25,9 +25,9 @@ std::string SecurityDir(const std::string& name) {
   const std::string d = std::filesystem::temp_directory_path().string() + "/satsim_dds_security_" + name + "_" +
                         std::to_string(getpid());
   std::filesystem::remove_all(d);
-  security::InitSecurityDir(d, {{"sender", "test", {"satsim/tc"}, {}},
-                                {"receiver", "test", {}, {"satsim/tc"}},
-                                {"observer", "test", {}, {"satsim/tc"}}});
+  security::InitSecurityDir(d, {{"sender", "test", {"satsim/tc"}, {}, 0, {}},
+                                {"receiver", "test", {}, {"satsim/tc"}, 0, {}},
+                                {"observer", "test", {}, {"satsim/tc"}, 0, {}}});
   return d;
 }
 
@@ -184,7 +184,7 @@ TEST(DdsSecurity, ASignedTopicDeliversBetweenParticipantsIntact) {
                         std::to_string(getpid());
   std::filesystem::remove_all(d);
   const std::string topic = "satsim/clock/step_done/x";
-  security::InitSecurityDir(d, {{"a", "test", {topic}, {}}, {"b", "test", {}, {topic}}});
+  security::InitSecurityDir(d, {{"a", "test", {topic}, {}, 0, {}}, {"b", "test", {}, {topic}, 0, {}}});
   runtime::DdsBus a(Options("a", d + "/a"));
   runtime::DdsBus b(Options("b", d + "/b"));
   const auto& ops = runtime::MessageTraits<msg::StepDone>::Ops();
@@ -226,10 +226,10 @@ TEST(DdsSecurity, AFleetSpacecraftsIdentityWritesOnlyInItsSpacecraftsPartition) 
   const std::string d = std::filesystem::temp_directory_path().string() + "/satsim_dds_security_fleet_" +
                         std::to_string(getpid());
   std::filesystem::remove_all(d);
-  security::RoleTopics sat3{"sat3_fsw", "test", {"satsim/tc/ack", "satsim/record/tap/sat3_fsw"}, {"satsim/tc"}};
-  sat3.spacecraft = 3;
-  sat3.run_wide = {"satsim/record/tap/sat3_fsw"};
-  security::InitSecurityDir(d, {sat3, {"ground", "test", {}, {"satsim/tc/ack"}}});
+  // (spacecraft 3; its tap run-wide)
+  const security::RoleTopics sat3{"sat3_fsw", "test", {"satsim/tc/ack", "satsim/record/tap/sat3_fsw"}, {"satsim/tc"}, 3,
+                                  {"satsim/record/tap/sat3_fsw"}};
+  security::InitSecurityDir(d, {sat3, {"ground", "test", {}, {"satsim/tc/ack"}, 0, {}}});
   runtime::DdsOptions o3 = Options("sat3_fsw", d + "/sat3_fsw"), og = Options("ground", d + "/ground");
   o3.fleet = og.fleet = true;
   runtime::DdsBus fsw(o3);

@@ -58,7 +58,12 @@ unsigned Mode(const std::string& path) {
 }
 
 RoleTopics Role(const std::string& name, std::set<std::string> publish, std::set<std::string> subscribe) {
-  return {name, "test role " + name, std::move(publish), std::move(subscribe)};
+  RoleTopics r;
+  r.role = name;
+  r.description = "test role " + name;
+  r.publish = std::move(publish);
+  r.subscribe = std::move(subscribe);
+  return r;
 }
 
 }  // namespace
@@ -176,9 +181,11 @@ TEST(Documents, AFleetSpacecraftsPermissionsAllowItsTopicsInItsPartitionOnly) {
   ASSERT_NE(second_rule, std::string::npos);
   EXPECT_LT(own, second_rule);
   EXPECT_GT(wide, second_rule);
-  EXPECT_GT(xml.find("<topic>satsim/tc/ack</topic>"), 0u);
-  EXPECT_LT(xml.find("<topic>satsim/tc/ack</topic>"), second_rule);
-  EXPECT_GT(xml.find("<topic>satsim/record/tap/sat3_fsw</topic>"), second_rule);
+  const size_t ack = xml.find("<topic>satsim/tc/ack</topic>"), tap = xml.find("<topic>satsim/record/tap/sat3_fsw</topic>");
+  ASSERT_NE(ack, std::string::npos);
+  ASSERT_NE(tap, std::string::npos);
+  EXPECT_LT(ack, second_rule);
+  EXPECT_GT(tap, second_rule);
   const RoleTopics back = ReadPermissionsTopics(xml);
   EXPECT_EQ(back.publish, r.publish);
   EXPECT_EQ(back.subscribe, r.subscribe);
