@@ -213,7 +213,10 @@ int main(int argc, char** argv) {
               steps, median(bare), median(p50));
   std::printf("lockstep loop (%s distributed, plant + device + fsw): median %.0f steps/s\n", scenario.c_str(),
               median(lock));
-  std::printf("ratio of medians lockstep / bare: %.2f (target >= 0.75)\n", median(lock) / median(bare));
+  // (Issue 24's targets: the tumble loop >= 0.9 of the bare chain, the default scenario's >= 0.5.)
+  const bool tumble = scenario.find("tumble") != std::string::npos;
+  std::printf("ratio of medians lockstep / bare: %.2f (target >= %s)\n", median(lock) / median(bare),
+              tumble ? "0.9, tumble" : "0.5, the default scenario");
   fs::remove_all(tmp);
   return 0;
 }

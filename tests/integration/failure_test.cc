@@ -41,48 +41,55 @@ void ExpectNothingLeft(const std::string& out_dir) {
   EXPECT_TRUE(ProcessesWith("--out " + out_dir).empty()) << "processes left behind";
 }
 
+// A long tumble run whose process `exe` gets `sig` at step 200: the run's end, how long after the signal it came,
+// and its output folder.
+struct Signalled {
+  Result result;
+  double detect_s = 0;
+  std::string out;
+};
+Signalled SignalAtStep200(const std::string& name, int domain, double timeout_s, const std::string& exe, int sig) {
+  const std::string dir = TestDir(name);
+  Signalled s;
+  s.out = dir + "/run";
+  Launcher l({"run", LongTumble(dir, timeout_s), "--out", s.out}, domain, dir + "/run.txt");
+  if (!WaitForStep(s.out, 200, 60)) {
+    ADD_FAILURE() << ReadFile(dir + "/run.txt");
+    return s;
+  }
+  const pid_t pid = FindProcess(s.out, exe);
+  EXPECT_GT(pid, 0) << exe;
+  const double t = Now();
+  if (pid > 0) kill(pid, sig);
+  s.result = l.Wait(60);
+  s.detect_s = Now() - t;
+  return s;
+}
+
 }  // namespace
 
 TEST(Failure, KilledNodeIsNamedAndNothingIsLeftBehind) {
-  const std::string dir = TestDir("kill");
-  const std::string out = dir + "/run";
-  Launcher l({"run", LongTumble(dir, 5.0), "--out", out}, 40, dir + "/run.txt");
-  ASSERT_TRUE(WaitForStep(out, 200, 60)) << ReadFile(dir + "/run.txt");
-  const pid_t fsw = FindProcess(out, "satsim-fsw");
-  ASSERT_GT(fsw, 0);
-  const double t_kill = Now();
-  kill(fsw, SIGKILL);
-  const Result r = l.Wait(60);
-  const double detect_s = Now() - t_kill;
-  EXPECT_NE(r.exit_code, 0);
+  const Signalled run = SignalAtStep200("kill", 40, 5.0, "satsim-fsw", SIGKILL);
+  EXPECT_NE(run.result.exit_code, 0);
   // The launcher sees the child die at once; the bound is the node timeout, doubled, plus 5 s for a loaded
   // machine: a launcher that noticed nothing would wait for the whole 10-day run.
-  EXPECT_LT(detect_s, 2 * 5.0 + 5.0) << "not detected within the node timeout";
-  const auto s = ReadJson(out + "/summary.json");
-  ASSERT_TRUE(s.is_object()) << r.output;
+  EXPECT_LT(run.detect_s, 2 * 5.0 + 5.0) << "not detected within the node timeout";
+  const auto s = ReadJson(run.out + "/summary.json");
+  ASSERT_TRUE(s.is_object()) << run.result.output;
   EXPECT_EQ(s["result"], "failed");
   const std::string error = s["error"];
   EXPECT_NE(error.find("process 'fsw'"), std::string::npos) << error;
   EXPECT_NE(error.find("signal 9"), std::string::npos) << error;
-  EXPECT_NE(r.output.find("FAILED"), std::string::npos);
-  ExpectNothingLeft(out);
+  EXPECT_NE(run.result.output.find("FAILED"), std::string::npos);
+  ExpectNothingLeft(run.out);
 }
 
 TEST(Failure, HungNodeIsDetectedWithinTheTimeoutAndNamed) {
-  const std::string dir = TestDir("hang");
-  const std::string out = dir + "/run";
-  Launcher l({"run", LongTumble(dir, 2.0), "--out", out}, 41, dir + "/run.txt");
-  ASSERT_TRUE(WaitForStep(out, 200, 60)) << ReadFile(dir + "/run.txt");
-  const pid_t fsw = FindProcess(out, "satsim-fsw");
-  ASSERT_GT(fsw, 0);
-  const double t_stop = Now();
-  kill(fsw, SIGSTOP);   // alive but not answering
-  const Result r = l.Wait(60);
-  const double detect_s = Now() - t_stop;
-  EXPECT_NE(r.exit_code, 0);
-  EXPECT_LT(detect_s, 2 * 2.0 + 5.0);   // the node timeout, doubled, plus 5 s for a loaded machine
-  const auto s = ReadJson(out + "/summary.json");
-  ASSERT_TRUE(s.is_object()) << r.output;
+  const Signalled run = SignalAtStep200("hang", 41, 2.0, "satsim-fsw", SIGSTOP);   // alive but not answering
+  EXPECT_NE(run.result.exit_code, 0);
+  EXPECT_LT(run.detect_s, 2 * 2.0 + 5.0);   // the node timeout, doubled, plus 5 s for a loaded machine
+  const auto s = ReadJson(run.out + "/summary.json");
+  ASSERT_TRUE(s.is_object()) << run.result.output;
   const std::string error = s["error"];
   EXPECT_NE(error.find("'fsw'"), std::string::npos) << error;
   EXPECT_NE(error.find("stopped answering"), std::string::npos) << error;
@@ -93,7 +100,23 @@ TEST(Failure, HungNodeIsDetectedWithinTheTimeoutAndNamed) {
   }
   // The launcher continues it (SIGCONT) and stops it (SIGTERM): it ends its run and writes its status.
   EXPECT_EQ(s["nodes"]["fsw"]["status"], "aborted") << s.dump(2);
-  ExpectNothingLeft(out);
+  ExpectNothingLeft(run.out);
+}
+
+// The magnetometer writes no StepDone after its first step (its data imply its steps: docs/runtime.md); hung, it is
+// still found within the timeout and named, not the flight software that waits for its data.
+TEST(Failure, AHungDeviceWhoseDataImplyItsStepsIsNamedNotItsConsumer) {
+  const Signalled run = SignalAtStep200("hang_implied", 88, 2.0, "satsim-devices", SIGSTOP);
+  EXPECT_NE(run.result.exit_code, 0);
+  EXPECT_LT(run.detect_s, 2 * 2.0 + 5.0);
+  const auto s = ReadJson(run.out + "/summary.json");
+  ASSERT_TRUE(s.is_object()) << run.result.output;
+  const std::string error = s["error"];
+  EXPECT_NE(error.find("node 'magnetometer' (process devices) stopped answering"), std::string::npos) << error;
+  for (const char* blocked : {"plant", "fsw"}) {
+    EXPECT_EQ(error.find("node '" + std::string(blocked) + "'"), std::string::npos) << blocked << " blamed: " << error;
+  }
+  ExpectNothingLeft(run.out);
 }
 
 std::set<std::string> ShmSegments() {

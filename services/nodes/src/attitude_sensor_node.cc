@@ -21,6 +21,7 @@ class AttitudeSensorNode final : public DeviceNode {
   AttitudeSensorNode(const NodeSpec& spec, const Scenario& sc) : DeviceNode(spec, sc) {
     ConfigReader r = NodeConfig(spec, sc);
     period_ns_ = PeriodFromRate(r, 10.0);
+    AsksFixedInterval();   // (Step returns t + period_ns_: docs/runtime.md "Completion implied by the data")
     c_.rate_hz = 1e9 / period_ns_;
     c_.attitude_sigma = r.Number("attitude_sigma_arcsec", 0.0, 1e5, 0.0) * kDeg / 3600.0;
     c_.rate_sigma = r.Number("rate_sigma_degps", 0.0, 10.0, 0.0) * kDeg;

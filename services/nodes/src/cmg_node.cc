@@ -21,6 +21,7 @@ class CmgNode final : public DeviceNode {
   CmgNode(const NodeSpec& spec, const Scenario& sc) : DeviceNode(spec, sc) {
     ConfigReader r = NodeConfig(spec, sc);
     period_ns_ = PeriodFromRate(r, 10.0);
+    AsksFixedInterval();   // (Step returns t + period_ns_: docs/runtime.md "Completion implied by the data")
     c_.count = static_cast<int>(r.Integer("count", 1, 8, 4));
     c_.h0 = r.Number("h0_Nms", 0.0, 1e5);
     c_.max_rate = r.Number("max_rate_degps", 1e-3, 1e4, 60.0) * kDeg;

@@ -17,6 +17,7 @@ class FswMonitorNode final : public Node {
   FswMonitorNode(const NodeSpec& spec, const Scenario& sc) : Node(spec.name, spec.spacecraft_id), monitor_({0.0}) {
     ConfigReader r = NodeConfig(spec, sc);
     period_ns_ = static_cast<int64_t>(std::llround(r.Number("period_s", 1e-3, 86400.0, 1.0) * 1e9));
+    AsksFixedInterval();   // (Step returns t + period_ns_: docs/runtime.md "Completion implied by the data")
     monitor_ = fsw::FieldMonitor({r.Number("filter_time_constant_s", 0.0, 1e4, 0.0)});
     r.Finish();
     mag_ = &DeclareInput<msg::MagnetometerMeasurement>(FswMonitorPorts(), "magnetometer");

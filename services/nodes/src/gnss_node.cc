@@ -31,6 +31,7 @@ class GnssNode final : public DeviceNode {
   GnssNode(const NodeSpec& spec, const Scenario& sc) : DeviceNode(spec, sc), paced_(sc.mode == TimeMode::kPaced) {
     ConfigReader r = NodeConfig(spec, sc);
     period_ns_ = PeriodFromRate(r, 1.0);
+    AsksFixedInterval();   // (Step returns t + period_ns_, or kNever at every step: docs/runtime.md "Completion implied by the data")
     c_.rate_hz = 1e9 / period_ns_;
     c_.position_sigma = r.Number("position_sigma_m", 0.0, 1e5, 0.0);
     c_.velocity_sigma = r.Number("velocity_sigma_mps", 0.0, 1e3, 0.0);

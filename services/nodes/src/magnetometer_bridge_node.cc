@@ -49,6 +49,7 @@ class MagnetometerBridgeNode final : public Node {
   MagnetometerBridgeNode(const NodeSpec& spec, const Scenario& sc) : Node(spec.name, spec.spacecraft_id) {
     ConfigReader r = NodeConfig(spec, sc);
     period_ns_ = static_cast<int64_t>(std::llround(1e9 / r.Number("rate_hz", 1e-3, 1000.0, 1.0)));
+    AsksFixedInterval();   // (Step returns t + period_ns_: docs/runtime.md "Completion implied by the data")
     tty_ = r.String("tty", "");
     if (!tty_.empty()) {
       if (r.Has("hardware") || r.Has("hardware_args")) r.Fail("tty", "and hardware are exclusive: the unit is on a line or a program");

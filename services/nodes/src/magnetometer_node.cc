@@ -38,6 +38,7 @@ class MagnetometerNode final : public DeviceNode {
     r.Finish();
     model_ = std::make_unique<devices::Magnetometer>(config_);
     period_ns_ = static_cast<int64_t>(std::llround(1e9 / config_.rate_hz));
+    AsksFixedInterval();   // (Step returns t + period_ns_: docs/runtime.md "Completion implied by the data")
     env_ = &DeclareInput<msg::Environment>(MagnetometerPorts(), "environment");
     out_ = &DeclareOutput<msg::MagnetometerMeasurement>(MagnetometerPorts(), "meas");
   }

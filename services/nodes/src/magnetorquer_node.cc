@@ -19,6 +19,7 @@ class MagnetorquerNode final : public DeviceNode {
   MagnetorquerNode(const NodeSpec& spec, const Scenario& sc) : DeviceNode(spec, sc) {
     ConfigReader r = NodeConfig(spec, sc);
     period_ns_ = PeriodFromRate(r, 1.0);
+    AsksFixedInterval();   // (Step returns t + period_ns_: docs/runtime.md "Completion implied by the data")
     c_.m_max = r.Number("max_dipole_Am2", 1e-6, 1e5, 50.0);
     c_.time_constant = r.Number("time_constant_s", 0.0, 1e3, 0.0);
     c_.power_at_max = r.Number("power_at_max_W", 0.0, 1e4, 5.0);

@@ -30,7 +30,7 @@ runtime::NodeDeclaration DeclareObserverNode(const NodeSpec& n, const Scenario& 
     }
     ports.push_back({topic, runtime::PortDecl::kIn, topic, ops, row->qos, runtime::OutputRate::kAsWritten});
   }
-  return {n.name, ports, /*every_step=*/true};
+  return {n.name, ports, /*every_step=*/true, /*fixed_interval=*/false};
 }
 std::unique_ptr<runtime::Node> MakeObserverNode(const NodeSpec& n, const Scenario& s) {
   ConfigReader(n.config, n.path, s.file)

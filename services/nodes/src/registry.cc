@@ -34,17 +34,19 @@ struct Kind {
   bool ports_from_data = false;   // (replay) the ports come from a file the node reads: declaring builds it
 };
 
+// Whether a kind's Step always asks for t + its period (Node::AsksFixedInterval).
+enum Interval : bool { kOwnTimes = false, kFixedInterval = true };
 // A kind whose ports are fixed by its table.
-Declare Fixed(const runtime::PortTable& (*table)(), bool every_step = false) {
-  return [table, every_step](const NodeSpec& n, const Scenario&) {
-    return runtime::NodeDeclaration{n.name, table(), every_step};
+Declare Fixed(const runtime::PortTable& (*table)(), Interval interval = kOwnTimes, bool every_step = false) {
+  return [table, every_step, interval](const NodeSpec& n, const Scenario&) {
+    return runtime::NodeDeclaration{n.name, table(), every_step, interval == kFixedInterval};
   };
 }
 // A device kind that may run at every step (`every_step: true`, gnss and thruster).
-Declare EveryStepOption(const runtime::PortTable& (*table)()) {
-  return [table](const NodeSpec& n, const Scenario& s) {
+Declare EveryStepOption(const runtime::PortTable& (*table)(), Interval interval) {
+  return [table, interval](const NodeSpec& n, const Scenario& s) {
     ConfigReader r(n.config, n.path, s.file);
-    return runtime::NodeDeclaration{n.name, table(), r.Bool("every_step", false)};
+    return runtime::NodeDeclaration{n.name, table(), r.Bool("every_step", false), interval == kFixedInterval};
   };
 }
 // The plant: the `attitude` input only with models.ideal_attitude.
@@ -54,7 +56,7 @@ runtime::NodeDeclaration DeclarePlant(const NodeSpec& n, const Scenario& s) {
     ideal_attitude = ConfigReader(n.config["models"], n.path + ".models", s.file).Bool("ideal_attitude", false);
   }
   // In a fleet the clock is the first spacecraft's plant; every other plant runs at every step, as the clock does.
-  return {n.name, PlantPorts(ideal_attitude), n.name != s.ClockNode().name};
+  return {n.name, PlantPorts(ideal_attitude), n.name != s.ClockNode().name, false};
 }
 // A replay's ports are the recorded topics it stands in for: learning them means reading the recording.
 runtime::NodeDeclaration DeclareReplay(const NodeSpec& n, const Scenario& s) {
@@ -64,16 +66,16 @@ runtime::NodeDeclaration DeclareReplay(const NodeSpec& n, const Scenario& s) {
 const std::map<std::string, Kind>& Kinds() {
   static const std::map<std::string, Kind> kinds = {
       {"plant", {"satsim-plant", MakePlantNode, DeclarePlant}},
-      {"magnetometer", {"satsim-devices", MakeMagnetometerNode, Fixed(MagnetometerPorts)}},
-      {"attitude_sensor", {"satsim-devices", MakeAttitudeSensorNode, Fixed(AttitudeSensorPorts)}},
+      {"magnetometer", {"satsim-devices", MakeMagnetometerNode, Fixed(MagnetometerPorts, kFixedInterval)}},
+      {"attitude_sensor", {"satsim-devices", MakeAttitudeSensorNode, Fixed(AttitudeSensorPorts, kFixedInterval)}},
       {"fsw_cmg_slew", {"satsim-fsw", MakeCmgSlewNode, Fixed(CmgSlewPorts)}},
       {"cmg_slew_evaluator", {"satsim-plant", MakeCmgSlewEvaluatorNode, Fixed(CmgSlewEvaluatorPorts)}},
-      {"gnss", {"satsim-devices", MakeGnssNode, EveryStepOption(GnssPorts)}},
-      {"magnetorquer", {"satsim-devices", MakeMagnetorquerNode, Fixed(MagnetorquerPorts)}},
-      {"cmg", {"satsim-devices", MakeCmgNode, Fixed(CmgPorts)}},
-      {"solar_array_drive", {"satsim-devices", MakeSolarArrayDriveNode, Fixed(SolarArrayDrivePorts)}},
-      {"thruster", {"satsim-devices", MakeThrusterNode, EveryStepOption(ThrusterPorts)}},
-      {"magnetometer_bridge", {"satsim-devices", MakeMagnetometerBridgeNode, Fixed(MagnetometerBridgePorts)}},
+      {"gnss", {"satsim-devices", MakeGnssNode, EveryStepOption(GnssPorts, kFixedInterval)}},
+      {"magnetorquer", {"satsim-devices", MakeMagnetorquerNode, Fixed(MagnetorquerPorts, kFixedInterval)}},
+      {"cmg", {"satsim-devices", MakeCmgNode, Fixed(CmgPorts, kFixedInterval)}},
+      {"solar_array_drive", {"satsim-devices", MakeSolarArrayDriveNode, Fixed(SolarArrayDrivePorts, kFixedInterval)}},
+      {"thruster", {"satsim-devices", MakeThrusterNode, EveryStepOption(ThrusterPorts, kOwnTimes)}},
+      {"magnetometer_bridge", {"satsim-devices", MakeMagnetometerBridgeNode, Fixed(MagnetometerBridgePorts, kFixedInterval)}},
       {"gnss_nmea_bridge", {"satsim-devices", MakeGnssNmeaBridgeNode, Fixed(GnssNmeaBridgePorts)}},
       {"fsw_safe_mode", {"satsim-fsw", MakeSafeModeNode, Fixed(SafeModePorts)}},
       {"safe_mode_evaluator", {"satsim-plant", MakeSafeModeEvaluatorNode, Fixed(SafeModeEvaluatorPorts)}},
@@ -82,10 +84,10 @@ const std::map<std::string, Kind>& Kinds() {
       {"ground_station", {"satsim-ground", MakeGroundStationNode, Fixed(GroundStationPorts)}},
       {"ccsds_link", {"satsim-ground-link", MakeCcsdsLinkNode, Fixed(CcsdsLinkPorts)}},
       {"maintenance_evaluator",
-       {"satsim-plant", MakeMaintenanceEvaluatorNode, Fixed(MaintenanceEvaluatorPorts, /*every_step=*/true)}},
+       {"satsim-plant", MakeMaintenanceEvaluatorNode, Fixed(MaintenanceEvaluatorPorts, kOwnTimes, /*every_step=*/true)}},
       {"contact_evaluator",
-       {"satsim-plant", MakeContactEvaluatorNode, Fixed(ContactEvaluatorPorts, /*every_step=*/true)}},
-      {"fsw_monitor", {"satsim-fsw", MakeFswMonitorNode, Fixed(FswMonitorPorts)}},
+       {"satsim-plant", MakeContactEvaluatorNode, Fixed(ContactEvaluatorPorts, kOwnTimes, /*every_step=*/true)}},
+      {"fsw_monitor", {"satsim-fsw", MakeFswMonitorNode, Fixed(FswMonitorPorts, kFixedInterval)}},
       {"observer", {"(external)", MakeObserverNode, DeclareObserverNode}},
   };
   return kinds;

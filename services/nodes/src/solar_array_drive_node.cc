@@ -21,6 +21,7 @@ class SolarArrayDriveNode final : public DeviceNode {
   SolarArrayDriveNode(const NodeSpec& spec, const Scenario& sc) : DeviceNode(spec, sc) {
     ConfigReader r = NodeConfig(spec, sc);
     period_ns_ = PeriodFromRate(r, 1.0);
+    AsksFixedInterval();   // (Step returns t + period_ns_: docs/runtime.md "Completion implied by the data")
     c_.step_angle = r.Number("step_angle_deg", 1e-5, 90.0, 0.1) * kDeg;
     c_.step_rate = r.Number("step_rate_hz", 1e-3, 1e5, 10.0);
     c_.park_angle = r.Number("park_angle_deg", -180.0, 180.0, 0.0) * kDeg;

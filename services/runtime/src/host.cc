@@ -69,6 +69,44 @@ bool Host::NeedsDonesOf(const std::string& reader_process, const std::string& wr
 }
 
 
+// A node's completion of a step is implied by its data when every consumer counts its samples without its StepDone
+// and the clock knows the next time it will ask for:
+//  - lockstep, a node satsim runs (an external one speaks the protocol itself), not the clock itself;
+//  - every output some node of the scenario reads is one sample per step (the count comes from the StepBegins);
+//    no reader is external (an external program may count on StepDones);
+//  - and either it runs in the clock's process (the clock runs it, so knows when it is done and what it asked for),
+//    or: it asks for a fixed interval (Node::AsksFixedInterval), which the clock learns from its first StepDone; at
+//    least one of its outputs is read (a reader waits for its data, which bounds how far behind it may fall, and
+//    names it when they do not come); and its on_loss is halt (the clock declares lost only nodes it waits for).
+bool Host::ImpliedCompletion(const Entry& e) const {
+  if (paced_ || e.external || e.name == clock_name_) return false;
+  const bool clock_side = e.process == clock_process_;
+  if (!clock_side && (!e.declaration.fixed_interval || e.on_loss != LossPolicy::kHalt)) return false;
+  bool read = false;
+  for (const auto& port : e.declaration.ports) {
+    if (port.direction != PortDecl::kOut) continue;
+    for (const auto& c : entries_) {
+      if (!Feeds(e.order, c.order) ||
+          std::find(c.input_topics.begin(), c.input_topics.end(), port.topic) == c.input_topics.end()) {
+        continue;
+      }
+      if (c.external || port.rate != OutputRate::kEveryStep) return false;
+      read = true;
+    }
+  }
+  return read || clock_side;
+}
+
+void Host::SendLiveness() {
+  if (is_clock_) return;   // (only the clock judges silence, and it does not judge its own nodes)
+  const auto now = Clock::now();
+  for (auto& e : entries_) {
+    if (!e.local || !e.implied || !e.interval_known || now - e.last_done_sent < kLiveness) continue;
+    e.last_done_sent = now;
+    PublishDone(e.name, e.last_step, e.last_t_ns, e.last_next_ns, msg::NODE_OK, "", &e);
+  }
+}
+
 bool Host::WaitBegin(uint64_t k, msg::StepBegin& out) {
   const double timeout_s = (k == 0 ? scenario_.StartupWaitS() : 2 * scenario_.node_timeout_s);
   const auto deadline = Clock::now() + std::chrono::duration<double>(timeout_s);
@@ -82,6 +120,10 @@ bool Host::WaitBegin(uint64_t k, msg::StepBegin& out) {
       return true;
     }
     if (Clock::now() > deadline || StopRequested()) return false;
+    lock.unlock();
+    SendLiveness();
+    lock.lock();
+    if (!begin_sink_->queue.empty()) continue;
     WaitSlice(bus_.cv(), lock, deadline);
   }
 }
@@ -153,6 +195,10 @@ bool Host::RunNode(Entry& e, uint64_t k, int64_t t_ns, int64_t prev_t_ns, bool p
         abort_reason_ = StopReason();
         return false;
       }
+      lock.unlock();
+      SendLiveness();
+      lock.lock();
+      if (InputsComplete(e, k, nullptr)) break;
       WaitSlice(bus_.cv(), lock, deadline);
     }
   }
@@ -199,6 +245,17 @@ bool Host::RunNode(Entry& e, uint64_t k, int64_t t_ns, int64_t prev_t_ns, bool p
                                std::to_string(out->written() - before[i]) + " were written");
       }
     }
+    if (e.declaration.fixed_interval && !paced_) {
+      const int64_t interval = next == kNever ? kNever : next - ctx.t_ns;
+      if (!e.interval_known) {
+        e.interval_known = true;
+        e.interval_ns = interval;
+      } else if (interval != e.interval_ns) {
+        throw std::logic_error("asked for next time " + std::to_string(next) + " ns, not t + " +
+                               (e.interval_ns == kNever ? std::string("never") : std::to_string(e.interval_ns) + " ns") +
+                               " as at its first step: it declares a fixed interval (AsksFixedInterval)");
+      }
+    }
   } catch (const std::exception& ex) {
     const std::string detail = std::string("node '") + e.name + "' failed at step " + std::to_string(k) + ": " +
                                ex.what();
@@ -212,7 +269,16 @@ bool Host::RunNode(Entry& e, uint64_t k, int64_t t_ns, int64_t prev_t_ns, bool p
   ++report.steps;
   e.own_next_ns = next;
   if (next_out) *next_out = next;
-  if (publish_done) PublishDone(e.name, k, ctx.t_ns, next, msg::NODE_OK, "", &e);
+  // An implied node's first step says its interval; after that, a StepDone now and then says it is alive. (On the
+  // clock's host: none, the clock ran it.)
+  e.last_step = k;
+  e.last_t_ns = ctx.t_ns;
+  e.last_next_ns = next;
+  const bool owes = !e.implied || (!is_clock_ && (report.steps == 1 || Clock::now() - e.last_done_sent >= kLiveness));
+  if (publish_done && owes) {
+    e.last_done_sent = Clock::now();
+    PublishDone(e.name, k, ctx.t_ns, next, msg::NODE_OK, "", &e);
+  }
   return true;
 }
 

@@ -95,7 +95,10 @@ int Host::ClockFinishStep(const msg::StepBegin& sb) {
       if (any_failed) break;   // no point waiting: the run aborts below
       for (const auto& e : entries_) {
         const DoneState& st = states[e.name];
-        if (active.count(e.name) && !st.lost && !st.failed && st.last_step < static_cast<int64_t>(k)) {
+        // (An implied node is waited for at its first step only: its data say the rest, to its consumers; one of
+        // the clock's process ran before this.)
+        if (active.count(e.name) && !st.lost && !st.failed && st.last_step < static_cast<int64_t>(k) &&
+            !(e.implied && (st.interval_known || e.local))) {
           missing.push_back(e.order);
         }
       }
@@ -110,20 +113,30 @@ int Host::ClockFinishStep(const msg::StepBegin& sb) {
         WaitSlice(bus_.cv(), lock, deadline);
         continue;
       }
+      // The silent: the nodes missing, and the implied nodes of other processes not heard of (not even a liveness
+      // StepDone, which a waiting host sends every kLiveness) within the timeout.
+      std::vector<int> silent = missing;
+      for (const auto& e : entries_) {
+        const DoneState& st = states[e.name];
+        if (e.implied && !e.local && st.interval_known && !st.lost &&
+            Clock::now() - st.last_heard > std::chrono::duration<double>(scenario_.node_timeout_s)) {
+          silent.push_back(e.order);
+        }
+      }
+      const auto is_silent = [&](int p) { return std::find(silent.begin(), silent.end(), p) != silent.end(); };
       // Blame the silent nodes that were not themselves waiting for another silent node.
       std::vector<int> blamed;
-      for (int m : missing) {
-        bool waits_on_missing = false;
+      for (int m : silent) {
+        bool waits_on_silent = false;
         for (const auto& topic : entries_[m].input_topics) {
           for (int p : producers_[topic]) {
-            if (!Feeds(p, m)) continue;
-            if (std::find(missing.begin(), missing.end(), p) != missing.end() && RequiredStep(p, m, k) >= 0 &&
-                RequiredStep(p, m, k) == static_cast<int64_t>(k)) {
-              waits_on_missing = true;
+            // (m waits for p when p's data of a step it has not said it did are due to m.)
+            if (Feeds(p, m) && is_silent(p) && RequiredStep(p, m, k) > states[entries_[p].name].last_step) {
+              waits_on_silent = true;
             }
           }
         }
-        if (!waits_on_missing) blamed.push_back(m);
+        if (!waits_on_silent) blamed.push_back(m);
       }
       if (blamed.empty()) blamed = missing;
       bool halt = false;
@@ -131,8 +144,13 @@ int Host::ClockFinishStep(const msg::StepBegin& sb) {
       for (int b : blamed) {
         const Entry& e = entries_[b];
         names += (names.empty() ? "" : ", ") + Describe(e.name);
-        const std::string msg = "node " + Describe(e.name) + " stopped answering: no step-done for step " +
-                                std::to_string(k) + " within " + std::to_string(scenario_.node_timeout_s) + " s";
+        const std::string msg =
+            e.implied && states[e.name].interval_known
+                ? "node " + Describe(e.name) + " stopped answering: not heard of for " +
+                      std::to_string(scenario_.node_timeout_s) + " s, its last step-done for step " +
+                      std::to_string(states[e.name].last_step)
+                : "node " + Describe(e.name) + " stopped answering: no step-done for step " + std::to_string(k) +
+                      " within " + std::to_string(scenario_.node_timeout_s) + " s";
         if (e.on_loss == LossPolicy::kContinue) {
           spdlog::warn("{}; the scenario says continue without it", msg);
           states[e.name].lost = true;
@@ -185,6 +203,14 @@ int Host::ClockFinishStep(const msg::StepBegin& sb) {
       PublishBegin(k + 1, t_k, t_k, msg::RUN_ABORTED, {}, abort_reason_);
       return 1;
     }
+  }
+  // An implied node active at this step asks for t_k + its interval (the host that runs it holds it to that), or,
+  // in the clock's process, what it returned.
+  for (const auto& e : entries_) {
+    DoneState& st = states[e.name];
+    if (!e.implied || !active.count(e.name)) continue;
+    if (e.local) st.next_time_ns = e.own_next_ns;
+    else if (st.interval_known) st.next_time_ns = st.interval_ns == kNever ? kNever : t_k + st.interval_ns;
   }
   // The next step: the earliest requested time (lockstep), or one paced step on.
   if (t_k >= scenario_.duration_ns) {

@@ -63,7 +63,21 @@ struct Host::Entry {
   NodeDeclaration declaration;   // its ports as wired, every_step: known for every node
   std::vector<std::string> input_topics;
   BusWriter* done_writer = nullptr;   // (local nodes) its process's StepDone writer for its spacecraft
+  // Lockstep: its consumers count its samples and the clock knows its next time (a fixed interval), so after its
+  // first step it writes a StepDone only to fail or to say it is alive (docs/runtime.md "Completion implied by the
+  // data"). Known to every host alike (ImpliedCompletion).
+  bool implied = false;
+  // (Local fixed-interval nodes) what it asked for at its first step: t + interval_ns, or kNever at every step.
+  bool interval_known = false;
+  int64_t interval_ns = 0;
+  // (Local implied nodes) its last step done, for a liveness StepDone, and when its last StepDone was written.
+  uint64_t last_step = 0;
+  int64_t last_t_ns = 0, last_next_ns = 0;
+  std::chrono::steady_clock::time_point last_done_sent{};
 };
+
+// How often a waiting host says that its implied nodes are alive (Host::SendLiveness).
+inline constexpr std::chrono::milliseconds kLiveness{250};
 
 struct Host::DoneState {
   int64_t last_step = -1;                 // latest StepDone received (steps arrive in order)
@@ -76,6 +90,8 @@ struct Host::DoneState {
   int64_t last_active = -1;               // the two latest steps at which the node was active
   int64_t prev_active = -1;
   uint64_t active_count = 0;              // steps at which it was active so far (incl. last_active)
+  bool interval_known = false;            // (implied nodes) its interval, learnt from its first StepDone
+  int64_t interval_ns = 0;                // (kNever: it asks for no time)
   Clock::time_point last_heard = Clock::now();
 };
 
@@ -116,7 +132,11 @@ class Host::DoneSink final : public SampleSink {
       host_.RefuseForeign(topics::kStepDone, writer, "a StepDone of node '" + source + "' from " + why);
       return;
     }
-    if ((d.state() == msg::NODE_OK || d.state() == msg::NODE_FAILED) && st.last_step >= 0 &&
+    const Entry& entry = host_.entries_[host_.IndexOf(source)];
+    // (An implied node's liveness StepDone repeats the step it last said it had done.)
+    const bool liveness = entry.implied && st.interval_known && d.state() == msg::NODE_OK &&
+                          static_cast<int64_t>(d.header().step()) == st.last_step;
+    if ((d.state() == msg::NODE_OK || d.state() == msg::NODE_FAILED) && st.last_step >= 0 && !liveness &&
         static_cast<int64_t>(d.header().step()) <= st.last_step) {
       host_.RefuseForeign(topics::kStepDone, writer, "a StepDone of node '" + source + "' for step " +
                                                          std::to_string(d.header().step()) + ", already done");
@@ -139,7 +159,15 @@ class Host::DoneSink final : public SampleSink {
         break;
     }
     st.last_step = static_cast<int64_t>(d.header().step());
-    st.next_time_ns = d.next_time_ns();
+    if (entry.implied && st.interval_known) {
+      // A liveness StepDone: the clock keeps the node's next time itself (ClockFinishStep).
+    } else {
+      st.next_time_ns = d.next_time_ns();
+      if (entry.implied && d.state() == msg::NODE_OK) {
+        st.interval_known = true;
+        st.interval_ns = d.next_time_ns() == kNever ? kNever : d.next_time_ns() - d.header().sim_time_ns();
+      }
+    }
     host_detail::UpdateCounts(st.counts, d.written());
   }
   std::map<std::string, DoneState> states;

@@ -73,6 +73,7 @@ void Host::Setup(std::vector<NodeDeclaration> declarations, std::vector<std::uni
     reports_[entries_.back().name];
   }
   if (!built.empty()) throw std::invalid_argument("node '" + built.begin()->first + "' is built but not declared");
+  for (auto& e : entries_) e.implied = ImpliedCompletion(e);
   for (const auto& e : entries_) {
     for (const auto& topic : e.input_topics) {
       for (int p : producers_[topic]) {

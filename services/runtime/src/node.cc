@@ -32,6 +32,9 @@ std::string NodeDeclaration::Difference(const NodeDeclaration& o) const {
   if (name != o.name) return "name '" + name + "' vs '" + o.name + "'";
   if (every_step != o.every_step) return std::string("every_step ") + (every_step ? "true" : "false") + " vs " +
                                          (o.every_step ? "true" : "false");
+  if (fixed_interval != o.fixed_interval) {
+    return std::string("fixed_interval ") + (fixed_interval ? "true" : "false") + " vs " + (o.fixed_interval ? "true" : "false");
+  }
   for (size_t i = 0; i < std::max(mine.size(), theirs.size()); ++i) {
     const std::string a = i < mine.size() ? mine[i].ToString() : "(none)";
     const std::string b = i < theirs.size() ? theirs[i].ToString() : "(none)";
@@ -44,6 +47,7 @@ NodeDeclaration Node::Declaration() const {
   NodeDeclaration d;
   d.name = name_;
   d.every_step = every_step_;
+  d.fixed_interval = fixed_interval_;
   for (const auto& in : inputs_) {
     d.ports.push_back({in->port(), PortDecl::kIn, in->topic(), &in->ops(), in->qos(), OutputRate::kAsWritten});
   }

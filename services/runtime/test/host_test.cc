@@ -6,6 +6,7 @@
 
 #include "satsim/runtime/host.h"
 #include "satsim/runtime/inprocess_bus.h"
+#include "satsim/runtime/topics.h"
 
 using namespace satsim;
 using namespace satsim::runtime;
@@ -255,6 +256,89 @@ TEST(Host, EveryStepNodesRunAtEveryStepAndMayAskForStepsOfTheirOwn) {
   ASSERT_EQ(run->rc, 0) << run->host->abort_reason();
   EXPECT_EQ(fp->times, (std::vector<int64_t>{0, 5, 15, 16, 26, 32, 40}));   // the plant asks for 10 s after each step
   EXPECT_EQ(run->host->steps(), 7u);
+}
+
+// A sensor sampled every 3 s (one sample per step, a fixed interval) read by a consumer: with AsksFixedInterval its
+// completion is implied by its data, so it writes no StepDone (in one process the clock runs it; in another it would
+// write one at its first step, to give its interval), and the clock still schedules its steps (0, 3, 6, 9 ...)
+// exactly as when it reports each one.
+class Sampled : public Node {
+ public:
+  Sampled(bool fixed) : Node("s", 1) {
+    out_ = &DeclareOutput<msg::MagnetorquerActuation>("out", kTopicP, QosKind::kData, OutputRate::kEveryStep);
+    if (fixed) AsksFixedInterval();
+  }
+  int64_t Step(const StepContext& ctx) override {
+    msg::MagnetorquerActuation m;
+    m.m_B()[0] = static_cast<double>(ctx.step);
+    out_->Write(m);
+    return ctx.t_ns + (wobble && ctx.step > 0 ? 4 : 3) * kSec;
+  }
+  bool wobble = false;
+
+ private:
+  Output<msg::MagnetorquerActuation>* out_;
+};
+
+class DoneCounter : public SampleSink {
+ public:
+  void OnSample(const void* s) override {
+    const auto& d = *static_cast<const msg::StepDone*>(s);
+    if (d.header().source_node() == "s" && d.state() == msg::NODE_OK) steps.push_back(d.header().step());
+  }
+  std::vector<uint64_t> steps;
+};
+
+TEST(Host, ANodeWhoseDataImplyItsStepsWritesOneStepDoneAndIsScheduledAlike) {
+  std::map<uint64_t, std::vector<uint64_t>> received[2];
+  uint64_t steps[2] = {0, 0};
+  std::vector<int64_t> times[2];
+  std::vector<uint64_t> dones[2];
+  for (int fixed = 0; fixed < 2; ++fixed) {
+    auto c = std::make_unique<Consumer>("c", kTopicP, 5 * kSec);
+    Consumer* cp = c.get();
+    std::vector<std::unique_ptr<Node>> nodes;
+    auto plant = std::make_unique<Producer>("plant", "test/clock", 2 * kSec);
+    Producer* pp = plant.get();
+    nodes.push_back(std::move(plant));
+    nodes.push_back(std::make_unique<Sampled>(fixed == 1));
+    nodes.push_back(std::move(c));
+    auto run = std::make_unique<::Run>();
+    run->scenario = MakeScenario({Spec("plant", "plant"), Spec("s", "x"), Spec("c", "y")}, 20 * kSec);
+    DoneCounter counter;
+    auto reader = run->bus.CreateReader(std::string(topics::kStepDone) + "/s", MessageTraits<msg::StepDone>::Ops(),
+                                        QosKind::kClock, &counter);
+    run->host = std::make_unique<Host>(run->scenario, std::move(nodes), std::set<std::string>{"plant", "s", "c"},
+                                       run->bus, HostOptions{"test", ""});
+    ASSERT_EQ(run->host->Run(), 0) << run->host->abort_reason();
+    received[fixed] = cp->received;
+    steps[fixed] = run->host->steps();
+    times[fixed] = pp->times;
+    dones[fixed] = counter.steps;
+  }
+  EXPECT_EQ(received[1], received[0]);
+  EXPECT_EQ(steps[1], steps[0]);
+  EXPECT_EQ(times[1], times[0]);
+  std::vector<int64_t> expected;   // s every 3 s, c every 5 s, the plant 2 s after each step
+  for (int64_t t : {0, 2, 3, 5, 6, 8, 9, 10, 12, 14, 15, 17, 18, 20}) expected.push_back(t * kSec);
+  EXPECT_EQ(times[0], expected);
+  EXPECT_EQ(dones[0].size(), 7u);   // 0 3 6 9 12 15 18
+  EXPECT_EQ(dones[1], std::vector<uint64_t>{});
+}
+
+// A node that declares a fixed interval and then asks for another fails, named, with both intervals.
+TEST(Host, ANodeThatBreaksItsFixedIntervalFails) {
+  auto s = std::make_unique<Sampled>(true);
+  s->wobble = true;
+  std::vector<std::unique_ptr<Node>> nodes;
+  nodes.push_back(std::make_unique<Producer>("plant", "test/clock", kSec));
+  nodes.push_back(std::move(s));
+  nodes.push_back(std::make_unique<Consumer>("c", kTopicP, kSec));
+  auto run = Execute(MakeScenario({Spec("plant", "plant"), Spec("s", "x"), Spec("c", "y")}, 10 * kSec), std::move(nodes));
+  EXPECT_EQ(run->rc, 1);
+  const std::string why = run->host->abort_reason();
+  EXPECT_NE(why.find("node 's' failed at step 3"), std::string::npos) << why;
+  EXPECT_NE(why.find("not t + 3000000000 ns as at its first step"), std::string::npos) << why;
 }
 
 // An external input (AcceptExternal: an operator's console) takes samples from outside the scenario,

@@ -110,6 +110,11 @@ class Host {
   bool NeedsDonesOf(const std::string& reader_process, const std::string& writer_process) const;
   void PublishDone(const std::string& node, uint64_t k, int64_t t_ns, int64_t next, int state,
                    const std::string& detail, const Entry* e);
+  // Whether a node's completion of a step is implied by its data (lockstep; docs/runtime.md).
+  bool ImpliedCompletion(const Entry& e) const;
+  // (Not the clock's process) a StepDone for each local implied node not heard of for kLiveness, repeating its
+  // last step: says it is alive while its host waits. Caller does not hold the bus mutex.
+  void SendLiveness();
   void Finish(const std::string& status, const std::string& detail);
   void WriteProgress(int64_t t_ns, uint64_t k, bool force);
   int IndexOf(const std::string& name) const;

@@ -259,6 +259,7 @@ struct NodeDeclaration {
   std::string name;
   PortTable ports;
   bool every_step = false;   // runs at every step of the run (Node::RunEveryStep)
+  bool fixed_interval = false;   // after a step at t it always asks for t + the same interval (Node::AsksFixedInterval)
   // The first difference from `o` in words, "" when they declare the same (the order of ports aside):
   // what the registry's check of a built node against its kind's declaration reports.
   std::string Difference(const NodeDeclaration& o) const;
@@ -296,12 +297,19 @@ class Node {
   // Whether the node runs at every step of the run (besides the times it asks for): set in its
   // constructor from its configuration, so every host of the scenario knows it.
   bool every_step() const { return every_step_; }
+  // Whether the node promised that after a step at t it asks for t + P, with the same P at every step (or
+  // kNever at every step): the host holds it to that, and in lockstep a node whose consumers count its
+  // samples needs no StepDone after its first step (docs/runtime.md "Completion implied by the data").
+  bool fixed_interval() const { return fixed_interval_; }
 
  protected:
   // A node that runs whenever anything runs, e.g. a GNSS receiver sampled at every step of a run whose
   // steps are hours long in coasts and a minute during burns, or a thruster that must see every command
   // at once. Its Step may still ask for times of its own (or return kNever).
   void RunEveryStep() { every_step_ = true; }
+  // A node whose Step always returns ctx.t_ns + P for one P (a device sampled at its rate, a periodic law),
+  // or always kNever: the clock then knows its next time without being told (see fixed_interval()).
+  void AsksFixedInterval() { fixed_interval_ = true; }
 
   template <class T>
   Input<T>& DeclareInput(const std::string& port, const std::string& topic, QosKind qos = QosKind::kData) {
@@ -347,6 +355,7 @@ class Node {
   std::vector<std::unique_ptr<OutputBase>> outputs_;
   StepContext context_;
   bool every_step_ = false;
+  bool fixed_interval_ = false;
 };
 
 template <class T>
