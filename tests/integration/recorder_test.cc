@@ -185,8 +185,9 @@ TEST(Recorder, ReplayIsRecordedAgainByteForByte) {
     EXPECT_TRUE(pa == pb) << t.name;
     compared += pa.size();
   }
-  // 4 data topics and 3 step-protocol topics, one sample per step (301 steps), plus the READY repeats.
-  EXPECT_GE(compared, 7u * 301u - 10u);
+  // 4 data topics and 2 step-protocol topics (step_begin, the FSW's step_done), one sample per step (301 steps), plus
+  // the READY repeats and the magnetometer's few StepDones (its data imply its steps: docs/runtime.md).
+  EXPECT_GE(compared, 6u * 301u - 10u);
 }
 
 namespace {
