@@ -175,7 +175,7 @@ TEST(Recorder, ReplayIsRecordedAgainByteForByte) {
   const rec::RecordingReader a(dir + "/run/record.db"), b(dir + "/again.db");
   std::map<std::string, int64_t> ids_b;
   for (const auto& t : b.Topics()) ids_b[t.name] = t.id;
-  uint64_t compared = 0;
+  uint64_t compared = 0, magnetometer_dones = 0;
   for (const auto& t : a.Topics()) {
     std::vector<std::vector<uint8_t>> pa, pb;
     a.ForEach(t.id, 0, INT64_MAX, [&](const rec::MessageRow& m) { pa.push_back(m.payload); });
@@ -184,10 +184,15 @@ TEST(Recorder, ReplayIsRecordedAgainByteForByte) {
     EXPECT_EQ(pa.size(), pb.size()) << t.name;
     EXPECT_TRUE(pa == pb) << t.name;
     compared += pa.size();
+    if (t.name == "satsim/clock/step_done/devices") magnetometer_dones = pa.size();
   }
   // 4 data topics and 2 step-protocol topics (step_begin, the FSW's step_done), one sample per step (301 steps), plus
   // the READY repeats and the magnetometer's few StepDones (its data imply its steps: docs/runtime.md).
   EXPECT_GE(compared, 6u * 301u - 10u);
+  // The magnetometer's process (devices): its READYs, its first step's and a liveness one every 250 ms of a ~1 s loop,
+  // far fewer than its 301 steps.
+  EXPECT_GE(magnetometer_dones, 1u);
+  EXPECT_LT(magnetometer_dones, 100u);
 }
 
 namespace {

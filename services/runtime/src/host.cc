@@ -97,13 +97,15 @@ bool Host::ImpliedCompletion(const Entry& e) const {
   return read || clock_side;
 }
 
+bool Host::LivenessDue() const { return !liveness_nodes_.empty() && Clock::now() >= next_liveness_; }
+
 void Host::SendLiveness() {
-  if (is_clock_) return;   // (only the clock judges silence, and it does not judge its own nodes)
   const auto now = Clock::now();
-  for (auto& e : entries_) {
-    if (!e.local || !e.implied || !e.interval_known || now - e.last_done_sent < kLiveness) continue;
-    e.last_done_sent = now;
-    PublishDone(e.name, e.last_step, e.last_t_ns, e.last_next_ns, msg::NODE_OK, "", &e);
+  next_liveness_ = now + kLiveness;
+  for (Entry* e : liveness_nodes_) {
+    if (!e->interval_known || now - e->last_done_sent < kLiveness) continue;
+    e->last_done_sent = now;
+    PublishDone(e->name, e->last_step, e->last_t_ns, e->own_next_ns, msg::NODE_OK, "", e);
   }
 }
 
@@ -120,10 +122,12 @@ bool Host::WaitBegin(uint64_t k, msg::StepBegin& out) {
       return true;
     }
     if (Clock::now() > deadline || StopRequested()) return false;
-    lock.unlock();
-    SendLiveness();
-    lock.lock();
-    if (!begin_sink_->queue.empty()) continue;
+    if (LivenessDue()) {
+      lock.unlock();
+      SendLiveness();
+      lock.lock();
+      if (!begin_sink_->queue.empty()) continue;
+    }
     WaitSlice(bus_.cv(), lock, deadline);
   }
 }
@@ -195,10 +199,12 @@ bool Host::RunNode(Entry& e, uint64_t k, int64_t t_ns, int64_t prev_t_ns, bool p
         abort_reason_ = StopReason();
         return false;
       }
-      lock.unlock();
-      SendLiveness();
-      lock.lock();
-      if (InputsComplete(e, k, nullptr)) break;
+      if (LivenessDue()) {
+        lock.unlock();
+        SendLiveness();
+        lock.lock();
+        if (InputsComplete(e, k, nullptr)) break;
+      }
       WaitSlice(bus_.cv(), lock, deadline);
     }
   }
@@ -273,7 +279,6 @@ bool Host::RunNode(Entry& e, uint64_t k, int64_t t_ns, int64_t prev_t_ns, bool p
   // clock's host: none, the clock ran it.)
   e.last_step = k;
   e.last_t_ns = ctx.t_ns;
-  e.last_next_ns = next;
   const bool owes = !e.implied || (!is_clock_ && (report.steps == 1 || Clock::now() - e.last_done_sent >= kLiveness));
   if (publish_done && owes) {
     e.last_done_sent = Clock::now();

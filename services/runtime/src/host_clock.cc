@@ -207,8 +207,8 @@ int Host::ClockFinishStep(const msg::StepBegin& sb) {
   // An implied node active at this step asks for t_k + its interval (the host that runs it holds it to that), or,
   // in the clock's process, what it returned.
   for (const auto& e : entries_) {
-    DoneState& st = states[e.name];
     if (!e.implied || !active.count(e.name)) continue;
+    DoneState& st = states[e.name];
     if (e.local) st.next_time_ns = e.own_next_ns;
     else if (st.interval_known) st.next_time_ns = st.interval_ns == kNever ? kNever : t_k + st.interval_ns;
   }

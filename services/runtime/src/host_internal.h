@@ -70,9 +70,10 @@ struct Host::Entry {
   // (Local fixed-interval nodes) what it asked for at its first step: t + interval_ns, or kNever at every step.
   bool interval_known = false;
   int64_t interval_ns = 0;
-  // (Local implied nodes) its last step done, for a liveness StepDone, and when its last StepDone was written.
+  // (Local implied nodes) its last step done, for a liveness StepDone (with own_next_ns), and when its last StepDone
+  // was written.
   uint64_t last_step = 0;
-  int64_t last_t_ns = 0, last_next_ns = 0;
+  int64_t last_t_ns = 0;
   std::chrono::steady_clock::time_point last_done_sent{};
 };
 

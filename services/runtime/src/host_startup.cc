@@ -73,7 +73,11 @@ void Host::Setup(std::vector<NodeDeclaration> declarations, std::vector<std::uni
     reports_[entries_.back().name];
   }
   if (!built.empty()) throw std::invalid_argument("node '" + built.begin()->first + "' is built but not declared");
-  for (auto& e : entries_) e.implied = ImpliedCompletion(e);
+  for (auto& e : entries_) {
+    e.implied = ImpliedCompletion(e);
+    // (Only the clock judges silence, and not that of the nodes it runs itself.)
+    if (e.implied && e.local && !is_clock_) liveness_nodes_.push_back(&e);
+  }
   for (const auto& e : entries_) {
     for (const auto& topic : e.input_topics) {
       for (int p : producers_[topic]) {

@@ -289,7 +289,7 @@ class DoneCounter : public SampleSink {
   std::vector<uint64_t> steps;
 };
 
-TEST(Host, ANodeWhoseDataImplyItsStepsWritesOneStepDoneAndIsScheduledAlike) {
+TEST(Host, ANodeWhoseDataImplyItsStepsWritesNoStepDoneInOneProcessAndIsScheduledAlike) {
   std::map<uint64_t, std::vector<uint64_t>> received[2];
   uint64_t steps[2] = {0, 0};
   std::vector<int64_t> times[2];

@@ -112,9 +112,10 @@ class Host {
                    const std::string& detail, const Entry* e);
   // Whether a node's completion of a step is implied by its data (lockstep; docs/runtime.md).
   bool ImpliedCompletion(const Entry& e) const;
-  // (Not the clock's process) a StepDone for each local implied node not heard of for kLiveness, repeating its
+  // (Not the clock's host) a StepDone for each local implied node not heard of for kLiveness, repeating its
   // last step: says it is alive while its host waits. Caller does not hold the bus mutex.
   void SendLiveness();
+  bool LivenessDue() const;   // whether SendLiveness has something to do (a clock read, no lock)
   void Finish(const std::string& status, const std::string& detail);
   void WriteProgress(int64_t t_ns, uint64_t k, bool force);
   int IndexOf(const std::string& name) const;
@@ -146,6 +147,8 @@ class Host {
   std::map<std::string, std::set<std::pair<std::string, uint16_t>>> consumer_readers_;   // topic -> (process, spacecraft)
   std::map<std::string, std::set<std::string>> consumer_processes_;
   std::set<std::pair<int, std::string>> every_step_;      // (producer, topic) declared one sample per step
+  std::vector<Entry*> liveness_nodes_;    // (not the clock's host) the local implied nodes (SendLiveness)
+  Clock::time_point next_liveness_{};
   bool is_clock_ = false;
   bool paced_ = false;
   std::unique_ptr<BeginSink> begin_sink_;
