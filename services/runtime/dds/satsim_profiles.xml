@@ -4,6 +4,7 @@
   Every participant keeps all traffic on this machine:
     - builtin transports off; user transports: shared memory, and UDPv4 whitelisted to 127.0.0.1;
     - metatraffic (discovery) unicast on 127.0.0.1 only: no multicast locator at all;
+    - user data through shared memory between processes of this host (UDPv4 127.0.0.1 where it cannot);
     - discovery by initial peers on 127.0.0.1 (satsim_peers) or by a Fast DDS discovery server on
       127.0.0.1 (satsim_client; the server runs with satsim_discovery_server).
   The runtime sets the domain id, the participant name and (for satsim_client) the server address
@@ -48,9 +49,10 @@
             <locator><udpv4><address>127.0.0.1</address></udpv4></locator>
           </initialPeersList>
         </builtin>
-        <defaultUnicastLocatorList>
-          <locator><udpv4><address>127.0.0.1</address></udpv4></locator>
-        </defaultUnicastLocatorList>
+        <!-- No defaultUnicastLocatorList: a list given here replaces the transports' own user-data locators, and
+             one naming only 127.0.0.1 left the shared-memory transport without a locator, so every sample went
+             through UDP loopback (until session 21). Without it each user transport announces its own: shared
+             memory, and UDPv4 on the whitelisted 127.0.0.1 only (DdsProfile.AParticipantAnnouncesOnly...). -->
       </rtps>
     </participant>
 
@@ -78,9 +80,10 @@
             <locator><udpv4><address>127.0.0.1</address></udpv4></locator>
           </metatrafficUnicastLocatorList>
         </builtin>
-        <defaultUnicastLocatorList>
-          <locator><udpv4><address>127.0.0.1</address></udpv4></locator>
-        </defaultUnicastLocatorList>
+        <!-- No defaultUnicastLocatorList: a list given here replaces the transports' own user-data locators, and
+             one naming only 127.0.0.1 left the shared-memory transport without a locator, so every sample went
+             through UDP loopback (until session 21). Without it each user transport announces its own: shared
+             memory, and UDPv4 on the whitelisted 127.0.0.1 only (DdsProfile.AParticipantAnnouncesOnly...). -->
       </rtps>
     </participant>
 

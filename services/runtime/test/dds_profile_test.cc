@@ -4,8 +4,11 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <condition_variable>
+#include <mutex>
 #include <fastdds/dds/domain/DomainParticipant.hpp>
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+#include <fastdds/dds/domain/DomainParticipantListener.hpp>
 #include <fstream>
 #include <set>
 #include <sstream>
@@ -96,7 +99,10 @@ TEST(DdsProfile, ParticipantProfilesDisableBuiltinTransportsAndMulticast) {
       }
     };
     expect_loopback(qos.wire_protocol().builtin.metatrafficUnicastLocatorList, "metatrafficUnicastLocatorList");
-    expect_loopback(qos.wire_protocol().default_unicast_locator_list, "defaultUnicastLocatorList");
+    // No user-data locators in the profile: each transport gives its own (shared memory; UDPv4 on the
+    // whitelist only), checked on the wire by AParticipantAnnouncesOnlySharedMemoryAndLoopback.
+    EXPECT_TRUE(qos.wire_protocol().default_unicast_locator_list.empty()) << profile;
+    EXPECT_TRUE(qos.wire_protocol().default_multicast_locator_list.empty()) << profile;
     if (std::string(profile) == "satsim_peers") {
       expect_loopback(qos.wire_protocol().builtin.initialPeersList, "initialPeersList");
     } else {
@@ -121,6 +127,66 @@ TEST(DdsProfile, EverySocketOfAParticipantIsOnLoopback) {
   for (const auto& a : v4) EXPECT_EQ(a, "0100007F") << "UDP socket bound to a non-loopback address";
   EXPECT_TRUE(LocalAddresses("/proc/net/udp6", inodes).empty()) << "no IPv6 sockets expected";
   for (const auto& a : LocalAddresses("/proc/net/tcp", inodes)) EXPECT_EQ(a, "0100007F");
+}
+
+// What a participant tells the others, as another participant of the domain discovers it: its user data
+// through shared memory (so two processes of this host never pass samples through the network stack), any
+// UDPv4 locator on 127.0.0.1; discovery on 127.0.0.1; no multicast locator at all. (With the profile's old
+// defaultUnicastLocatorList of UDPv4 127.0.0.1 this test fails: no shared-memory locator.)
+TEST(DdsProfile, AParticipantAnnouncesOnlySharedMemoryAndLoopback) {
+  struct Seen final : public DomainParticipantListener {
+    void on_participant_discovery(DomainParticipant*, eprosima::fastrtps::rtps::ParticipantDiscoveryInfo&& info) override {
+      if (info.status != eprosima::fastrtps::rtps::ParticipantDiscoveryInfo::DISCOVERED_PARTICIPANT) return;
+      if (info.info.m_participantName.to_string() != "announce_test") return;
+      std::lock_guard<std::mutex> l(m);
+      data = info.info.default_locators;
+      meta = info.info.metatraffic_locators;
+      seen = true;
+      cv.notify_all();
+    }
+    std::mutex m;
+    std::condition_variable cv;
+    bool seen = false;
+    eprosima::fastrtps::rtps::RemoteLocatorList data, meta;
+  } seen;
+  runtime::DdsOptions o;
+  o.domain_id = TestDomain();
+  o.participant_name = "announce_test";
+  runtime::DdsBus bus(o);   // loads the profiles too
+  DomainParticipantQos qos;
+  ASSERT_EQ(DomainParticipantFactory::get_instance()->get_participant_qos_from_profile("satsim_peers", qos),
+            eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK);
+  qos.name("announce_observer");
+  DomainParticipant* observer = DomainParticipantFactory::get_instance()->create_participant(
+      TestDomain(), qos, &seen, StatusMask::none());
+  ASSERT_NE(observer, nullptr);
+  {
+    std::unique_lock<std::mutex> l(seen.m);
+    seen.cv.wait_for(l, std::chrono::seconds(10), [&] { return seen.seen; });
+  }
+  DomainParticipantFactory::get_instance()->delete_participant(observer);
+  ASSERT_TRUE(seen.seen) << "the observer never discovered the participant";
+  int shm = 0, udp = 0;
+  for (const auto& loc : seen.data.unicast) {
+    if (loc.kind == LOCATOR_KIND_SHM) {
+      ++shm;
+    } else {
+      EXPECT_EQ(loc.kind, LOCATOR_KIND_UDPv4) << "user data locator of another kind";
+      EXPECT_EQ(eprosima::fastrtps::rtps::IPLocator::toIPv4string(loc), "127.0.0.1") << "user data locator";
+      ++udp;
+    }
+  }
+  // (Fast DDS 2.9 announces no UDP loopback locator for user data beside a shared-memory one: udp is 0 here.
+  // Programs without Fast DDS's shared memory, e.g. the Cyclone DDS drivers of Interop.*, still reach it.)
+  EXPECT_GE(shm, 1) << "no shared-memory locator: samples between processes of this host would go through UDP ("
+                    << udp << " UDPv4 127.0.0.1 locators)";
+  EXPECT_TRUE(seen.data.multicast.empty()) << "a user data multicast locator";
+  EXPECT_TRUE(seen.meta.multicast.empty()) << "a discovery multicast locator";
+  EXPECT_FALSE(seen.meta.unicast.empty());
+  for (const auto& loc : seen.meta.unicast) {
+    EXPECT_EQ(loc.kind, LOCATOR_KIND_UDPv4);
+    EXPECT_EQ(eprosima::fastrtps::rtps::IPLocator::toIPv4string(loc), "127.0.0.1") << "discovery locator";
+  }
 }
 
 // RELIABLE + KEEP_ALL (the lockstep data QoS): a burst of 20,000 samples arrives complete and in order.
