@@ -197,6 +197,14 @@ DataWriterQos WriterQos(QosKind kind, bool paced) {
   q.reliability().max_blocking_time = eprosima::fastrtps::Duration_t(30, 0);
   // Synchronous publication: the sample is on the wire when write() returns (lowest latency).
   q.publish_mode().kind = SYNCHRONOUS_PUBLISH_MODE;
+  // Each sample sent to a reliable reader starts that reader's NACK-suppression timer unless it is running
+  // (Fast DDS 2.9 ReaderProxy::from_unsent_to_status); with the default duration of 0 it fired at once, so every
+  // delivery also woke the participant's event thread, which took the writer's lock to walk the reader's whole
+  // history (convert_status_on_all_changes). 20 ms: the timer fires at most 50 times a second per reader, and a
+  // NACK of a sample younger than 20 ms is answered at the reader's next request instead (a sample is lost only
+  // when a reader's shared-memory port is full: a stopped process). The default scenario's loop: 1,044/1,057 ->
+  // 1,299/1,349 steps/s (2-orbit cut, same hour), 74 -> 50 context switches per step (docs/runtime.md "Speed").
+  q.reliable_writer_qos().times.nackSupressionDuration = eprosima::fastrtps::Duration_t(0, 20000000);
   if (kind == QosKind::kClock || kind == QosKind::kCommand) {
     // A writer that is flushed at the end (the step protocol's StepDone, the recording tap) learns that its
     // last samples arrived from the reader's answer to a heartbeat: Fast DDS's default period (3 s) made a
