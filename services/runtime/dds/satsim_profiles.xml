@@ -4,7 +4,7 @@
   Every participant keeps all traffic on this machine:
     - builtin transports off; user transports: shared memory, and UDPv4 whitelisted to 127.0.0.1;
     - metatraffic (discovery) unicast on 127.0.0.1 only: no multicast locator at all;
-    - user data through shared memory between processes of this host (UDPv4 127.0.0.1 where it cannot);
+    - user data between processes of this host through shared memory (no defaultUnicastLocatorList, below);
     - discovery by initial peers on 127.0.0.1 (satsim_peers) or by a Fast DDS discovery server on
       127.0.0.1 (satsim_client; the server runs with satsim_discovery_server).
   The runtime sets the domain id, the participant name and (for satsim_client) the server address
@@ -51,8 +51,9 @@
         </builtin>
         <!-- No defaultUnicastLocatorList: a list given here replaces the transports' own user-data locators, and
              one naming only 127.0.0.1 left the shared-memory transport without a locator, so every sample went
-             through UDP loopback (until session 21). Without it each user transport announces its own: shared
-             memory, and UDPv4 on the whitelisted 127.0.0.1 only (DdsProfile.AParticipantAnnouncesOnly...). -->
+             through UDP loopback (until session 21). Without it the user data go through shared memory (Fast DDS
+             2.9 then announces no UDP user-data locator; the Cyclone DDS drivers of Interop.* still reach us) and
+             nothing names another address than 127.0.0.1 (DdsProfile.AParticipantAnnouncesOnly...). -->
       </rtps>
     </participant>
 
@@ -80,10 +81,7 @@
             <locator><udpv4><address>127.0.0.1</address></udpv4></locator>
           </metatrafficUnicastLocatorList>
         </builtin>
-        <!-- No defaultUnicastLocatorList: a list given here replaces the transports' own user-data locators, and
-             one naming only 127.0.0.1 left the shared-memory transport without a locator, so every sample went
-             through UDP loopback (until session 21). Without it each user transport announces its own: shared
-             memory, and UDPv4 on the whitelisted 127.0.0.1 only (DdsProfile.AParticipantAnnouncesOnly...). -->
+        <!-- No defaultUnicastLocatorList, as in satsim_peers. -->
       </rtps>
     </participant>
 
