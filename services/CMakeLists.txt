@@ -121,6 +121,9 @@ add_executable(satsim apps/satsim_main.cc apps/launcher/supervisor.cc apps/launc
   apps/launcher/security_setup.cc)
 target_include_directories(satsim PRIVATE apps)
 target_link_libraries(satsim PRIVATE satsim_nodes satsim_recording CLI11::CLI11)
+if(SATSIM_WITH_DDS)
+  target_link_libraries(satsim PRIVATE satsim_dds)   # (the shared-memory check before a run)
+endif()
 target_compile_definitions(satsim PRIVATE SATSIM_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
   SATSIM_WITH_DDS=$<IF:$<BOOL:${SATSIM_WITH_DDS}>,1,0>)
 

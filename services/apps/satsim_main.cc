@@ -37,6 +37,11 @@
 #include "satsim/runtime/host.h"
 #include "satsim/runtime/inprocess_bus.h"
 #include "satsim/runtime/log.h"
+#if SATSIM_WITH_DDS
+#include <sys/statvfs.h>
+
+#include "satsim/runtime/dds_bus.h"
+#endif
 
 using namespace satsim;
 namespace fs = std::filesystem;
@@ -96,6 +101,38 @@ int RunInProcess(const runtime::Scenario& sc, const std::string& dir) {
 }
 
 // The discovery server's configuration for this run: UDP on the scenario's host and port only.
+#if SATSIM_WITH_DDS
+// Before a native run starts: whether /dev/shm can hold the shared memory of every DDS participant the launcher
+// starts (each scenario process, the recorder, the console, the discovery server). Fast DDS maps its segments
+// before it writes them, so a participant that finds /dev/shm full dies of SIGBUS at its first sample, with no
+// message; this says why beforehand. (Other users of /dev/shm may still fill it during the run.)
+void CheckSharedMemory(const runtime::Scenario& sc, bool record, bool console, bool server) {
+  const uint64_t per = runtime::SharedMemoryPerParticipant(sc.dds.discovery);
+  if (per == 0) return;   // (a profile without shared memory)
+  int participants = (record ? 1 : 0) + (console ? 1 : 0) + (server ? 1 : 0);
+  for (const auto& p : sc.Processes()) participants += sc.IsExternalProcess(p) ? 0 : 1;
+  struct statvfs st{};
+  if (statvfs("/dev/shm", &st) != 0) {
+    spdlog::warn("cannot check the free space of /dev/shm ({}): Fast DDS's shared memory needs {:.1f} MiB",
+                 std::strerror(errno), participants * per / 1048576.0);
+    return;
+  }
+  const uint64_t free_bytes = uint64_t{st.f_bavail} * st.f_frsize, need = participants * per;
+  spdlog::info("/dev/shm: {:.1f} MiB free, {} DDS participants need about {:.1f} MiB", free_bytes / 1048576.0,
+               participants, need / 1048576.0);
+  if (free_bytes >= need) return;
+  char text[512];
+  std::snprintf(text, sizeof text,
+                "/dev/shm has %.1f MiB free, and the %d DDS participants of this run need about %.1f MiB of shared "
+                "memory (%.2f MiB each: the segment_size of the shared-memory transport in %s, with its port); "
+                "free /dev/shm or make it larger (mount -o remount,size=... /dev/shm; in a container: docker run "
+                "--shm-size)",
+                free_bytes / 1048576.0, participants, need / 1048576.0, per / 1048576.0,
+                runtime::DdsProfilePath().c_str());
+  throw std::runtime_error(text);
+}
+#endif
+
 std::string WriteDiscoveryServerProfile(const runtime::Scenario& sc, const std::string& dir) {
   fs::create_directories(dir + "/dds");
   const std::string path = dir + "/dds/discovery_server.xml";
@@ -248,6 +285,13 @@ int RunDistributed(const runtime::Scenario& sc, const std::string& dir_arg, cons
     }
   };
   if (!docker.on) shm_clean("start");
+#if SATSIM_WITH_DDS
+  const char* external_server = std::getenv("SATSIM_EXTERNAL_DISCOVERY_SERVER");
+  if (!docker.on) {
+    CheckSharedMemory(sc, record, console_port >= 0,
+                      sc.dds.discovery == "server" && !(external_server && std::string(external_server) == "1"));
+  }
+#endif
   // Starts one process: natively, or as a container of the run.
   auto start = [&](const std::string& process, const std::string& exe, const std::vector<std::string>& args,
                    const std::string& log) {

@@ -6,8 +6,10 @@
 #include <dirent.h>
 #include <gtest/gtest.h>
 #include <signal.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
+#include <cstdlib>
 #include <fstream>
 #include <set>
 #include <sstream>
@@ -82,6 +84,53 @@ TEST(Failure, KilledNodeIsNamedAndNothingIsLeftBehind) {
   EXPECT_NE(error.find("signal 9"), std::string::npos) << error;
   EXPECT_NE(run.result.output.find("FAILED"), std::string::npos);
   ExpectNothingLeft(run.out);
+}
+
+// A process that dies of SIGBUS (what Fast DDS's shared memory does to a process when /dev/shm is full) is named
+// with that hint, and the summary says how far the run got, not the scenario's whole duration.
+TEST(Failure, ABusErrorPointsAtSharedMemoryAndTheSummarySaysHowFarTheRunGot) {
+  const Signalled run = SignalAtStep200("sigbus", 89, 5.0, "satsim-fsw", SIGBUS);
+  EXPECT_NE(run.result.exit_code, 0);
+  const auto s = ReadJson(run.out + "/summary.json");
+  ASSERT_TRUE(s.is_object()) << run.result.output;
+  EXPECT_EQ(s["result"], "failed");
+  const std::string error = s["error"];
+  EXPECT_NE(error.find("process 'fsw'"), std::string::npos) << error;
+  EXPECT_NE(error.find("signal 7"), std::string::npos) << error;
+  EXPECT_NE(error.find("/dev/shm full?"), std::string::npos) << error;
+  const double reached = s["sim_time_s"], duration = s["sim_duration_s"];
+  EXPECT_GE(reached, 200.0);   // (tumble's steps are 1 s; the signal came at step 200)
+  EXPECT_LT(reached, duration);
+  EXPECT_NEAR(s["real_time_factor"].get<double>(), reached / s["wall_s"].get<double>(), 1e-6 * reached);
+  EXPECT_NE(run.result.output.find(" s of sim time of " + std::to_string(static_cast<int>(duration)) + ".0 s in "),
+            std::string::npos)
+      << run.result.output;
+  ExpectNothingLeft(run.out);
+}
+
+// A /dev/shm too small for the run's DDS participants (a container's default 64 MiB and a fleet, say) is refused
+// before any process starts, saying how much there is and how much the run needs; without the check every process
+// died of SIGBUS at start-up with no word of why. (A private mount namespace with a 1 MiB /dev/shm: root.)
+TEST(Failure, ASharedMemoryTooSmallForTheRunIsRefusedBeforeItStarts) {
+  const std::string dir = TestDir("small_shm");
+  if (geteuid() != 0 || std::system("unshare -m true 2>/dev/null") != 0) {
+    GTEST_SKIP() << "a private mount namespace (unshare -m) cannot be made here: needs root";
+  }
+  const std::string log = dir + "/run.txt";
+  const std::string cmd = "unshare -m sh -c 'mount -t tmpfs -o size=1m tmpfs /dev/shm || exit 99; SATSIM_DOMAIN_ID=90 " +
+                          BinDir() + "/satsim run " + SourceDir() + "/scenarios/tumble.yaml --out " + dir +
+                          "/run --no-record' > " + log + " 2>&1";
+  const int status = std::system(cmd.c_str());
+  ASSERT_TRUE(WIFEXITED(status)) << cmd;
+  if (WEXITSTATUS(status) == 99) GTEST_SKIP() << "cannot mount a tmpfs at /dev/shm in a private mount namespace";
+  const std::string out = ReadFile(log);
+  EXPECT_EQ(WEXITSTATUS(status), 1) << out;
+  EXPECT_NE(out.find("/dev/shm has 1.0 MiB free, and the 3 DDS participants of this run need about"),
+            std::string::npos)
+      << out;
+  EXPECT_NE(out.find("satsim_profiles.xml"), std::string::npos) << out;   // names the file whose segment_size it is
+  EXPECT_EQ(out.find("started satsim-"), std::string::npos) << "a process was started:\n" << out;
+  EXPECT_EQ(out.find("Bus error"), std::string::npos) << out;
 }
 
 TEST(Failure, HungNodeIsDetectedWithinTheTimeoutAndNamed) {

@@ -132,7 +132,10 @@ std::string Describe(int status, int* code) {
   }
   if (WIFSIGNALED(status)) {
     *code = 128 + WTERMSIG(status);
-    return "signal " + std::to_string(WTERMSIG(status)) + " (" + strsignal(WTERMSIG(status)) + ")";
+    std::string how = "signal " + std::to_string(WTERMSIG(status)) + " (" + strsignal(WTERMSIG(status)) + ")";
+    // (What a DDS process dies of when /dev/shm is full: Fast DDS's shared memory is mapped, then written.)
+    if (WTERMSIG(status) == SIGBUS) how += ": /dev/shm full? (Fast DDS's shared memory is there)";
+    return how;
   }
   *code = -1;
   return "unknown";

@@ -39,6 +39,7 @@ void MergeStatus(const nlohmann::json& st, const std::string& process, const std
     }
   }
   out.steps = std::max<uint64_t>(out.steps, st.value("steps", 0));
+  out.sim_time_s = std::max(out.sim_time_s, st.value("sim_time_ns", int64_t{0}) * 1e-9);
   out.loop_wall_s = std::max(out.loop_wall_s, st.value("loop_wall_s", 0.0));
   out.refused_foreign_samples += st.value("refused_foreign_samples", uint64_t{0});
   if (st.contains("pacing")) out.pacing = st["pacing"];   // (the clock's)
@@ -146,9 +147,18 @@ std::string RunId() {
   return v ? v : "";
 }
 
+// The sim time the run covered: the scenario's duration when it completed, else the last step announced.
+static double ReachedS(const runtime::Scenario& sc, const Outcome& o) { return o.ok ? sc.duration_ns * 1e-9 : o.sim_time_s; }
+
+static std::string Fixed1(double v) {
+  char b[64];
+  std::snprintf(b, sizeof b, "%.1f", v);
+  return b;
+}
+
 // Whole or absent (a temporary file renamed over it); false, with the reason printed, if it cannot be written.
 bool WriteSummary(const runtime::Scenario& sc, const std::string& dir, const std::string& mode, const Outcome& o) {
-  const double sim_s = sc.duration_ns * 1e-9;
+  const double sim_s = ReachedS(sc, o);
   nlohmann::json j;
   j["run_id"] = RunId();
   j["scenario"] = sc.name;
@@ -156,7 +166,8 @@ bool WriteSummary(const runtime::Scenario& sc, const std::string& dir, const std
   j["mode"] = mode;
   j["result"] = o.ok ? "completed" : "failed";
   j["error"] = o.error;
-  j["sim_duration_s"] = sim_s;
+  j["sim_duration_s"] = sc.duration_ns * 1e-9;
+  j["sim_time_s"] = sim_s;
   j["steps"] = o.steps;
   j["wall_s"] = o.wall_s;
   j["real_time_factor"] = o.wall_s > 0 ? sim_s / o.wall_s : 0.0;
@@ -183,9 +194,11 @@ bool WriteSummary(const runtime::Scenario& sc, const std::string& dir, const std
 void PrintSummary(const runtime::Scenario& sc, const std::string& dir, const std::string& mode, const Outcome& o) {
   std::printf("\n%s (%s): %s\n", sc.name.c_str(), mode.c_str(), o.ok ? "completed" : "FAILED");
   if (!o.error.empty()) std::printf("  error: %s\n", o.error.c_str());
-  std::printf("  %.1f s of sim time in %llu steps, %.2f s wall (%.0fx real time); step loop %.0f steps/s\n",
-              sc.duration_ns * 1e-9, static_cast<unsigned long long>(o.steps), o.wall_s,
-              o.wall_s > 0 ? sc.duration_ns * 1e-9 / o.wall_s : 0.0, o.loop_wall_s > 0 ? o.steps / o.loop_wall_s : 0.0);
+  const double sim_s = ReachedS(sc, o);
+  std::printf("  %.1f s of sim time%s in %llu steps, %.2f s wall (%.0fx real time); step loop %.0f steps/s\n", sim_s,
+              o.ok ? "" : (" of " + Fixed1(sc.duration_ns * 1e-9) + " s").c_str(),
+              static_cast<unsigned long long>(o.steps), o.wall_s, o.wall_s > 0 ? sim_s / o.wall_s : 0.0,
+              o.loop_wall_s > 0 ? o.steps / o.loop_wall_s : 0.0);
   if (o.pacing.is_object() && o.pacing.contains("lateness_p50_ms")) {
     std::printf("  paced: %llu steps late by p50 %.3f ms, p99 %.3f ms, max %.3f ms; %llu over 1 ms\n",
                 static_cast<unsigned long long>(o.pacing.value("steps", uint64_t{0})), o.pacing.value("lateness_p50_ms", 0.0),

@@ -18,6 +18,7 @@ struct Outcome {
   bool ok = false;
   std::string error;
   uint64_t steps = 0;
+  double sim_time_s = 0;    // the latest step's sim time any process saw announced (of a failed run: where it stopped)
   double wall_s = 0;
   double loop_wall_s = 0;   // the clock's step loop only (start-up and shut-down excluded)
   nlohmann::json nodes = nlohmann::json::object();

@@ -13,6 +13,7 @@
 #include <fastdds/dds/topic/Topic.hpp>
 #include <fastdds/dds/topic/TypeSupport.hpp>
 #include <fastdds/rtps/attributes/ServerAttributes.h>
+#include <fastdds/rtps/transport/shared_mem/SharedMemTransportDescriptor.h>
 #include <fastrtps/utils/IPLocator.h>
 #include <spdlog/spdlog.h>
 #include <netdb.h>
@@ -438,6 +439,26 @@ std::string DdsProfilePath() {
   if (const char* env = std::getenv("SATSIM_DDS_PROFILE"); env && *env) return env;
   if (Readable(SATSIM_INSTALLED_PROFILE)) return SATSIM_INSTALLED_PROFILE;
   return SATSIM_SOURCE_PROFILE;
+}
+
+uint64_t SharedMemoryPerParticipant(const std::string& discovery) {
+  LoadProfilesOnce();
+  const std::string profile = discovery == "server" ? "satsim_client" : "satsim_peers";
+  DomainParticipantQos qos;
+  if (DomainParticipantFactory::get_instance()->get_participant_qos_from_profile(profile, qos) !=
+      ReturnCode_t::RETCODE_OK) {
+    throw std::runtime_error("DDS profile '" + profile + "' is missing from " + DdsProfilePath());
+  }
+  uint64_t bytes = 0;
+  for (const auto& t : qos.transport().user_transports) {
+    if (const auto shm = std::dynamic_pointer_cast<eprosima::fastdds::rtps::SharedMemTransportDescriptor>(t)) {
+      // The segment and Fast DDS's bookkeeping in it (under 1/128 of it), and the port: a queue of
+      // port_queue_capacity descriptors under 128 bytes each. (A 4 MiB segment: 4,219,424 and 52,416 bytes in
+      // /dev/shm, measured.)
+      bytes += shm->segment_size() + shm->segment_size() / 128 + uint64_t{shm->port_queue_capacity()} * 128;
+    }
+  }
+  return bytes;
 }
 
 DdsBus::DdsBus(const DdsOptions& given) : options_(WithEnvironment(given)) {

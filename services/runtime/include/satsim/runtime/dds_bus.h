@@ -68,6 +68,11 @@ DdsOptions RunToolOptions(const Scenario& sc, const std::string& participant_nam
 // else the source tree's.
 std::string DdsProfilePath();
 
+// What one participant takes of /dev/shm with the profile in force ("server": the discovery-server client's
+// profile, else the peers'): its shared-memory transport's segment, with Fast DDS's bookkeeping in it, and its
+// port; 0 if the profile has no shared-memory transport. A participant that cannot have it dies of SIGBUS.
+uint64_t SharedMemoryPerParticipant(const std::string& discovery);
+
 class DdsBus final : public Bus {
  public:
   explicit DdsBus(const DdsOptions& options);
