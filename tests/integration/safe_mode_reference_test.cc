@@ -2,6 +2,7 @@
 // process), checked against the paper's results, and the same run in one process giving the same truth.
 #include <gtest/gtest.h>
 
+#include <cstdlib>
 #include <filesystem>
 
 #include "harness.h"
@@ -52,4 +53,28 @@ TEST(SafeModeReference, PapersResultsOverDdsAndInProcessAlike) {
   ASSERT_EQ(in.exit_code, 0) << in.output;
   EXPECT_TRUE(ReadFile(dir + "/dist/truth.csv") == ReadFile(dir + "/inproc/truth.csv"));
   EXPECT_EQ(ReadJson(dir + "/inproc/summary.json")["metrics"], m);
+}
+
+// A run shorter than the paper's (a 2-orbit cut): its figures are made from what it has, and the two that show later
+// orbits (3: orbits 4-15, 5: orbits 5-7) are left out with a line saying why, instead of gnuplot stopping the whole
+// script at the first empty figure.
+TEST(SafeModeReference, ACutOfTheScenarioGetsTheFiguresItHasDataFor) {
+  const std::string dir = TestDir("safe_mode_cut_plots");
+  const std::string scenario = ClosedLoopCut(dir + "/cut.yaml", 11880, nullptr);
+  const Result r = RunSatsim({"run", scenario, "--out", dir + "/run", "--inprocess"}, 36, dir + "/run.txt");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  std::filesystem::create_directories(dir + "/run/plots");
+  const std::string log = dir + "/gnuplot.txt";
+  const int rc = std::system(("gnuplot -e \"dir='" + dir + "/run'\" " + SourceDir() + "/scenarios/plots/safe_mode.gp > " +
+                              log + " 2>&1").c_str());
+  EXPECT_EQ(rc, 0) << ReadFile(log);
+  for (const char* fig : {"fig1_phi_sp", "fig2_alpha", "fig4_torques"}) {
+    const std::string png = dir + "/run/plots/" + std::string(fig) + ".png";
+    EXPECT_TRUE(std::filesystem::exists(png) && std::filesystem::file_size(png) > 10000u) << fig << ReadFile(log);
+  }
+  for (const char* fig : {"fig3_orbits5_15", "fig5_dipole_orbits6_7"}) {
+    EXPECT_FALSE(std::filesystem::exists(dir + "/run/plots/" + std::string(fig) + ".png")) << fig;
+    EXPECT_NE(ReadFile(log).find(std::string(fig) + ".png not made: the run ends at orbit 2.00"), std::string::npos)
+        << ReadFile(log);
+  }
 }
