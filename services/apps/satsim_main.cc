@@ -100,7 +100,6 @@ int RunInProcess(const runtime::Scenario& sc, const std::string& dir) {
   return rc;
 }
 
-// The discovery server's configuration for this run: UDP on the scenario's host and port only.
 #if SATSIM_WITH_DDS
 // Before a native run starts: whether /dev/shm can hold the shared memory of every DDS participant the launcher
 // starts (each scenario process, the recorder, the console, the discovery server). Fast DDS maps its segments
@@ -121,18 +120,15 @@ void CheckSharedMemory(const runtime::Scenario& sc, bool record, bool console, b
   spdlog::info("/dev/shm: {:.1f} MiB free, {} DDS participants need about {:.1f} MiB", free_bytes / 1048576.0,
                participants, need / 1048576.0);
   if (free_bytes >= need) return;
-  char text[512];
-  std::snprintf(text, sizeof text,
-                "/dev/shm has %.1f MiB free, and the %d DDS participants of this run need about %.1f MiB of shared "
-                "memory (%.2f MiB each: the segment_size of the shared-memory transport in %s, with its port); "
-                "free /dev/shm or make it larger (mount -o remount,size=... /dev/shm; in a container: docker run "
-                "--shm-size)",
-                free_bytes / 1048576.0, participants, need / 1048576.0, per / 1048576.0,
-                runtime::DdsProfilePath().c_str());
-  throw std::runtime_error(text);
+  throw std::runtime_error(fmt::format(
+      "/dev/shm has {:.1f} MiB free, and the {} DDS participants of this run need about {:.1f} MiB of shared memory "
+      "({:.2f} MiB each: the segment_size of the shared-memory transport in {}, with its port); free /dev/shm or "
+      "make it larger (mount -o remount,size=... /dev/shm; in a container: docker run --shm-size)",
+      free_bytes / 1048576.0, participants, need / 1048576.0, per / 1048576.0, runtime::DdsProfilePath()));
 }
 #endif
 
+// The discovery server's configuration for this run: UDP on the scenario's host and port only.
 std::string WriteDiscoveryServerProfile(const runtime::Scenario& sc, const std::string& dir) {
   fs::create_directories(dir + "/dds");
   const std::string path = dir + "/dds/discovery_server.xml";
