@@ -281,12 +281,12 @@ int RunDistributed(const runtime::Scenario& sc, const std::string& dir_arg, cons
     }
   };
   if (!docker.on) shm_clean("start");
+  // Discovery through a Fast DDS discovery server: the launcher runs it for the run, unless
+  // SATSIM_EXTERNAL_DISCOVERY_SERVER=1 says one is already there (docker compose runs its own).
+  const char* external = std::getenv("SATSIM_EXTERNAL_DISCOVERY_SERVER");
+  const bool starts_server = sc.dds.discovery == "server" && !(external && std::string(external) == "1");
 #if SATSIM_WITH_DDS
-  const char* external_server = std::getenv("SATSIM_EXTERNAL_DISCOVERY_SERVER");
-  if (!docker.on) {
-    CheckSharedMemory(sc, record, console_port >= 0,
-                      sc.dds.discovery == "server" && !(external_server && std::string(external_server) == "1"));
-  }
+  if (!docker.on) CheckSharedMemory(sc, record, console_port >= 0, starts_server);
 #endif
   // Starts one process: natively, or as a container of the run.
   auto start = [&](const std::string& process, const std::string& exe, const std::vector<std::string>& args,
@@ -294,12 +294,9 @@ int RunDistributed(const runtime::Scenario& sc, const std::string& dir_arg, cons
     if (!docker.on) return Spawn(exe.front() == '/' ? exe : BinDir() + "/" + exe, args, log);
     return Spawn("/usr/bin/docker", docker.RunArgs(process, fs::path(exe).filename().string(), args), log);
   };
-  // Discovery through a Fast DDS discovery server: the launcher runs it for the run, unless
-  // SATSIM_EXTERNAL_DISCOVERY_SERVER=1 says one is already there (docker compose runs its own).
   Child server;
-  const char* external = std::getenv("SATSIM_EXTERNAL_DISCOVERY_SERVER");
   // (In docker mode too: the server's container is in the run's network namespace, on its 127.0.0.1.)
-  if (sc.dds.discovery == "server" && !(external && std::string(external) == "1")) {
+  if (starts_server) {
     server.process = "discovery-server";
     server.executable = "fast-discovery-server";
     const std::string xml = WriteDiscoveryServerProfile(sc, dir);

@@ -441,7 +441,8 @@ std::string DdsProfilePath() {
   return SATSIM_SOURCE_PROFILE;
 }
 
-uint64_t SharedMemoryPerParticipant(const std::string& discovery) {
+// The participant QoS of the profile in force for `discovery` ("server": satsim_client, else satsim_peers).
+static DomainParticipantQos ParticipantQos(const std::string& discovery) {
   LoadProfilesOnce();
   const std::string profile = discovery == "server" ? "satsim_client" : "satsim_peers";
   DomainParticipantQos qos;
@@ -449,6 +450,11 @@ uint64_t SharedMemoryPerParticipant(const std::string& discovery) {
       ReturnCode_t::RETCODE_OK) {
     throw std::runtime_error("DDS profile '" + profile + "' is missing from " + DdsProfilePath());
   }
+  return qos;
+}
+
+uint64_t SharedMemoryPerParticipant(const std::string& discovery) {
+  const DomainParticipantQos qos = ParticipantQos(discovery);
   uint64_t bytes = 0;
   for (const auto& t : qos.transport().user_transports) {
     if (const auto shm = std::dynamic_pointer_cast<eprosima::fastdds::rtps::SharedMemTransportDescriptor>(t)) {
@@ -463,13 +469,8 @@ uint64_t SharedMemoryPerParticipant(const std::string& discovery) {
 
 DdsBus::DdsBus(const DdsOptions& given) : options_(WithEnvironment(given)) {
   const DdsOptions& options = options_;
-  LoadProfilesOnce();
   auto* factory = DomainParticipantFactory::get_instance();
-  const std::string profile = options.discovery == "server" ? "satsim_client" : "satsim_peers";
-  DomainParticipantQos qos;
-  if (factory->get_participant_qos_from_profile(profile, qos) != ReturnCode_t::RETCODE_OK) {
-    throw std::runtime_error("DDS profile '" + profile + "' is missing from " + DdsProfilePath());
-  }
+  DomainParticipantQos qos = ParticipantQos(options.discovery);
   qos.name(options.participant_name);
   if (options.discovery == "server") {
     auto& servers = qos.wire_protocol().builtin.discovery_config.m_DiscoveryServers;
