@@ -161,6 +161,7 @@ if(SATSIM_WITH_DDS)
   target_link_libraries(satsim-replay PRIVATE satsim_dds satsim_recording CLI11::CLI11)
 
   if(SATSIM_BUILD_TESTS)
-    satsim_add_test(dds_test SOURCES runtime/test/dds_profile_test.cc runtime/test/dds_security_test.cc LIBS satsim_dds)
+    satsim_add_test(dds_test SOURCES runtime/test/dds_profile_test.cc runtime/test/dds_security_test.cc runtime/test/dds_frames_test.cc
+      LIBS satsim_dds)
   endif()
 endif()

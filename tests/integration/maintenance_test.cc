@@ -81,15 +81,17 @@ TEST(Maintenance, ClosedLoopOverDdsKeepsTheOrbitLikeTheLibraryLoopAndLikeOneProc
 
 TEST(Maintenance, OperatorPlanUplinkedIntoARunningSimulationIsAckedExecutedAndARepeatRefused) {
   const std::string dir = TestDir("maintenance_uplink");
-  // No autonomous planning; 210 days (the plan's burns are on days 180..208). The plant's steps are 400 s
-  // (some 45,000 steps, ~40 s) so that the run outlasts both uplinks (~6 s each) with room on a slow machine.
-  // (CI once saw the repeat find no run: the first uplink had sat out its whole 60 s timeout, its ACKs all
-  // come before it first waited; satsim-ground now waits with a predicate.)
+  // No autonomous planning; 210 days (the plan's burns are on days 180..208), the plant's steps 400 s (some 45,000
+  // steps). At most 300,000 sim seconds per wall second (runtime.max_speed): the run lasts at least 60 s, which
+  // outlasts both uplinks (~6 s each). (Without the limit a fast machine ran it in 8 s, and under load the repeat
+  // found the run ending; earlier, CI saw the repeat find no run because the first uplink had sat out its whole
+  // 60 s timeout, its ACKs all come before it first waited: satsim-ground now waits with a predicate.)
   const std::string scenario = ScenarioVariant("scenarios/molniya_maintenance.yaml", dir + "/scenario.yaml", [](YAML::Node& root) {
     root["scenario"]["duration_s"] = 210 * 86400;
     NodeNamed(root, "ground")["planner"] = "none";
     NodeNamed(root, "evaluator")["compare_with_library"] = false;
     NodeNamed(root, "plant")["max_step_s"] = 400;
+    root["runtime"]["max_speed"] = 300000;
     root["scenario"]["plots"] = YAML::Node(YAML::NodeType::Sequence);
   });
   // The plan: the burns of days 180..208 of the uncorrected orbit, numbered from 100.

@@ -119,6 +119,9 @@ TEST(Security, OnlyTheOperatorsUplinkIsExecuted) {
     NodeNamed(root, "ground")["planner"] = "none";
     NodeNamed(root, "evaluator")["compare_with_library"] = false;
     NodeNamed(root, "plant")["max_step_s"] = 600;
+    // A year at most 300,000 times real time (runtime.max_speed): at least 105 s, so that the run outlasts the five
+    // uplinks below (~35 s; without the limit a fast machine ran it in 23 s and the last ones found it over).
+    root["runtime"]["max_speed"] = 300000;
     root["scenario"]["plots"] = YAML::Node(YAML::NodeType::Sequence);
   });
   const std::string secdir = dir + "/sec", other = dir + "/other_ca";

@@ -62,6 +62,29 @@ TEST(Trust, TwoRunsOfOneScenarioOnOneDomainEachGiveTheirSoloResult) {
   EXPECT_EQ(sb["recording"]["complete"], true);
 }
 
+// Replays run A's recording (DIR/a: its clock topics, the FSW's StepDones, magnetometer and truth, signed with the same
+// node names) as fast as it goes into run B (`b`, writing DIR/b, run id `run_id`), which must then complete with A's
+// steps, metrics and truth: its solo result. `wait_readers`: every replay writer first waits for one reader of B.
+// Returns B's summary.
+static nlohmann::json ReplayIntoAndCompareWithSolo(const std::string& dir, const std::string& run_id, int domain,
+                                                   bool wait_readers, Launcher& b) {
+  std::vector<std::string> args = {dir + "/a/record.db", "--run-id", run_id, "--fast", "--topics",
+                                   "satsim/clock/step_begin,satsim/clock/step_done/fsw,satsim/dev/magnetometer/meas,"
+                                   "satsim/plant/truth"};
+  if (wait_readers) args.insert(args.end(), {"--wait-readers", "1"});
+  Launcher replay(args, domain, dir + "/replay.txt", "satsim-replay");
+  const Result rep = replay.Wait(120);
+  EXPECT_EQ(rep.exit_code, 0) << rep.output;
+  const Result rr = b.Wait();
+  ExpectCompleted(rr, dir + "/b");
+  const auto sa = ReadJson(dir + "/a/summary.json");
+  const auto sb = ReadJson(dir + "/b/summary.json");
+  EXPECT_EQ(sb["steps"], sa["steps"]);
+  EXPECT_EQ(sb["metrics"], sa["metrics"]);
+  EXPECT_TRUE(ReadFile(dir + "/b/truth.csv") == ReadFile(dir + "/a/truth.csv"));
+  return sb;
+}
+
 // satsim-replay of run A's recording (its step_begin, step_done, its RUN_COMPLETE at the end, its
 // measurements signed with the same node names) into run B's partition while B runs.
 TEST(Trust, AReplayOfAnotherRunIntoARunningRunIsRefusedAndTheRunCompletesAsAlone) {
@@ -71,28 +94,35 @@ TEST(Trust, AReplayOfAnotherRunIntoARunningRunIsRefusedAndTheRunCompletesAsAlone
   const std::string scenario = SafeModeCut(dir, 6000);
   const Result ra = RunSatsim({"run", scenario, "--out", dir + "/a", "--no-plots"}, 46, dir + "/a.txt");
   ExpectCompleted(ra, dir + "/a");
+  // B on the per-topic protocol (SATSIM_FRAMES=0): its processes read the replayed topics, and their writer check is
+  // what keeps the replay out. (With frames they do not read those topics at all: the test below.)
+  setenv("SATSIM_FRAMES", "0", 1);
   Launcher b({"run", scenario, "--out", dir + "/b", "--no-plots", "--run-id", "trusttestrunb"}, 46, dir + "/b.txt");
+  unsetenv("SATSIM_FRAMES");
   ASSERT_TRUE(WaitForStep(dir + "/b", 20, 60)) << ReadFile(dir + "/b.txt");
-  // As fast as it goes, into B's partition: it ends long before B.
-  // (Topics that B reads, each waiting for B's readers: a write before the match would reach nobody.)
-  Launcher replay({dir + "/a/record.db", "--run-id", "trusttestrunb", "--fast", "--wait-readers", "1", "--topics",
-                   "satsim/clock/step_begin,satsim/clock/step_done/fsw,satsim/dev/magnetometer/meas,satsim/plant/truth"},
-                  46, dir + "/replay.txt", "satsim-replay");
-  const Result rep = replay.Wait(120);
-  EXPECT_EQ(rep.exit_code, 0) << rep.output;
-  const Result rr = b.Wait();
-  ExpectCompleted(rr, dir + "/b");
-  const auto sa = ReadJson(dir + "/a/summary.json");
-  const auto sb = ReadJson(dir + "/b/summary.json");
+  // As fast as it goes, into B's partition: it ends long before B. (Each replay writer waits for B's reader of its
+  // topic: a write before the match would reach nobody.)
+  const auto sb = ReplayIntoAndCompareWithSolo(dir, "trusttestrunb", 46, true, b);
   EXPECT_EQ(sb["run_id"], "trusttestrunb");
-  EXPECT_EQ(sb["steps"], sa["steps"]);
-  EXPECT_EQ(sb["metrics"], sa["metrics"]);
-  EXPECT_TRUE(ReadFile(dir + "/b/truth.csv") == ReadFile(dir + "/a/truth.csv"));
   ASSERT_TRUE(sb.contains("refused_foreign_samples")) << sb.dump(2);
   EXPECT_GT(sb["refused_foreign_samples"].get<uint64_t>(), 1000u);
   // The writer is named in the logs, once.
   const std::string fsw_log = ReadFile(dir + "/b/logs/fsw.log");
   EXPECT_NE(fsw_log.find("satsim-replay"), std::string::npos) << fsw_log.substr(0, 3000);
+}
+
+// The same replay into a run whose processes exchange frames (docs/runtime.md "Frames", the default): they read no
+// topic the replay writes, so nothing of it reaches them (a forged frame is refused: DdsFrames.*), and the run is its
+// solo self.
+TEST(Trust, AReplayIntoARunOfFramesReachesNoneOfItsProcesses) {
+  const std::string dir = TestDir("trust_replay_frames");
+  const std::string scenario = SafeModeCut(dir, 6000);
+  const Result ra = RunSatsim({"run", scenario, "--out", dir + "/a", "--no-plots"}, 91, dir + "/a.txt");
+  ExpectCompleted(ra, dir + "/a");
+  Launcher b({"run", scenario, "--out", dir + "/b", "--no-plots", "--run-id", "trusttestframes"}, 91, dir + "/b.txt");
+  ASSERT_TRUE(WaitForStep(dir + "/b", 20, 60)) << ReadFile(dir + "/b.txt");
+  const auto sb = ReplayIntoAndCompareWithSolo(dir, "trusttestframes", 91, false, b);
+  EXPECT_FALSE(sb.contains("refused_foreign_samples")) << sb.dump(2);
 }
 
 // A full output disk (a 1 MiB tmpfs): the run fails naming the file and the reason, never "completed".

@@ -12,6 +12,9 @@ std::vector<security::RoleTopics> SecurityRoles(const runtime::Scenario& scenari
   const std::vector<std::string> processes = scenario.Processes();
   const std::string clock_process = scenario.ClockNode().process;
   const auto done_topic = [](const std::string& p) { return std::string(topics::kStepDone) + "/" + p; };
+  // (Frames, docs/runtime.md: a process writes its own and reads the others'; what may be inside a frame is the
+  // process's own topics, which its readers check against the scenario.)
+  const auto frame_topic = [](const std::string& p) { return std::string(topics::kFrame) + "/" + p; };
   std::map<std::string, security::RoleTopics> by_process;
   std::set<std::string> every_topic = {topics::kStepBegin, topics::kRecorderReady};
   for (const auto& p : processes) {
@@ -21,12 +24,15 @@ std::vector<security::RoleTopics> SecurityRoles(const runtime::Scenario& scenari
     }
     security::RoleTopics& r = by_process[p];
     r.role = p;
-    r.publish = {done_topic(p), std::string(topics::kRecordTap) + "/" + p};
+    r.publish = {done_topic(p), std::string(topics::kRecordTap) + "/" + p, frame_topic(p)};
     if (p == clock_process) r.publish.insert(topics::kStepBegin);
     // The clock topics: step_begin, and the step_done topics (the host reads those it needs, the clock's
     // process its own too).
     r.subscribe.insert(topics::kStepBegin);
-    for (const auto& q : processes) r.subscribe.insert(done_topic(q));
+    for (const auto& q : processes) {
+      r.subscribe.insert(done_topic(q));
+      if (q != p) r.subscribe.insert(frame_topic(q));
+    }
     if (p == clock_process) r.subscribe.insert(topics::kRecorderReady);
     every_topic.insert(r.publish.begin(), r.publish.end());
   }

@@ -17,7 +17,7 @@ using namespace satsim;
 namespace {
 
 bool ClockOrTap(const std::string& t) {
-  return t.rfind("satsim/clock/", 0) == 0 || t.rfind("satsim/record/tap/", 0) == 0;
+  return t.rfind("satsim/clock/", 0) == 0 || t.rfind("satsim/record/tap/", 0) == 0 || t.rfind("satsim/frame/", 0) == 0;
 }
 
 std::vector<std::string> ReferenceScenarios() {

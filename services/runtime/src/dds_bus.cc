@@ -36,6 +36,7 @@
 #include <thread>
 #include <vector>
 
+#include "dds_frames.h"
 #include "dds_tap.h"
 #include "satsim/security/identity.h"
 #include "satsim/runtime/dds_types.h"
@@ -311,6 +312,20 @@ class DdsBus::Watcher final : public DomainParticipantListener {
 
 namespace {
 
+// Whether every matched reader has acknowledged every sample of `w` within the timeout.
+bool Acknowledged(DataWriter* w, double timeout_s) {
+  const int64_t ns = static_cast<int64_t>(timeout_s * 1e9);
+  return w->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(static_cast<int32_t>(ns / 1000000000),
+                                                                     static_cast<uint32_t>(ns % 1000000000))) ==
+         ReturnCode_t::RETCODE_OK;
+}
+
+int MatchedReaders(DataWriter* w) {
+  PublicationMatchedStatus st;
+  w->get_publication_matched_status(st);
+  return st.current_count;
+}
+
 class DdsWriter final : public BusWriter {
  public:
   // tap: the process's recording tap, or nullptr; tap_topic: this writer's topic's index in the tap's batches.
@@ -335,17 +350,8 @@ class DdsWriter final : public BusWriter {
       tap_->Add(tap_topic_, scratch_.data, scratch_.length);
     }
   }
-  bool Flush(double timeout_s) override {
-    const int64_t ns = static_cast<int64_t>(timeout_s * 1e9);
-    return w_->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(static_cast<int32_t>(ns / 1000000000),
-                                                                        static_cast<uint32_t>(ns % 1000000000))) ==
-           ReturnCode_t::RETCODE_OK;
-  }
-  int matched() const override {
-    PublicationMatchedStatus st;
-    w_->get_publication_matched_status(st);
-    return st.current_count;
-  }
+  bool Flush(double timeout_s) override { return Acknowledged(w_, timeout_s); }
+  int matched() const override { return MatchedReaders(w_); }
 
  private:
   Publisher* pub_;
@@ -419,7 +425,126 @@ class DdsReader final : public BusReader, public DataReaderListener {
   DataReader* r_ = nullptr;
 };
 
+// The process's frame in one partition, for the start-up's match count and the end's flush; Frames sends on it.
+class FrameWriter final : public BusWriter {
+ public:
+  FrameWriter(Publisher* pub, DataWriter* w, DdsBus::Frames* frames, uint16_t spacecraft)
+      : pub_(pub), w_(w), frames_(frames), spacecraft_(spacecraft) {
+    frames_->AddOut(spacecraft_, w_);
+  }
+  ~FrameWriter() override {
+    frames_->RemoveOut(spacecraft_);
+    pub_->delete_datawriter(w_);
+  }
+  void Write(const void*) override { throw std::logic_error("a frame is written by SendFrames, not by Write"); }
+  bool Flush(double timeout_s) override { return Acknowledged(w_, timeout_s); }
+  int matched() const override { return MatchedReaders(w_); }
+
+ private:
+  Publisher* pub_;
+  DataWriter* w_;
+  DdsBus::Frames* frames_;
+  uint16_t spacecraft_;
+};
+
+// A writer whose samples go into the process's frame; the topic's own DDS writer writes them too, but only while a
+// reader outside the run's processes (they read frames) has matched it: a console, `satsim info`, a recorder
+// without taps.
+class FramedWriter final : public BusWriter {
+ public:
+  FramedWriter(Publisher* pub, DataWriter* w, const TypeOps& ops, DdsBus::Frames* frames, uint16_t spacecraft,
+               DdsBus::Tap* tap, uint16_t tap_topic)
+      : pub_(pub), w_(w), ops_(ops), frames_(frames), spacecraft_(spacecraft), tap_(tap), tap_topic_(tap_topic),
+        topic_(w->get_topic()->get_name()), type_(w->get_type()) {
+    const auto& guid = w_->guid();
+    std::copy(guid.guidPrefix.value, guid.guidPrefix.value + 12, self_.guid.begin());
+    std::copy(guid.entityId.value, guid.entityId.value + 4, self_.guid.begin() + 12);
+  }
+  ~FramedWriter() override { pub_->delete_datawriter(w_); }
+  void Write(const void* sample) override {
+    void* data = const_cast<void*>(sample);
+    const uint32_t size = type_->getSerializedSizeProvider(data)();
+    if (scratch_.max_size < size) scratch_.reserve(size);
+    scratch_.length = 0;
+    if (!type_->serialize(data, &scratch_)) throw std::runtime_error("cannot serialize a sample of topic " + topic_);
+    if (tap_) tap_->Add(tap_topic_, scratch_.data, scratch_.length);
+    frames_->Append(spacecraft_, topic_, spacecraft_, ops_.header(sample), scratch_.data, scratch_.length);
+    frames_->DeliverLocal(topic_, spacecraft_, sample, self_);
+    if (matched() > 0 && !w_->write(data)) throw std::runtime_error("DDS write failed on topic " + topic_);
+  }
+  bool Flush(double timeout_s) override { return Acknowledged(w_, timeout_s); }
+  int matched() const override { return MatchedReaders(w_); }
+
+ private:
+  Publisher* pub_;
+  DataWriter* w_;
+  const TypeOps& ops_;
+  DdsBus::Frames* frames_;
+  uint16_t spacecraft_;
+  DdsBus::Tap* tap_;
+  uint16_t tap_topic_;
+  std::string topic_;
+  TypeSupport type_;
+  WriterId self_;
+  eprosima::fastrtps::rtps::SerializedPayload_t scratch_;
+};
+
+// Reads one process's frames in one partition and hands their samples to the sinks (Frames::Dispatch).
+class FrameReader final : public BusReader, public DataReaderListener {
+ public:
+  FrameReader(DdsBus::Frames* frames, std::string process, uint16_t spacecraft, const std::vector<std::string>& topics)
+      : frames_(frames), process_(std::move(process)), spacecraft_(spacecraft), topics_(topics.begin(), topics.end()) {}
+  ~FrameReader() override {
+    if (r_) {
+      r_->set_listener(nullptr);
+      sub_->delete_datareader(r_);
+    }
+  }
+  void Attach(Subscriber* sub, DataReader* r) { sub_ = sub; r_ = r; }
+  int matched() const override {
+    SubscriptionMatchedStatus st;
+    r_->get_subscription_matched_status(st);
+    return st.current_count;
+  }
+  void on_data_available(DataReader* reader) override {
+    SampleInfo info;
+    std::lock_guard<std::mutex> lock(take_mutex_);
+    while (reader->take_next_sample(&frame_, &info) == ReturnCode_t::RETCODE_OK) {
+      if (!info.valid_data) continue;
+      WriterId writer;
+      const auto& guid = info.sample_identity.writer_guid();
+      std::copy(guid.guidPrefix.value, guid.guidPrefix.value + 12, writer.guid.begin());
+      std::copy(guid.entityId.value, guid.entityId.value + 4, writer.guid.begin() + 12);
+      // (Per writer: a process has one frame writer per partition, two in a partition only for two spacecraft.)
+      auto [it, first] = next_seq_.try_emplace(writer.guid, 0);
+      if (frame_.seq() != it->second) frames_->Gap(process_, frame_.spacecraft_id(), it->second, frame_.seq());
+      it->second = frame_.seq() + 1;
+      frames_->Dispatch(frame_, writer, process_, topics_);
+    }
+  }
+
+ private:
+  DdsBus::Frames* frames_;
+  std::string process_;
+  uint16_t spacecraft_;
+  std::set<std::string> topics_;
+  msg::Frame frame_;
+  std::mutex take_mutex_;
+  std::map<std::array<uint8_t, 16>, uint64_t> next_seq_;
+  Subscriber* sub_ = nullptr;
+  DataReader* r_ = nullptr;
+};
+
 }  // namespace
+
+bool UsesFrames(const Scenario& sc) {
+  if (sc.mode != TimeMode::kLockstep) return false;
+  for (const auto& p : sc.Processes()) {
+    if (sc.IsExternalProcess(p)) return false;
+  }
+  const char* env = std::getenv("SATSIM_FRAMES");
+  return !(env && std::string(env) == "0");
+}
 
 DdsOptions RunToolOptions(const Scenario& sc, const std::string& participant_name, const std::string& run_id) {
   DdsOptions dds;
@@ -547,6 +672,10 @@ DdsBus::DdsBus(const DdsOptions& given) : options_(WithEnvironment(given)) {
                             MessageTraits<msg::TapBatch>::Ops(), QosKind::kCommand);
       tap_ = std::make_unique<Tap>(std::move(w), options.tap_process, options.tap_period_s);
     }
+    if (options.frames) {
+      if (options.process.empty()) throw std::invalid_argument("a bus with frames needs the process it hosts (DdsOptions::process)");
+      frames_ = std::make_unique<Frames>(*this, options.process);
+    }
   } catch (...) {
     Teardown();
     throw;
@@ -581,6 +710,7 @@ void DdsBus::Teardown() {
     DomainParticipantFactory::get_instance()->delete_participant(participant_);
     participant_ = nullptr;
   }
+  frames_.reset();
 }
 
 std::string DdsBus::Refusal(const char* what) const {
@@ -677,5 +807,52 @@ std::unique_ptr<BusReader> DdsBus::CreateReader(const std::string& topic, const 
   reader->Attach(sub, r);
   return reader;
 }
+
+std::unique_ptr<BusWriter> DdsBus::CreateFrameWriter(uint16_t spacecraft) {
+  if (!frames_) throw std::logic_error("this bus has no frames");
+  Topic* t = GetTopic(std::string(topics::kFrame) + "/" + options_.process, MessageTraits<msg::Frame>::Ops());
+  Publisher* pub = PublisherFor(spacecraft);
+  DataWriter* w = pub->create_datawriter(t, WriterQos(QosKind::kClock, false), nullptr, StatusMask::none());
+  if (!w) throw std::runtime_error("cannot create DDS writer on " + t->get_name() + Refusal("write"));
+  return std::make_unique<FrameWriter>(pub, w, frames_.get(), spacecraft);
+}
+
+std::unique_ptr<BusReader> DdsBus::CreateFrameReader(const std::string& process, uint16_t spacecraft,
+                                                     const std::vector<std::string>& written) {
+  if (!frames_) throw std::logic_error("this bus has no frames");
+  Topic* t = GetTopic(std::string(topics::kFrame) + "/" + process, MessageTraits<msg::Frame>::Ops());
+  auto reader = std::make_unique<FrameReader>(frames_.get(), process, spacecraft, written);
+  Subscriber* sub = SubscriberFor(spacecraft);
+  DataReader* r = sub->create_datareader(t, ReaderQos(QosKind::kClock, false), reader.get(), StatusMask::data_available());
+  if (!r) throw std::runtime_error("cannot create DDS reader on " + t->get_name() + Refusal("read"));
+  reader->Attach(sub, r);
+  return reader;
+}
+
+std::unique_ptr<BusWriter> DdsBus::CreateFramedWriter(const std::string& topic, const TypeOps& type, QosKind qos,
+                                                      uint16_t spacecraft) {
+  if (!frames_) throw std::logic_error("this bus has no frames");
+  if (!frames_->HasOut(spacecraft)) {
+    throw std::logic_error("framed writer on " + topic + " before the frame of spacecraft " + std::to_string(spacecraft));
+  }
+  Topic* t = GetTopic(topic, type);
+  Publisher* pub = PublisherFor(spacecraft);
+  DataWriter* w = pub->create_datawriter(t, WriterQos(qos, options_.paced), nullptr, StatusMask::none());
+  if (!w) throw std::runtime_error("cannot create DDS writer on " + topic + Refusal("write"));
+  return std::make_unique<FramedWriter>(pub, w, type, frames_.get(), spacecraft, tap_.get(),
+                                        tap_ ? tap_->AddTopic(topic, type.type_name, qos) : 0);
+}
+
+void DdsBus::AddFramedSink(const std::string& topic, const TypeOps& type, SampleSink* sink, uint16_t spacecraft) {
+  if (!frames_) throw std::logic_error("this bus has no frames");
+  frames_->AddSink(topic, type, sink, spacecraft);
+}
+
+void DdsBus::SendFrames() {
+  if (!frames_) return;
+  frames_->Send([](DataWriter* w, msg::Frame* f) { return static_cast<bool>(w->write(f)); });
+}
+
+uint64_t DdsBus::refused_frame_samples() const { return frames_ ? frames_->refused() : 0; }
 
 }  // namespace satsim::runtime

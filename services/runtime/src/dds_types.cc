@@ -20,6 +20,7 @@ TopicDataType* MakeDdsType(const TypeOps& type) {
 #define SATSIM_DDS_TYPE(T) m[std::string("satsim::msg::") + #T] = [] { return new ::satsim::msg::T##PubSubType(); };
     SATSIM_ALL_MESSAGE_TYPES(SATSIM_DDS_TYPE)
     SATSIM_DDS_TYPE(TapBatch)
+    SATSIM_DDS_TYPE(Frame)
 #undef SATSIM_DDS_TYPE
     return m;
   }();

@@ -107,11 +107,13 @@ void Host::SendLiveness() {
     e->last_done_sent = now;
     PublishDone(e->name, e->last_step, e->last_t_ns, e->own_next_ns, msg::NODE_OK, "", e);
   }
+  Send();
 }
 
 bool Host::WaitBegin(uint64_t k, msg::StepBegin& out) {
   const double timeout_s = (k == 0 ? scenario_.StartupWaitS() : 2 * scenario_.node_timeout_s);
   const auto deadline = Clock::now() + std::chrono::duration<double>(timeout_s);
+  Send();
   std::unique_lock<std::mutex> lock(bus_.mutex());
   while (true) {
     auto& q = begin_sink_->queue;
@@ -188,6 +190,12 @@ bool Host::RunNode(Entry& e, uint64_t k, int64_t t_ns, int64_t prev_t_ns, bool p
       if (deadline == Clock::time_point{}) {
         deadline = Clock::now() + std::chrono::duration_cast<Clock::duration>(
                                       std::chrono::duration<double>(scenario_.node_timeout_s * 2));
+        if (framed_) {   // (what this process wrote so far may be what the inputs wait for)
+          lock.unlock();
+          Send();
+          lock.lock();
+          continue;
+        }
       }
       if (Clock::now() > deadline) {
         InputsComplete(e, k, &missing);
@@ -289,6 +297,7 @@ bool Host::RunNode(Entry& e, uint64_t k, int64_t t_ns, int64_t prev_t_ns, bool p
 
 
 void Host::Finish(const std::string& status, const std::string& detail) {
+  Send();
   // Deliver what is still in flight (the end of the run, the last StepDone) before the process exits.
   // After an abort a reader may be gone or hung: do not wait long for its acknowledgement.
   // A recorder may lag behind the loop (it reads every topic): give it time to take the tail of the run.
@@ -358,6 +367,7 @@ int Host::Run() {
       for (auto& e : entries_) {
         if (e.local) PublishDone(e.name, 0, 0, 0, msg::NODE_READY, "", &e);
       }
+      Send();
       if (is_clock_ || Clock::now() > deadline) break;
       std::unique_lock<std::mutex> lock(bus_.mutex());
       if (bus_.cv().wait_for(lock, std::chrono::milliseconds(200), [&] { return !begin_sink_->queue.empty(); })) break;
@@ -365,6 +375,7 @@ int Host::Run() {
     if (is_clock_ && !WaitReady()) {
       spdlog::error("{}", abort_reason_);
       PublishBegin(0, 0, -1, msg::RUN_ABORTED, {}, abort_reason_);
+      Send();
       return 3;
     }
   }

@@ -9,9 +9,11 @@ bool Host::ClockBeginStep(uint64_t k, int64_t t_ns, int64_t prev_t_ns, const std
   int64_t next = kNever;
   if (!RunNode(clock, k, t_ns, prev_t_ns, false, &next)) {
     PublishBegin(k, t_ns, prev_t_ns, msg::RUN_ABORTED, {}, abort_reason_);
+    Send();
     return false;
   }
   PublishBegin(k, t_ns, prev_t_ns, msg::RUN_RUNNING, active, "", &clock, next);
+  Send();   // (the step's start: every process waits for it)
   return true;
 }
 
@@ -84,6 +86,7 @@ int Host::ClockFinishStep(const msg::StepBegin& sb) {
   const int64_t t_k = sb.header().sim_time_ns();
   std::set<std::string> active;
   for (const auto& a : sb.active_nodes()) active.insert(a.to_string());
+  Send();
   std::unique_lock<std::mutex> lock(bus_.mutex());
   auto& states = done_sink_->states;
   if (!paced_) {
@@ -158,6 +161,7 @@ int Host::ClockFinishStep(const msg::StepBegin& sb) {
           reports_[e.name].detail = msg;
           lock.unlock();
           PublishDone(e.name, k, t_k, kNever, msg::NODE_LOST, msg, nullptr);
+          Send();
           lock.lock();
         } else {
           spdlog::error("{}", msg);
@@ -245,8 +249,24 @@ int Host::ClockFinishStep(const msg::StepBegin& sb) {
     pacing_.Add(std::chrono::duration<double>(Clock::now() - wall).count());
     return -1;
   }
+  if (scenario_.max_speed > 0) HoldToMaxSpeed(t_next);
   if (!ClockBeginStep(k + 1, t_next, t_k, next_active)) return 1;
   return -1;
+}
+
+// runtime.max_speed: the step at sim time t is announced no earlier than the loop's start + t / max_speed (wall),
+// but never more than half the node timeout after its previous one (the other processes wait for the announcement
+// that long without a word): a coast of hours at a low limit goes faster than the limit says.
+void Host::HoldToMaxSpeed(int64_t t_ns) {
+  const auto wall = loop_start_ + std::chrono::duration_cast<Clock::duration>(
+                                      std::chrono::duration<double>(t_ns * 1e-9 / scenario_.max_speed));
+  const auto until = std::min(wall, Clock::now() + std::chrono::duration_cast<Clock::duration>(
+                                                       std::chrono::duration<double>(scenario_.node_timeout_s / 2)));
+  while (!StopRequested()) {
+    const auto now = Clock::now();
+    if (now >= until) break;
+    std::this_thread::sleep_for(std::min<Clock::duration>(until - now, std::chrono::milliseconds(100)));
+  }
 }
 
 }  // namespace satsim::runtime

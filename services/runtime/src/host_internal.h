@@ -240,5 +240,23 @@ class Host::FanOut final : public SampleSink {
   std::map<std::array<uint8_t, 16>, std::pair<std::string, bool>> cache_;   // (DDS delivers one sample at a time per reader)
 };
 
+// (Frames) the topic reader of an input that takes samples from outside the scenario: only those pass to the input,
+// since the run's own processes' samples of the topic reach it in frames (their writers also write on the topic
+// while such a reader is matched, and would be delivered twice).
+class Host::ExternalOnly final : public SampleSink {
+ public:
+  ExternalOnly(Host& host, FanOut& fan) : host_(host), fan_(fan) {}
+  void OnSample(const void* s) override { fan_.OnSample(s); }
+  void OnSampleFrom(const void* s, const WriterId& writer) override {
+    ParticipantClaim c;
+    if (writer.known() && host_.bus_.WriterClaim(writer, &c) && c.satsim && !c.process.empty()) return;
+    fan_.OnSampleFrom(s, writer);
+  }
+
+ private:
+  Host& host_;
+  FanOut& fan_;
+};
+
 
 }  // namespace satsim::runtime

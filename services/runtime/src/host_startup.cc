@@ -1,5 +1,7 @@
 #include "host_internal.h"
 
+#include "satsim/runtime/topic_table.h"
+
 namespace satsim::runtime {
 
 using namespace host_detail;
@@ -97,25 +99,31 @@ void Host::CreateEndpoints() {
   for (const auto& e : entries_) {
     if (e.local) local_processes.insert(e.process);
   }
-  // Clock topics: the clock writes step_begin, every process reads it; each process writes its own
-  // step_done topic, read by the processes that need it (NeedsDonesOf).
-  readers_.push_back({bus_.CreateReader(topics::kStepBegin, MessageTraits<msg::StepBegin>::Ops(), QosKind::kClock,
-                                       begin_sink_.get()),
-                      1, topics::kStepBegin});
-  if (is_clock_) {
-    auto w = bus_.CreateWriter(topics::kStepBegin, MessageTraits<msg::StepBegin>::Ops(), QosKind::kClock);
-    begin_writer_ = w.get();
-    // (In paced mode an external process need not read the clock: docs/hardware.md.)
-    int readers = 0;
-    for (const auto& p : processes) readers += paced_ && scenario_.IsExternalProcess(p) ? 0 : 1;
-    expected_writers_.push_back({std::move(w), readers, topics::kStepBegin});
+  // Frames (docs/runtime.md "Frames"): a bus with frames hosts one process.
+  framed_ = bus_.framed();
+  if (framed_ && local_processes.size() != 1) {
+    throw std::invalid_argument("a bus with frames hosts one process; this host runs nodes of " +
+                                std::to_string(local_processes.size()));
   }
-  if (is_clock_ && options_.recorders > 0) {
-    recorder_ready_sink_ = std::make_unique<RecorderReadySink>(bus_);
-    readers_.push_back({bus_.CreateReader(topics::kRecorderReady, MessageTraits<msg::StepDone>::Ops(), QosKind::kClock,
-                                         recorder_ready_sink_.get()),
-                        options_.recorders, topics::kRecorderReady});
-  }
+  // A topic's samples travel in frames unless they are of the telecommand path or state (FrameableTopic).
+  const auto framed_topic = [&](const std::string& topic, QosKind qos) { return framed_ && FrameableTopic(topic, qos); };
+  const auto make_writer = [&](const std::string& topic, const TypeOps& ops, QosKind qos, uint16_t spacecraft) {
+    return framed_topic(topic, qos) ? bus_.CreateFramedWriter(topic, ops, qos, spacecraft)
+                                    : bus_.CreateWriter(topic, ops, qos, spacecraft);
+  };
+  // A framed topic's readers in the other processes read frames: its own writer has no reader of the run to match.
+  const auto readers_of = [&](const std::string& topic, QosKind qos, int readers) {
+    return framed_topic(topic, qos) ? 0 : readers;
+  };
+  // A reader of a framed topic is a sink of the frames (no reader to match); else a reader of the topic.
+  const auto add_reader = [&](const std::string& topic, const TypeOps& ops, QosKind qos, SampleSink* sink,
+                              uint16_t spacecraft, int writers) {
+    if (framed_topic(topic, qos)) {
+      bus_.AddFramedSink(topic, ops, sink, spacecraft);
+      return;
+    }
+    readers_.push_back({bus_.CreateReader(topic, ops, qos, sink, spacecraft), writers, topic});
+  };
   // A fleet (docs/scenario.md): a process writes its StepDones with one writer per spacecraft its nodes belong to
   // (0: its shared nodes), and a process whose nodes are all of one spacecraft reads only that spacecraft's
   // StepDones (and the shared ones): the flight software of sat3 does not hear the sensors of the seven others.
@@ -138,23 +146,41 @@ void Host::CreateEndpoints() {
     }
     return s.size() == 1 ? *s.begin() : uint16_t{0};
   };
-  std::set<std::string> done_topics_read;
   const uint16_t my_scope = reader_scope(local_processes);
+  if (framed_) CreateFrames(processes, writer_scopes, reader_scope, my_scope);
+
+  // Clock topics: the clock writes step_begin, every process reads it; each process writes its own
+  // step_done topic, read by the processes that need it (NeedsDonesOf).
+  add_reader(topics::kStepBegin, MessageTraits<msg::StepBegin>::Ops(), QosKind::kClock, begin_sink_.get(), 0, 1);
+  if (is_clock_) {
+    auto w = make_writer(topics::kStepBegin, MessageTraits<msg::StepBegin>::Ops(), QosKind::kClock, 0);
+    begin_writer_ = w.get();
+    // (In paced mode an external process need not read the clock: docs/hardware.md.)
+    int readers = 0;
+    for (const auto& p : processes) readers += paced_ && scenario_.IsExternalProcess(p) ? 0 : 1;
+    expected_writers_.push_back({std::move(w), readers_of(topics::kStepBegin, QosKind::kClock, readers), topics::kStepBegin});
+  }
+  if (is_clock_ && options_.recorders > 0) {
+    recorder_ready_sink_ = std::make_unique<RecorderReadySink>(bus_);
+    readers_.push_back({bus_.CreateReader(topics::kRecorderReady, MessageTraits<msg::StepDone>::Ops(), QosKind::kClock,
+                                         recorder_ready_sink_.get()),
+                        options_.recorders, topics::kRecorderReady});
+  }
+  std::set<std::string> done_topics_read;
   for (const auto& mine : local_processes) {
     for (uint16_t scope : writer_scopes(mine)) {
       int readers = 0;
       for (const auto& other : processes) readers += NeedsDonesOf(other, mine) && feeds(scope, reader_scope({other}));
-      auto w = bus_.CreateWriter(DoneTopic(mine), MessageTraits<msg::StepDone>::Ops(), QosKind::kClock, scope);
+      auto w = make_writer(DoneTopic(mine), MessageTraits<msg::StepDone>::Ops(), QosKind::kClock, scope);
       done_writers_[{mine, scope}] = w.get();
-      expected_writers_.push_back({std::move(w), readers, DoneTopic(mine)});
+      expected_writers_.push_back({std::move(w), readers_of(DoneTopic(mine), QosKind::kClock, readers), DoneTopic(mine)});
     }
     for (const auto& other : processes) {
       if (!NeedsDonesOf(mine, other) || !done_topics_read.insert(other).second) continue;
       int writers = 0;
       for (uint16_t scope : writer_scopes(other)) writers += feeds(scope, my_scope);
-      readers_.push_back({bus_.CreateReader(DoneTopic(other), MessageTraits<msg::StepDone>::Ops(), QosKind::kClock,
-                                           done_sink_.get(), my_scope),
-                          writers, DoneTopic(other)});
+      add_reader(DoneTopic(other), MessageTraits<msg::StepDone>::Ops(), QosKind::kClock, done_sink_.get(), my_scope,
+                 writers);
     }
   }
   for (auto& e : entries_) {
@@ -166,24 +192,86 @@ void Host::CreateEndpoints() {
   for (auto& e : entries_) {
     if (!e.local) continue;
     for (const auto& out : e.node->outputs()) {
-      auto w = bus_.CreateWriter(out->topic(), out->ops(), out->qos(), e.spacecraft);
+      auto w = make_writer(out->topic(), out->ops(), out->qos(), e.spacecraft);
       out->Attach(w.get());
       int readers = 0;
       for (const auto& [process, spacecraft] : consumer_readers_[out->topic()]) readers += feeds(e.spacecraft, spacecraft);
-      expected_writers_.push_back({std::move(w), readers, out->topic()});
+      expected_writers_.push_back({std::move(w), readers_of(out->topic(), out->qos(), readers), out->topic()});
     }
     for (const auto& in : e.node->inputs()) {
       FanOut*& fan = fan_by_topic[{in->topic(), e.spacecraft}];
       if (!fan) {
         fanouts_.push_back(std::make_unique<FanOut>(*this, in->topic()));
         fan = fanouts_.back().get();
-        auto r = bus_.CreateReader(in->topic(), in->ops(), in->qos(), fan, e.spacecraft);
         int writers = 0;
         for (int p : producers_[in->topic()]) writers += feeds(entries_[p].spacecraft, e.spacecraft);
-        readers_.push_back({std::move(r), writers, in->topic()});
+        add_reader(in->topic(), in->ops(), in->qos(), fan, e.spacecraft, writers);
+        // An input that takes samples from outside the scenario (an operator's uplink) also reads its topic, for
+        // them: the run's own writers of a framed topic reach it in frames.
+        if (in->external() && framed_topic(in->topic(), in->qos())) {
+          external_only_.push_back(std::make_unique<ExternalOnly>(*this, *fan));
+          readers_.push_back({bus_.CreateReader(in->topic(), in->ops(), in->qos(), external_only_.back().get(),
+                                                e.spacecraft),
+                              0, in->topic()});
+        }
       }
       fan->inputs.push_back(in.get());
     }
+  }
+}
+
+// The frames (docs/runtime.md "Frames"): this process's frame writer in each partition it writes in, and a frame
+// reader of every other process it reads anything framed from (the clock's StepBegin, the StepDones it needs, its
+// nodes' inputs), each told what that process's nodes write (anything else in its frames is refused).
+template <class WriterScopes, class ReaderScope>
+void Host::CreateFrames(const std::vector<std::string>& processes, const WriterScopes& writer_scopes,
+                        const ReaderScope& reader_scope, uint16_t my_scope) {
+  const auto feeds = [](uint16_t writer, uint16_t reader) { return writer == 0 || reader == 0 || writer == reader; };
+  // The framed topics each process writes, and the processes each process reads frames of.
+  std::map<std::string, std::set<std::string>> written;
+  for (const auto& p : processes) written[p].insert(DoneTopic(p));
+  written[clock_process_].insert(topics::kStepBegin);
+  for (const auto& e : entries_) {
+    for (const auto& port : e.declaration.ports) {
+      if (port.direction == PortDecl::kOut && FrameableTopic(port.topic, port.qos)) written[e.process].insert(port.topic);
+    }
+  }
+  const auto reads_frames_of = [&](const std::string& reader, const std::string& writer) {
+    if (reader == writer) return false;
+    if (writer == clock_process_ || NeedsDonesOf(reader, writer)) return true;
+    for (const auto& c : entries_) {
+      if (c.process != reader) continue;
+      for (const auto& port : c.declaration.ports) {
+        if (port.direction != PortDecl::kIn || !FrameableTopic(port.topic, port.qos)) continue;
+        auto it = producers_.find(port.topic);
+        if (it == producers_.end()) continue;
+        for (int p : it->second) {
+          if (entries_[p].process == writer && Feeds(p, c.order)) return true;
+        }
+      }
+    }
+    return false;
+  };
+  const auto frame_scopes = [&](const std::string& process) {
+    std::set<uint16_t> s = writer_scopes(process);
+    if (process == clock_process_) s.insert(0);   // (StepBegin)
+    return s;
+  };
+  std::string mine;
+  for (const auto& e : entries_) {
+    if (e.local && mine.empty()) mine = e.process;
+  }
+  for (uint16_t scope : frame_scopes(mine)) {
+    int readers = 0;
+    for (const auto& other : processes) readers += reads_frames_of(other, mine) && feeds(scope, reader_scope({other}));
+    expected_writers_.push_back({bus_.CreateFrameWriter(scope), readers, std::string(topics::kFrame) + "/" + mine, true});
+  }
+  for (const auto& other : processes) {
+    if (!reads_frames_of(mine, other)) continue;
+    int writers = 0;
+    for (uint16_t scope : frame_scopes(other)) writers += feeds(scope, my_scope);
+    const std::vector<std::string> topics(written[other].begin(), written[other].end());
+    readers_.push_back({bus_.CreateFrameReader(other, my_scope, topics), writers, std::string(topics::kFrame) + "/" + other});
   }
 }
 
@@ -208,7 +296,7 @@ bool Host::WaitMatched() {
   // A recorder (satsim-record) reads every topic: wait for it too, so that it misses nothing. (A tapped
   // bus's recorder reads the tap instead; its READY says it has matched every process's tap.)
   if (options_.recorders > 0 && !recorders_added_ && !bus_.tapped()) {
-    for (auto& s : expected_writers_) s.expected += options_.recorders;
+    for (auto& s : expected_writers_) s.expected += s.frame ? 0 : options_.recorders;
     recorders_added_ = true;
   }
   const auto deadline = Clock::now() + std::chrono::duration<double>(scenario_.StartupWaitS());

@@ -26,6 +26,7 @@ bool FromCdr(const uint8_t* cdr, size_t size, void* sample) {
 #define SATSIM_INSTANTIATE(T) template bool FromCdr<::satsim::msg::T>(const uint8_t*, size_t, void*);
 SATSIM_ALL_MESSAGE_TYPES(SATSIM_INSTANTIATE)
 SATSIM_INSTANTIATE(TapBatch)
+SATSIM_INSTANTIATE(Frame)
 #undef SATSIM_INSTANTIATE
 
 const TypeOps* FindTypeOps(const std::string& type_name) {

@@ -281,6 +281,10 @@ Scenario LoadScenario(const std::string& path) {
   s.paced_step_s = rt.Number("paced_step_s", 1e-3, 3600.0, 1.0);
   s.node_timeout_s = rt.Number("node_timeout_s", 0.1, 3600.0, 5.0);
   s.external_wait_s = rt.Number("external_wait_s", 1.0, 86400.0, 120.0);
+  s.max_speed = rt.Number("max_speed", 0.0, 1e12, 0.0);
+  if (s.max_speed > 0 && s.mode == TimeMode::kPaced) {
+    rt.Fail("max_speed", "is for lockstep runs; a paced run goes at its `pace`");
+  }
   rt.Finish();
 
   ConfigReader dds = top.OptionalChild("dds");

@@ -1,5 +1,7 @@
 #include "satsim/runtime/topic_table.h"
 
+#include <algorithm>
+
 #include "satsim/runtime/topics.h"
 
 namespace satsim::runtime {
@@ -30,6 +32,18 @@ const TopicRow* FindTopicRow(const std::string& topic) {
     }
   }
   return nullptr;
+}
+
+const std::vector<std::string>& TelecommandPathTopics() {
+  static const std::vector<std::string> topics = {topics::kTelecommand, topics::kTelecommandAck, topics::kGroundUplink,
+                                                  topics::kGroundUplinkImmediate, topics::kGroundUplinkStatus};
+  return topics;
+}
+
+bool FrameableTopic(const std::string& topic, QosKind qos) {
+  if (qos == QosKind::kState) return false;
+  const auto& path = TelecommandPathTopics();
+  return std::find(path.begin(), path.end(), topic) == path.end();
 }
 
 }  // namespace satsim::runtime

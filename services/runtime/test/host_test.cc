@@ -92,22 +92,47 @@ std::unique_ptr<Run> Execute(Scenario sc, std::vector<std::unique_ptr<Node>> nod
   return run;
 }
 
+// A clock, a producer p and a consumer c of p, all every second; *consumer: c.
+std::vector<std::unique_ptr<Node>> ClockProducerConsumer(Consumer** consumer) {
+  auto c = std::make_unique<Consumer>("c", kTopicP, kSec);
+  *consumer = c.get();
+  std::vector<std::unique_ptr<Node>> nodes;
+  nodes.push_back(std::make_unique<Producer>("plant", "test/clock", kSec));
+  nodes.push_back(std::make_unique<Producer>("p", kTopicP, kSec));
+  nodes.push_back(std::move(c));
+  return nodes;
+}
+
 }  // namespace
 
 // A consumer after its producer sees the producer's sample of the same step.
 TEST(Host, ProducerBeforeConsumerDeliversWithinTheStep) {
-  auto clock = std::make_unique<Producer>("plant", "test/clock", kSec);
-  auto p = std::make_unique<Producer>("p", kTopicP, kSec);
-  auto c = std::make_unique<Consumer>("c", kTopicP, kSec);
-  Consumer* cp = c.get();
-  std::vector<std::unique_ptr<Node>> nodes;
-  nodes.push_back(std::move(clock));
-  nodes.push_back(std::move(p));
-  nodes.push_back(std::move(c));
+  Consumer* cp = nullptr;
+  std::vector<std::unique_ptr<Node>> nodes = ClockProducerConsumer(&cp);
   auto run = Execute(MakeScenario({Spec("plant", "plant"), Spec("p", "x"), Spec("c", "y")}, 5 * kSec), std::move(nodes));
   ASSERT_EQ(run->rc, 0) << run->host->abort_reason();
   ASSERT_EQ(cp->received.size(), 6u);
   for (uint64_t k = 0; k <= 5; ++k) EXPECT_EQ(cp->received[k], std::vector<uint64_t>{k}) << "step " << k;
+}
+
+// runtime.max_speed holds the clock back (here 4 sim seconds per wall second: 2 s for 8 s of sim time), and what the
+// nodes receive is the same as at full speed.
+TEST(Host, AMaxSpeedHoldsTheLoopToItAndChangesNothingElse) {
+  std::map<uint64_t, std::vector<uint64_t>> received[2];
+  double wall_s[2] = {0, 0};
+  for (int limited = 0; limited < 2; ++limited) {
+    Consumer* cp = nullptr;
+    std::vector<std::unique_ptr<Node>> nodes = ClockProducerConsumer(&cp);
+    Scenario sc = MakeScenario({Spec("plant", "plant"), Spec("p", "x"), Spec("c", "y")}, 8 * kSec);
+    sc.max_speed = limited ? 4.0 : 0.0;
+    auto run = Execute(std::move(sc), std::move(nodes));
+    ASSERT_EQ(run->rc, 0) << run->host->abort_reason();
+    received[limited] = cp->received;
+    wall_s[limited] = run->host->loop_wall_s();
+  }
+  EXPECT_EQ(received[0], received[1]);
+  EXPECT_GE(wall_s[1], 2.0 - 0.01);
+  EXPECT_LT(wall_s[0], 1.0);   // (without the limit: milliseconds)
 }
 
 // With lookahead the producer's outputs take effect at the next step.

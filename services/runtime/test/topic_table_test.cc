@@ -28,6 +28,7 @@ std::set<std::string> RegisteredTypes() {
 #define SATSIM_NAME(T) all.insert("satsim::msg::" #T);
   SATSIM_ALL_MESSAGE_TYPES(SATSIM_NAME)
   SATSIM_NAME(TapBatch)
+  SATSIM_NAME(Frame)
 #undef SATSIM_NAME
   return all;
 }

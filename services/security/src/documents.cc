@@ -1,6 +1,7 @@
 #include "satsim/security/documents.h"
 
 #include "satsim/security/pki.h"
+#include "satsim/runtime/topic_table.h"
 
 #include <cstring>
 
@@ -87,11 +88,8 @@ std::set<std::string> ReadTopics(const std::string& section) {
 
 }  // namespace
 
-const std::vector<std::string>& EncryptedTopics() {
-  static const std::vector<std::string> topics = {"satsim/tc", "satsim/tc/ack", "satsim/ground/uplink",
-                                                   "satsim/ground/uplink/immediate", "satsim/ground/uplink/status"};
-  return topics;
-}
+// The telecommand path (runtime's list: the same topics never travel in frames, which are only signed).
+const std::vector<std::string>& EncryptedTopics() { return runtime::TelecommandPathTopics(); }
 
 std::string GovernanceXml() {
   std::string rules;

@@ -7,8 +7,10 @@
 #include <cstdint>
 #include <memory>
 #include <mutex>
+#include <stdexcept>
 #include <string>
 #include <string_view>
+#include <vector>
 
 namespace satsim::runtime {
 
@@ -132,6 +134,29 @@ class Bus {
   // A writer named for a log line or an error: its participant's name and GUID prefix.
   virtual std::string DescribeWriter(const WriterId& /*writer*/) const { return "an in-process writer"; }
 
+  // Frames (docs/runtime.md "Frames"; DDS only, DdsOptions::frames): what this process writes between two of its
+  // waits travels to the run's other processes as one sample per partition on satsim/frame/<process>, and their
+  // readers hand each sample inside to the sinks of its topic as if it had come on that topic.
+  virtual bool framed() const { return false; }
+  // This process's frame in `spacecraft`'s partition (0: shared): the writer that the start-up counts the matched
+  // readers of. Make it before the framed writers of that spacecraft.
+  virtual std::unique_ptr<BusWriter> CreateFrameWriter(uint16_t spacecraft);
+  // Reads the frames of `process` in `spacecraft`'s partition; a sample in them on a topic not in `topics` (what
+  // that process's nodes write) is refused, counted in refused_frame_samples() and logged once.
+  virtual std::unique_ptr<BusReader> CreateFrameReader(const std::string& process, uint16_t spacecraft,
+                                                       const std::vector<std::string>& topics);
+  // A writer whose samples go into this process's frame (and on the topic itself only when a reader outside the
+  // run's processes has matched it: a console, satsim info); the sinks of the topic in this process get them at once.
+  virtual std::unique_ptr<BusWriter> CreateFramedWriter(const std::string& topic, const TypeOps& type, QosKind qos,
+                                                        uint16_t spacecraft = 0);
+  // A sink fed with the topic's samples from the frames this process reads and from its own framed writers.
+  virtual void AddFramedSink(const std::string& topic, const TypeOps& type, SampleSink* sink, uint16_t spacecraft = 0);
+  // Sends what the framed writers wrote since the last call: one sample per partition that has any. A host calls it
+  // before each wait (a process whose samples wait in its frame while it waits would stop the run). Not with the
+  // bus mutex held.
+  virtual void SendFrames() {}
+  virtual uint64_t refused_frame_samples() const { return 0; }
+
   // Every sample delivery notifies this; hosts wait on it.
   std::mutex& mutex() { return mutex_; }
   std::condition_variable& cv() { return cv_; }
@@ -140,5 +165,17 @@ class Bus {
   std::mutex mutex_;
   std::condition_variable cv_;
 };
+
+// (A bus without frames has none of these: the host asks for them only when framed() says so.)
+inline std::unique_ptr<BusWriter> Bus::CreateFrameWriter(uint16_t) { throw std::logic_error("this bus has no frames"); }
+inline std::unique_ptr<BusReader> Bus::CreateFrameReader(const std::string&, uint16_t, const std::vector<std::string>&) {
+  throw std::logic_error("this bus has no frames");
+}
+inline std::unique_ptr<BusWriter> Bus::CreateFramedWriter(const std::string&, const TypeOps&, QosKind, uint16_t) {
+  throw std::logic_error("this bus has no frames");
+}
+inline void Bus::AddFramedSink(const std::string&, const TypeOps&, SampleSink*, uint16_t) {
+  throw std::logic_error("this bus has no frames");
+}
 
 }  // namespace satsim::runtime

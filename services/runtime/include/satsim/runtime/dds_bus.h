@@ -58,7 +58,16 @@ struct DdsOptions {
   // "<run partition>/sc<id>" only, the shared ones in "<run partition>" and "<run partition>/sc*", so that a
   // spacecraft's readers never even match another spacecraft's writers (no sample of theirs is sent to them).
   bool fleet = false;
+  // Frames (docs/runtime.md "Frames"): the host sends what this process writes between two of its waits as one
+  // sample per partition on satsim/frame/<process>, and reads the other processes' frames instead of their topics.
+  // Every process of a run must agree: node processes take it from the scenario (UsesFrames).
+  bool frames = false;
 };
+
+// Whether a scenario's processes exchange frames (docs/runtime.md "Frames"): in lockstep runs whose processes are
+// all satsim's (an external program speaks the per-topic protocol, docs/hardware.md), unless $SATSIM_FRAMES is 0
+// (every sample on its own topic, as before frames: for comparisons).
+bool UsesFrames(const Scenario& sc);
 
 // The options of a tool that joins a run of scenario `sc` (the recorder, the console): its domain, the
 // run's partition, the scenario's discovery, best-effort data topics in paced runs.
@@ -83,6 +92,15 @@ class DdsBus final : public Bus {
                                           SampleSink* sink, uint16_t spacecraft = 0) override;
   bool distributed() const override { return true; }
   bool tapped() const override { return tap_ != nullptr; }
+  bool framed() const override { return frames_ != nullptr; }
+  std::unique_ptr<BusWriter> CreateFrameWriter(uint16_t spacecraft) override;
+  std::unique_ptr<BusReader> CreateFrameReader(const std::string& process, uint16_t spacecraft,
+                                               const std::vector<std::string>& topics) override;
+  std::unique_ptr<BusWriter> CreateFramedWriter(const std::string& topic, const TypeOps& type, QosKind qos,
+                                                uint16_t spacecraft = 0) override;
+  void AddFramedSink(const std::string& topic, const TypeOps& type, SampleSink* sink, uint16_t spacecraft = 0) override;
+  void SendFrames() override;
+  uint64_t refused_frame_samples() const override;
   // Writes what the tap still holds as its final batch and waits (at most timeout_s) until the recorder
   // has acknowledged every batch; false if it has not. Without a tap: true at once. The destructor calls it.
   bool FinishTap(double timeout_s);
@@ -97,6 +115,7 @@ class DdsBus final : public Bus {
   const std::string& identity() const { return identity_; }
   class Tap;   // the recording tap (dds_bus.cc)
   class Watcher;   // participant discovery (dds_bus.cc)
+  class Frames;    // the frames (dds_frames.h)
 
  private:
   eprosima::fastdds::dds::Topic* GetTopic(const std::string& name, const TypeOps& type);
@@ -115,6 +134,7 @@ class DdsBus final : public Bus {
   std::map<uint16_t, eprosima::fastdds::dds::Subscriber*> spacecraft_subscribers_;
   std::map<std::string, eprosima::fastdds::dds::Topic*> topics_;
   std::unique_ptr<Tap> tap_;
+  std::unique_ptr<Frames> frames_;
   std::unique_ptr<Watcher> watcher_;
 };
 

@@ -89,10 +89,14 @@ class Host {
   class BeginSink;
   class DoneSink;
   class FanOut;
+  class ExternalOnly;
   class RecorderReadySink;
 
   using Clock = std::chrono::steady_clock;
   void CreateEndpoints();
+  template <class WriterScopes, class ReaderScope>
+  void CreateFrames(const std::vector<std::string>& processes, const WriterScopes& writer_scopes,
+                    const ReaderScope& reader_scope, uint16_t my_scope);
   bool WaitMatched();
   std::string ExternalHint() const;
   bool WaitReady();
@@ -102,6 +106,7 @@ class Host {
   // Runs one node for step k; on success *next_out (if given) gets the next time it asked for.
   bool RunNode(Entry& e, uint64_t k, int64_t t_ns, int64_t prev_t_ns, bool publish_done, int64_t* next_out);
   int ClockFinishStep(const msg::StepBegin& sb);
+  void HoldToMaxSpeed(int64_t t_ns);   // (the clock) runtime.max_speed
   // Runs the clock's node (the plant) for step k, then announces the step with its StepDone.
   bool ClockBeginStep(uint64_t k, int64_t t_ns, int64_t prev_t_ns, const std::vector<std::string>& active);
   void PublishBegin(uint64_t k, int64_t t_ns, int64_t prev_t_ns, int state, const std::vector<std::string>& active,
@@ -151,12 +156,17 @@ class Host {
   Clock::time_point next_liveness_{};
   bool is_clock_ = false;
   bool paced_ = false;
+  bool framed_ = false;   // the bus carries the step's samples in frames (docs/runtime.md "Frames")
+  // Before a wait: what this process wrote goes out (in frames: it waits in them until now). Not with the bus mutex.
+  void Send() { if (framed_) bus_.SendFrames(); }
   std::unique_ptr<BeginSink> begin_sink_;
   std::unique_ptr<DoneSink> done_sink_;
   std::unique_ptr<RecorderReadySink> recorder_ready_sink_;
   std::vector<std::unique_ptr<FanOut>> fanouts_;
+  std::vector<std::unique_ptr<ExternalOnly>> external_only_;
   std::vector<std::unique_ptr<BusWriter>> writers_;
-  struct WriterSlot { std::unique_ptr<BusWriter> w; int expected; std::string topic; };
+  // (frame: a process's frame writer, which a recorder does not read.)
+  struct WriterSlot { std::unique_ptr<BusWriter> w; int expected; std::string topic; bool frame = false; };
   struct ReaderSlot { std::unique_ptr<BusReader> r; int expected; std::string topic; };
   std::vector<WriterSlot> expected_writers_;   // each writer with the readers it must match
   std::vector<ReaderSlot> readers_;            // each reader with the writers it must match

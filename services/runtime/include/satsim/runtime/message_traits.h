@@ -86,6 +86,8 @@ bool FromCdr(const uint8_t* cdr, size_t size, void* sample);
 SATSIM_ALL_MESSAGE_TYPES(SATSIM_MESSAGE_TRAITS)
 // The recording taps' batches (not a recorded topic: the recorder unpacks them; docs/recording.md).
 SATSIM_MESSAGE_TRAITS(TapBatch)
+// A process's frame (docs/runtime.md "Frames"): neither recorded nor replayed; its readers unpack it.
+SATSIM_MESSAGE_TRAITS(Frame)
 #undef SATSIM_MESSAGE_TRAITS
 
 // The type support of a generated type by its name ("satsim::msg::PlantTruth"); nullptr if unknown.

@@ -79,6 +79,9 @@ struct Scenario {
   double pace = 1.0;             // paced mode: sim seconds per wall second
   double paced_step_s = 1.0;     // paced mode: the clock's step
   double node_timeout_s = 5.0;   // a node silent this long (wall time) is lost
+  // Lockstep: at most this many sim seconds per wall second (0: as fast as the loop goes), so that an operator has
+  // the time to act in a run that would be over in seconds. The truth does not depend on it.
+  double max_speed = 0.0;
   double external_wait_s = 120.0;   // how long start-up waits for the external nodes' processes to join
   DdsSettings dds;
   std::vector<NodeSpec> nodes;   // in execution order

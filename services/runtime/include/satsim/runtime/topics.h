@@ -9,6 +9,7 @@
   X(kStepDone, "satsim/clock/step_done", StepDone, clock, true)                              \
   X(kRecorderReady, "satsim/clock/recorder_ready", StepDone, clock, false)                   \
   X(kRecordTap, "satsim/record/tap", TapBatch, command, true)                                \
+  X(kFrame, "satsim/frame", Frame, clock, true)                                              \
   X(kPlantTruth, "satsim/plant/truth", PlantTruth, data, false)                              \
   X(kEnvironment, "satsim/plant/environment", Environment, data, false)                      \
   X(kOrbitEvent, "satsim/plant/event", OrbitEvent, data, false)                              \
