@@ -6,7 +6,6 @@
 
 #include <chrono>
 #include <functional>
-#include <fastdds/dds/domain/DomainParticipant.hpp>
 #include <mutex>
 #include <thread>
 
@@ -111,8 +110,13 @@ TEST(DdsFrames, WritesWaitForSendFramesAndArriveInOrderInOneFrame) {
   EXPECT_TRUE(truth.steps.empty()) << "a sample on a topic its process does not write was delivered";
   EXPECT_EQ(rbus.refused_frame_samples(), 1u);
   // The frame writer's participant is the sender's: the host's writer check sees the devices process.
-  const auto& prefix = wbus.participant()->guid().guidPrefix.value;
-  for (const auto& w : act.writers) EXPECT_TRUE(std::equal(prefix, prefix + 12, w.guid.begin()));
+  ASSERT_FALSE(act.writers.empty());
+  for (const auto& w : act.writers) {
+    runtime::ParticipantClaim c;
+    ASSERT_TRUE(rbus.WriterClaim(w, &c)) << rbus.DescribeWriter(w);
+    EXPECT_EQ(c.process, "devices");
+    EXPECT_EQ(c.name, "frames_devices");
+  }
 }
 
 // A bus without frames has none of them, and says so rather than dropping a sample.
