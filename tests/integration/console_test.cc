@@ -208,6 +208,9 @@ TEST(Console, InASecuredRunOnlyAConsoleWithTheOperatorsIdentityMayUplink) {
   const std::string sc = ScenarioVariant("scenarios/molniya_maintenance.yaml", dir + "/molniya.yaml", [](YAML::Node& r) {
     NodeNamed(r, "ground")["planner"] = "none";
     r["scenario"].remove("plots");
+    // A year in at least 32 s (runtime.max_speed): both consoles' pages see it run (unlimited, a fast machine ran it
+    // in 8 s, and the first page had come and gone before the console had authenticated with the run's processes).
+    r["runtime"]["max_speed"] = 1000000;
   });
   const std::string secdir = dir + "/sec";
   const Result init = RunSatsim({"security", "init", secdir, "--scenario", sc}, 72, dir + "/init.log");
@@ -217,9 +220,11 @@ TEST(Console, InASecuredRunOnlyAConsoleWithTheOperatorsIdentityMayUplink) {
                 "--console", std::to_string(port)},
                72, dir + "/run.log");
   ASSERT_TRUE(WaitForConsole(dir + "/run.log", 60)) << ReadFile(dir + "/run.log");
+  ASSERT_TRUE(WaitForStep(dir + "/out", 1, 60)) << ReadFile(dir + "/run.log");
   // The run's console has the console's identity: it reads everything, and its page says it may not uplink.
+  // (A console authenticates with each process before it reads its tap: some seconds in a secured run.)
   Script ro("page_check.py", "http://127.0.0.1:" + std::to_string(port) + "/ --screenshot " + dir +
-                                 "/ro.png --wait 2 --expect-no-uplink",
+                                 "/ro.png --wait 4 --expect-no-uplink",
             dir + "/ro.log");
   EXPECT_EQ(ro.Wait(), 0) << ReadFile(dir + "/ro.log");
   // A console started with the operator's identity: its page's telecommand is ACKed.
@@ -234,7 +239,7 @@ TEST(Console, InASecuredRunOnlyAConsoleWithTheOperatorsIdentityMayUplink) {
   }
   ASSERT_TRUE(up) << ReadFile(dir + "/operator_console.log");
   Script page("page_check.py", "http://127.0.0.1:" + std::to_string(port2) + "/ --screenshot " + dir +
-                                   "/op.png --wait 2 --uplink 2592000",
+                                   "/op.png --wait 4 --uplink 2592000",
               dir + "/op.log");
   EXPECT_EQ(page.Wait(), 0) << ReadFile(dir + "/op.log");
   ExpectCompleted(run.Wait(600), dir + "/out");
