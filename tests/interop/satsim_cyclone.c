@@ -105,7 +105,18 @@ static dds_entity_t Endpoint(satsim_ext* x, const dds_topic_descriptor_t* type, 
 }
 
 dds_entity_t satsim_ext_reader(satsim_ext* x, const dds_topic_descriptor_t* type, const char* topic, satsim_qos_kind kind) {
-  return Endpoint(x, type, topic, kind, 0);
+  const dds_entity_t r = Endpoint(x, type, topic, kind, 0);
+  if (r > 0 && x->n_readers < (int)(sizeof x->readers / sizeof x->readers[0])) x->readers[x->n_readers++] = r;
+  return r;
+}
+
+/* Whether every reader has matched at least one writer. */
+static int AllReadersMatched(const satsim_ext* x) {
+  for (int i = 0; i < x->n_readers; ++i) {
+    dds_subscription_matched_status_t st;
+    if (dds_get_subscription_matched_status(x->readers[i], &st) < 0 || st.current_count < 1) return 0;
+  }
+  return 1;
 }
 
 dds_entity_t satsim_ext_writer(satsim_ext* x, const dds_topic_descriptor_t* type, const char* topic, satsim_qos_kind kind) {
@@ -139,6 +150,10 @@ int satsim_ext_take(satsim_ext* x, dds_entity_t reader, void* sample, double tim
 int satsim_ext_start(satsim_ext* x, satsim_msg_StepBegin* first, double timeout_s) {
   const dds_time_t deadline = dds_time() + (dds_duration_t)(timeout_s * 1e9);
   while (dds_time() < deadline) {
+    if (!AllReadersMatched(x)) {
+      dds_sleepfor(DDS_MSECS(20));
+      continue;
+    }
     if (x->done_writer > 0) {
       satsim_msg_StepDone d;
       memset(&d, 0, sizeof d);

@@ -27,6 +27,9 @@ typedef struct {
   satsim_ext_config cfg;
   dds_entity_t participant, publisher, subscriber, waitset;
   dds_entity_t begin_reader, done_writer;
+  /* Every reader it made (satsim_ext_reader): READY waits until each has matched a writer. */
+  dds_entity_t readers[16];
+  int n_readers;
 } satsim_ext;
 
 /* Joins the run: 0, or -1 with the reason on stderr. */
@@ -38,7 +41,9 @@ dds_entity_t satsim_ext_writer(satsim_ext* x, const dds_topic_descriptor_t* type
 /* Takes one sample from `reader` into `sample` (a caller's struct of the reader's type), waiting at most
  * timeout_s: 1 taken, 0 timed out, -1 error. Samples without data (disposals) are skipped. */
 int satsim_ext_take(satsim_ext* x, dds_entity_t reader, void* sample, double timeout_s);
-/* Sends READY every 200 ms until the clock announces step 0; *first gets that StepBegin. 0, or -1. */
+/* Once every reader has matched a writer of the run (a VOLATILE reader misses what is written before it matched,
+ * and satsim writes step 0 once the clock has every READY), sends READY every 200 ms until the clock announces
+ * step 0; *first gets that StepBegin. 0, or -1. */
 int satsim_ext_start(satsim_ext* x, satsim_msg_StepBegin* first, double timeout_s);
 /* The next StepBegin (steps come in order): 1 running, 0 the run completed, -1 aborted or silent. */
 int satsim_ext_next_step(satsim_ext* x, satsim_msg_StepBegin* sb, double timeout_s);

@@ -215,6 +215,9 @@ class Host::FanOut final : public SampleSink {
   // (a writer's participant does not change): one look-up per writer, not per sample.
   bool Admitted(const void* s, const WriterId& writer) {
     const SampleHeader h = inputs.front()->ops().header(s);
+    // (A topic's reader and the frames may both deliver here: an input that accepts external samples on a framed
+    // topic, ExternalOnly.)
+    std::lock_guard<std::mutex> cache_lock(cache_mutex_);
     auto it = cache_.find(writer.guid);
     if (it != cache_.end() && it->second.first == h.source_node) {
       if (!it->second.second) {
@@ -237,7 +240,8 @@ class Host::FanOut final : public SampleSink {
   }
   Host& host_;
   std::string topic_;
-  std::map<std::array<uint8_t, 16>, std::pair<std::string, bool>> cache_;   // (DDS delivers one sample at a time per reader)
+  std::mutex cache_mutex_;
+  std::map<std::array<uint8_t, 16>, std::pair<std::string, bool>> cache_;
 };
 
 // (Frames) the topic reader of an input that takes samples from outside the scenario: only those pass to the input,
