@@ -468,7 +468,7 @@ class FramedWriter final : public BusWriter {
     scratch_.length = 0;
     if (!type_->serialize(data, &scratch_)) throw std::runtime_error("cannot serialize a sample of topic " + topic_);
     if (tap_) tap_->Add(tap_topic_, scratch_.data, scratch_.length);
-    frames_->Append(spacecraft_, topic_, spacecraft_, ops_.header(sample), scratch_.data, scratch_.length);
+    frames_->Append(spacecraft_, topic_, ops_.header(sample), scratch_.data, scratch_.length);
     frames_->DeliverLocal(topic_, spacecraft_, sample, self_);
     if (matched() > 0 && !w_->write(data)) throw std::runtime_error("DDS write failed on topic " + topic_);
   }
@@ -492,8 +492,8 @@ class FramedWriter final : public BusWriter {
 // Reads one process's frames in one partition and hands their samples to the sinks (Frames::Dispatch).
 class FrameReader final : public BusReader, public DataReaderListener {
  public:
-  FrameReader(DdsBus::Frames* frames, std::string process, uint16_t spacecraft, const std::vector<std::string>& topics)
-      : frames_(frames), process_(std::move(process)), spacecraft_(spacecraft), topics_(topics.begin(), topics.end()) {}
+  FrameReader(DdsBus::Frames* frames, std::string process, const std::vector<std::string>& topics)
+      : frames_(frames), process_(std::move(process)), topics_(topics.begin(), topics.end()) {}
   ~FrameReader() override {
     if (r_) {
       r_->set_listener(nullptr);
@@ -526,7 +526,6 @@ class FrameReader final : public BusReader, public DataReaderListener {
  private:
   DdsBus::Frames* frames_;
   std::string process_;
-  uint16_t spacecraft_;
   std::set<std::string> topics_;
   msg::Frame frame_;
   std::mutex take_mutex_;
@@ -821,7 +820,7 @@ std::unique_ptr<BusReader> DdsBus::CreateFrameReader(const std::string& process,
                                                      const std::vector<std::string>& written) {
   if (!frames_) throw std::logic_error("this bus has no frames");
   Topic* t = GetTopic(std::string(topics::kFrame) + "/" + process, MessageTraits<msg::Frame>::Ops());
-  auto reader = std::make_unique<FrameReader>(frames_.get(), process, spacecraft, written);
+  auto reader = std::make_unique<FrameReader>(frames_.get(), process, written);
   Subscriber* sub = SubscriberFor(spacecraft);
   DataReader* r = sub->create_datareader(t, ReaderQos(QosKind::kClock, false), reader.get(), StatusMask::data_available());
   if (!r) throw std::runtime_error("cannot create DDS reader on " + t->get_name() + Refusal("read"));

@@ -49,13 +49,13 @@ class DdsBus::Frames {
     return outs_.count(spacecraft) > 0;
   }
   // A framed writer's sample, as serialized on its topic, waits for the next Send.
-  void Append(uint16_t spacecraft, const std::string& topic, uint16_t writer_spacecraft, const SampleHeader& h,
-              const uint8_t* cdr, uint32_t length) {
+  // (`spacecraft`: the writer's, which is also its frame's partition.)
+  void Append(uint16_t spacecraft, const std::string& topic, const SampleHeader& h, const uint8_t* cdr, uint32_t length) {
     std::lock_guard<std::mutex> lock(out_mutex_);
     Out& o = outs_.at(spacecraft);
     msg::FramedSample s;
     s.topic(topic);
-    s.spacecraft_id(writer_spacecraft);
+    s.spacecraft_id(spacecraft);
     s.cdr().assign(cdr, cdr + length);
     o.frame.samples().push_back(std::move(s));
     o.frame.header().sim_time_ns(h.sim_time_ns);
@@ -93,7 +93,7 @@ class DdsBus::Frames {
       auto it = sinks_.find(topic);
       if (it == sinks_.end()) return;
       for (auto& s : it->second) {
-        if (!Feeds(spacecraft, s.spacecraft)) continue;
+        if (!SpacecraftFeeds(spacecraft, s.spacecraft)) continue;
         s.sink->OnSampleFrom(sample, writer);
         any = true;
       }
@@ -114,7 +114,7 @@ class DdsBus::Frames {
         auto it = sinks_.find(s.topic());
         if (it == sinks_.end()) continue;   // (for another process: a frame goes to every reader of any of its samples)
         for (auto& sink : it->second) {
-          if (!Feeds(s.spacecraft_id(), sink.spacecraft)) continue;
+          if (!SpacecraftFeeds(s.spacecraft_id(), sink.spacecraft)) continue;
           if (!sink.type->from_cdr(s.cdr().data(), s.cdr().size(), sink.scratch)) {
             Refuse(from, "a sample on " + s.topic() + " that does not decode as " + sink.type->type_name);
             continue;
@@ -150,15 +150,15 @@ class DdsBus::Frames {
     uint16_t spacecraft;
     void* scratch;   // the decoded sample (the sink copies what it needs)
   };
-  static bool Feeds(uint16_t writer, uint16_t reader) { return writer == 0 || reader == 0 || writer == reader; }
   void Notify() {
     { std::lock_guard<std::mutex> l(bus_.mutex()); }
     bus_.cv().notify_all();
   }
   // Caller holds dispatch_mutex_.
   void Refuse(const std::string& from, const std::string& what) {
-    if (refused_++ == 0 || logged_.insert(from + "|" + what).second) {
-      spdlog::warn("refused {} in the frame of process '{}'; further ones are counted, not logged", what, from);
+    ++refused_;
+    if (logged_.insert(from + "|" + what).second) {
+      spdlog::warn("refused {} in the frame of process '{}'; further ones like it are counted, not logged", what, from);
     }
   }
   Bus& bus_;

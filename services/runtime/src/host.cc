@@ -136,8 +136,7 @@ bool Host::WaitBegin(uint64_t k, msg::StepBegin& out) {
 
 // Whether producer p's samples can be consumer c's: not when both are nodes of two different spacecraft.
 bool Host::Feeds(int p, int c) const {
-  const uint16_t a = entries_[p].spacecraft, b = entries_[c].spacecraft;
-  return a == 0 || b == 0 || a == b;
+  return SpacecraftFeeds(entries_[p].spacecraft, entries_[c].spacecraft);
 }
 
 int64_t Host::RequiredStep(int p, int c, uint64_t k) const {

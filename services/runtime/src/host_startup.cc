@@ -128,7 +128,7 @@ void Host::CreateEndpoints() {
   // (0: its shared nodes), and a process whose nodes are all of one spacecraft reads only that spacecraft's
   // StepDones (and the shared ones): the flight software of sat3 does not hear the sensors of the seven others.
   // The clock process writes for every spacecraft (it declares any node lost). One spacecraft: one writer each.
-  const auto feeds = [](uint16_t writer, uint16_t reader) { return writer == 0 || reader == 0 || writer == reader; };
+  const auto feeds = SpacecraftFeeds;
   std::map<std::string, std::set<uint16_t>> scopes_of;   // process -> the spacecraft of its nodes
   std::set<uint16_t> all_scopes;
   for (const auto& e : entries_) {
@@ -226,7 +226,7 @@ void Host::CreateEndpoints() {
 template <class WriterScopes, class ReaderScope>
 void Host::CreateFrames(const std::vector<std::string>& processes, const WriterScopes& writer_scopes,
                         const ReaderScope& reader_scope, uint16_t my_scope) {
-  const auto feeds = [](uint16_t writer, uint16_t reader) { return writer == 0 || reader == 0 || writer == reader; };
+  const auto feeds = SpacecraftFeeds;
   // The framed topics each process writes, and the processes each process reads frames of.
   std::map<std::string, std::set<std::string>> written;
   for (const auto& p : processes) written[p].insert(DoneTopic(p));

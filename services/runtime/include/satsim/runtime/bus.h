@@ -115,6 +115,10 @@ class BusReader {
   virtual uint64_t lost() const { return 0; }
 };
 
+// Whether a writer of spacecraft `writer` feeds a reader of spacecraft `reader` (0: shared, feeds and hears all;
+// docs/scenario.md "Several spacecraft").
+inline bool SpacecraftFeeds(uint16_t writer, uint16_t reader) { return writer == 0 || reader == 0 || writer == reader; }
+
 class Bus {
  public:
   virtual ~Bus() = default;
