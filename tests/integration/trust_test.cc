@@ -119,6 +119,13 @@ TEST(Trust, AReplayIntoARunOfFramesReachesNoneOfItsProcesses) {
   const std::string scenario = SafeModeCut(dir, 6000);
   const Result ra = RunSatsim({"run", scenario, "--out", dir + "/a", "--no-plots"}, 91, dir + "/a.txt");
   ExpectCompleted(ra, dir + "/a");
+  // The clock's process reads the frames whose data or StepDones it needs at every step, not the frames of the
+  // sensors, whose nodes are all implied: their rare StepDones come on their own topics (Host::DonesApart).
+  const std::string plant_log = ReadFile(dir + "/a/logs/plant.log");
+  EXPECT_NE(plant_log.find("frames: reads those of fsw, mtb, sad, evaluator; the StepDones of gnss, magnetometer, mtb, "
+                           "sad on their own topics"),
+            std::string::npos)
+      << plant_log;
   Launcher b({"run", scenario, "--out", dir + "/b", "--no-plots", "--run-id", "trusttestframes"}, 91, dir + "/b.txt");
   ASSERT_TRUE(WaitForStep(dir + "/b", 20, 60)) << ReadFile(dir + "/b.txt");
   const auto sb = ReplayIntoAndCompareWithSolo(dir, "trusttestframes", 91, false, b);

@@ -93,6 +93,22 @@ void Host::Setup(std::vector<NodeDeclaration> declarations, std::vector<std::uni
 Host::~Host() = default;
 
 
+// A process whose StepDones travel on their own topic in a run of frames: not the clock's, and every node of it has
+// its completion implied by its data (ImpliedCompletion). Its StepDones are then rare (its nodes' first step, a
+// liveness StepDone every kLiveness while it waits, a failure, the end) and only the clock's process needs them
+// (an implied node's every output that is read is one sample per step, counted without them): in its frame they
+// would make the clock's process read every frame of it, data it does not read included, at every step.
+bool Host::DonesApart(const std::string& process) const {
+  if (process == clock_process_) return false;
+  bool any = false;
+  for (const auto& e : entries_) {
+    if (e.process != process) continue;
+    if (!e.implied) return false;
+    any = true;
+  }
+  return any;
+}
+
 void Host::CreateEndpoints() {
   const std::vector<std::string> processes = scenario_.Processes();
   std::set<std::string> local_processes;
@@ -105,8 +121,17 @@ void Host::CreateEndpoints() {
     throw std::invalid_argument("a bus with frames hosts one process; this host runs nodes of " +
                                 std::to_string(local_processes.size()));
   }
-  // A topic's samples travel in frames unless they are of the telecommand path or state (FrameableTopic).
-  const auto framed_topic = [&](const std::string& topic, QosKind qos) { return framed_ && FrameableTopic(topic, qos); };
+  dones_apart_.clear();
+  if (framed_) {
+    for (const auto& p : processes) {
+      if (DonesApart(p)) dones_apart_.insert(DoneTopic(p));
+    }
+  }
+  // A topic's samples travel in frames unless they are of the telecommand path or state (FrameableTopic), or the
+  // StepDones of a process whose nodes are all implied (DonesApart).
+  const auto framed_topic = [&](const std::string& topic, QosKind qos) {
+    return framed_ && FrameableTopic(topic, qos) && !dones_apart_.count(topic);
+  };
   const auto make_writer = [&](const std::string& topic, const TypeOps& ops, QosKind qos, uint16_t spacecraft) {
     return framed_topic(topic, qos) ? bus_.CreateFramedWriter(topic, ops, qos, spacecraft)
                                     : bus_.CreateWriter(topic, ops, qos, spacecraft);
@@ -229,7 +254,9 @@ void Host::CreateFrames(const std::vector<std::string>& processes, const WriterS
   const auto feeds = SpacecraftFeeds;
   // The framed topics each process writes, and the processes each process reads frames of.
   std::map<std::string, std::set<std::string>> written;
-  for (const auto& p : processes) written[p].insert(DoneTopic(p));
+  for (const auto& p : processes) {
+    if (!dones_apart_.count(DoneTopic(p))) written[p].insert(DoneTopic(p));
+  }
   written[clock_process_].insert(topics::kStepBegin);
   for (const auto& e : entries_) {
     for (const auto& port : e.declaration.ports) {
@@ -238,7 +265,7 @@ void Host::CreateFrames(const std::vector<std::string>& processes, const WriterS
   }
   const auto reads_frames_of = [&](const std::string& reader, const std::string& writer) {
     if (reader == writer) return false;
-    if (writer == clock_process_ || NeedsDonesOf(reader, writer)) return true;
+    if (writer == clock_process_ || (NeedsDonesOf(reader, writer) && !dones_apart_.count(DoneTopic(writer)))) return true;
     for (const auto& c : entries_) {
       if (c.process != reader) continue;
       for (const auto& port : c.declaration.ports) {
@@ -266,13 +293,20 @@ void Host::CreateFrames(const std::vector<std::string>& processes, const WriterS
     for (const auto& other : processes) readers += reads_frames_of(other, mine) && feeds(scope, reader_scope({other}));
     expected_writers_.push_back({bus_.CreateFrameWriter(scope), readers, std::string(topics::kFrame) + "/" + mine, true});
   }
+  std::string read, apart;
   for (const auto& other : processes) {
+    if (other != mine && dones_apart_.count(DoneTopic(other)) && NeedsDonesOf(mine, other)) {
+      apart += (apart.empty() ? "" : ", ") + other;
+    }
     if (!reads_frames_of(mine, other)) continue;
     int writers = 0;
     for (uint16_t scope : frame_scopes(other)) writers += feeds(scope, my_scope);
     const std::vector<std::string> topics(written[other].begin(), written[other].end());
     readers_.push_back({bus_.CreateFrameReader(other, my_scope, topics), writers, std::string(topics::kFrame) + "/" + other});
+    read += (read.empty() ? "" : ", ") + other;
   }
+  spdlog::info("frames: reads those of {}; the StepDones of {} on their own topics (docs/runtime.md \"Frames\")",
+               read.empty() ? "no process" : read, apart.empty() ? "no process" : apart);
 }
 
 // What a start-up failure should say of the scenario's external processes (none: "").

@@ -157,6 +157,10 @@ class Host {
   bool is_clock_ = false;
   bool paced_ = false;
   bool framed_ = false;   // the bus carries the step's samples in frames (docs/runtime.md "Frames")
+  // With frames: the StepDone topics that still travel on their own (DonesApart: of a process whose nodes are all
+  // implied, so that the clock's process need not read its frames only for its rare StepDones).
+  std::set<std::string> dones_apart_;
+  bool DonesApart(const std::string& process) const;
   // Before a wait: what this process wrote goes out (in frames: it waits in them until now). Not with the bus mutex.
   void Send() { if (framed_) bus_.SendFrames(); }
   std::unique_ptr<BeginSink> begin_sink_;
