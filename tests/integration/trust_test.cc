@@ -113,23 +113,47 @@ TEST(Trust, AReplayOfAnotherRunIntoARunningRunIsRefusedAndTheRunCompletesAsAlone
 
 // The same replay into a run whose processes exchange frames (docs/runtime.md "Frames", the default): they read no
 // topic the replay writes, so nothing of it reaches them (a forged frame is refused: DdsFrames.*), and the run is its
-// solo self.
-TEST(Trust, AReplayIntoARunOfFramesReachesNoneOfItsProcesses) {
+// solo self. The one per-topic stream of a run of frames that a replay can reach: the StepDones of a process whose
+// nodes are all implied (Host::DonesApart), which the clock's process reads on their topic; a second replay sends
+// the gnss process's, and the clock's process refuses them by their writer.
+TEST(Trust, AReplayIntoARunOfFramesChangesNothingAndItsStepDonesAreRefused) {
   const std::string dir = TestDir("trust_replay_frames");
   const std::string scenario = SafeModeCut(dir, 6000);
   const Result ra = RunSatsim({"run", scenario, "--out", dir + "/a", "--no-plots"}, 91, dir + "/a.txt");
   ExpectCompleted(ra, dir + "/a");
   // The clock's process reads the frames whose data or StepDones it needs at every step, not the frames of the
-  // sensors, whose nodes are all implied: their rare StepDones come on their own topics (Host::DonesApart).
+  // sensors, whose nodes are all implied: their rare StepDones come on their own topics.
   const std::string plant_log = ReadFile(dir + "/a/logs/plant.log");
   EXPECT_NE(plant_log.find("frames: reads those of fsw, mtb, sad, evaluator; the StepDones of gnss, magnetometer, mtb, "
                            "sad on their own topics"),
             std::string::npos)
       << plant_log;
-  Launcher b({"run", scenario, "--out", dir + "/b", "--no-plots", "--run-id", "trusttestframes"}, 91, dir + "/b.txt");
+  // B held to 300x (20 s; the same truth: Host.AMaxSpeedHoldsTheLoopToItAndChangesNothingElse), so that both replays
+  // find it running.
+  const std::string held = ScenarioVariant("scenarios/safe_mode_sso.yaml", dir + "/held.yaml", [](YAML::Node& r) {
+    r["scenario"]["duration_s"] = 6000;
+    r["scenario"].remove("plots");
+    r["runtime"]["max_speed"] = 300;
+  });
+  Launcher b({"run", held, "--out", dir + "/b", "--no-plots", "--run-id", "trusttestframes"}, 91, dir + "/b.txt");
   ASSERT_TRUE(WaitForStep(dir + "/b", 20, 60)) << ReadFile(dir + "/b.txt");
+  Launcher dones({dir + "/a/record.db", "--run-id", "trusttestframes", "--fast", "--topics", "satsim/clock/step_done/gnss",
+                  "--wait-readers", "1"},
+                 91, dir + "/replay_dones.txt", "satsim-replay");
   const auto sb = ReplayIntoAndCompareWithSolo(dir, "trusttestframes", 91, false, b);
-  EXPECT_FALSE(sb.contains("refused_foreign_samples")) << sb.dump(2);
+  const Result rd = dones.Wait(120);
+  EXPECT_EQ(rd.exit_code, 0) << rd.output;
+  ASSERT_TRUE(sb.contains("refused_foreign_samples")) << sb.dump(2);
+  EXPECT_GE(sb["refused_foreign_samples"].get<uint64_t>(), 1u);
+  const std::string b_plant = ReadFile(dir + "/b/logs/plant.log");
+  const std::string refusal = "refused a sample on satsim/clock/step_done: a StepDone of node 'gnss' from a tool's participant";
+  EXPECT_NE(b_plant.find(refusal), std::string::npos) << b_plant.substr(0, 4000);
+  for (const char* p : {"plant", "gnss", "magnetometer", "fsw", "mtb", "sad", "evaluator"}) {
+    const std::string log = ReadFile(dir + "/b/logs/" + p + ".log");
+    for (size_t at = log.find("refused a sample on "); at != std::string::npos; at = log.find("refused a sample on ", at + 1)) {
+      EXPECT_EQ(log.compare(at, refusal.size(), refusal), 0) << p << ": " << log.substr(at, 200);
+    }
+  }
 }
 
 // A full output disk (a 1 MiB tmpfs): the run fails naming the file and the reason, never "completed".
