@@ -80,6 +80,7 @@ int SATSIM_NODE_MAIN(int argc, char** argv) {
     if (!scenario.dds.security_dir.empty()) dds.default_identity_dir = scenario.dds.security_dir + "/" + process;
     // The launcher's recorder reads a tap of every process in lockstep runs (docs/recording.md).
     if (const char* tap = std::getenv("SATSIM_RECORD_TAP"); tap && std::string(tap) == "1") dds.tap_process = process;
+    if (const char* n = std::getenv("SATSIM_TAP_READERS")) dds.tap_readers = runtime::ParseIntEnv("SATSIM_TAP_READERS", n, 1, 16);
     // What the process writes in a step travels in frames, in the runs where every process does (docs/runtime.md).
     dds.frames = runtime::UsesFrames(scenario);
     int rc = 0;

@@ -321,6 +321,9 @@ int RunDistributed(const runtime::Scenario& sc, const std::string& dir_arg, cons
     if (sc.mode == runtime::TimeMode::kLockstep) {
       rec_args.push_back("--taps");
       setenv("SATSIM_RECORD_TAP", "1", 1);
+      // The console reads the taps too: a tap ships its first batch only when both have matched it (else the
+      // console's match let the first batch out before the recorder's, which then lacked its first samples).
+      setenv("SATSIM_TAP_READERS", console.pid > 0 ? "2" : "1", 1);
     } else {
       unsetenv("SATSIM_RECORD_TAP");
     }
@@ -330,6 +333,7 @@ int RunDistributed(const runtime::Scenario& sc, const std::string& dir_arg, cons
   } else {
     unsetenv("SATSIM_RECORDERS");
     unsetenv("SATSIM_RECORD_TAP");
+    unsetenv("SATSIM_TAP_READERS");
   }
   std::vector<Child> children;
   for (const auto& process : sc.Processes()) {

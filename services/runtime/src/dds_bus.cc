@@ -669,7 +669,7 @@ DdsBus::DdsBus(const DdsOptions& given) : options_(WithEnvironment(given)) {
       // Reliable, kept until acknowledged: the recorder reads every batch (and the loop never waits for it).
       auto w = CreateWriter(std::string(topics::kRecordTap) + "/" + options.tap_process,
                             MessageTraits<msg::TapBatch>::Ops(), QosKind::kCommand);
-      tap_ = std::make_unique<Tap>(std::move(w), options.tap_process, options.tap_period_s);
+      tap_ = std::make_unique<Tap>(std::move(w), options.tap_process, options.tap_period_s, options.tap_readers);
     }
     if (options.frames) {
       if (options.process.empty()) throw std::invalid_argument("a bus with frames needs the process it hosts (DdsOptions::process)");

@@ -20,8 +20,8 @@ namespace satsim::runtime {
 // as serialized; a thread of its own writes what has gathered as one TapBatch every period.
 class DdsBus::Tap {
  public:
-  Tap(std::unique_ptr<BusWriter> writer, std::string process, double period_s)
-      : writer_(std::move(writer)), process_(std::move(process)),
+  Tap(std::unique_ptr<BusWriter> writer, std::string process, double period_s, int readers = 1)
+      : writer_(std::move(writer)), process_(std::move(process)), readers_(readers),
         period_(std::chrono::duration_cast<std::chrono::steady_clock::duration>(std::chrono::duration<double>(period_s))),
         thread_([this] { Loop(); }) {}
   ~Tap() { Finish(1.0); }
@@ -61,7 +61,7 @@ class DdsBus::Tap {
       return matched_once_;
     }();
     // (Once matched, a recorder that has gone is not waited for.)
-    while (!ever_matched && writer_->matched() == 0 && std::chrono::steady_clock::now() < match_deadline) {
+    while (!ever_matched && writer_->matched() < readers_ && std::chrono::steady_clock::now() < match_deadline) {
       std::this_thread::sleep_for(std::chrono::milliseconds(10));
     }
     {
@@ -98,7 +98,7 @@ class DdsBus::Tap {
       // (Only until the first match: a recorder that ends later leaves the batches to nobody, and no
       // process keeps a run's samples in memory.)
       if (!last && !matched_once_) {
-        if (writer_->matched() == 0) continue;
+        if (writer_->matched() < readers_) continue;
         matched_once_ = true;
       }
       std::vector<Captured> batch;
@@ -145,6 +145,7 @@ class DdsBus::Tap {
 
   std::unique_ptr<BusWriter> writer_;
   const std::string process_;
+  const int readers_;   // how many readers the first batch waits for (DdsOptions::tap_readers)
   const std::chrono::steady_clock::duration period_;
   std::mutex mutex_;
   std::condition_variable cv_;

@@ -287,3 +287,59 @@ TEST(DdsProfile, TapCopiesEveryWriteAsTheReadersGetIt) {
   }
   EXPECT_EQ(k, static_cast<size_t>(n));
 }
+
+// A tap told to wait for two readers (the recorder and the launcher's console: DdsOptions::tap_readers) ships
+// nothing while only one has matched, so neither misses the first batch: CI once saw the console match first and
+// the recorder lack a process's first 1,466 samples.
+TEST(DdsProfile, ATapWaitsForEveryReaderItIsToldOfBeforeItsFirstBatch) {
+  runtime::DdsOptions o;
+  o.domain_id = TestDomain();
+  o.participant_name = "tap_writer";
+  o.tap_process = "tapped_twice";
+  o.tap_period_s = 0.005;
+  o.tap_readers = 2;
+  runtime::DdsBus wbus(o);
+  o.participant_name = "tap_reader";
+  o.tap_process.clear();
+  runtime::DdsBus console(o), recorder(o);
+  const auto& ops = runtime::MessageTraits<msg::MagnetorquerActuation>::Ops();
+  auto w = wbus.CreateWriter("satsim/test/tapped_twice", ops, runtime::QosKind::kData);
+  msg::MagnetorquerActuation m;
+  m.header().source_node("tap_writer_node");
+  const auto write = [&](int i) {
+    m.header().step(static_cast<uint64_t>(i));
+    w->Write(&m);
+  };
+  const auto& batch_ops = runtime::MessageTraits<msg::TapBatch>::Ops();
+  const std::string topic = "satsim/record/tap/tapped_twice";
+  Keep<msg::TapBatch> first(console), second(recorder);
+  auto r1 = console.CreateReader(topic, batch_ops, runtime::QosKind::kCommand, &first);
+  const auto matched = [](runtime::BusReader& r, int n) {
+    const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(20);
+    while (r.matched() < n && std::chrono::steady_clock::now() < deadline) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    }
+    return r.matched() >= n;
+  };
+  ASSERT_TRUE(matched(*r1, 1));
+  for (int i = 0; i < 10; ++i) write(i);
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));   // 60 tap periods with one reader matched
+  {
+    std::lock_guard<std::mutex> l(console.mutex());
+    EXPECT_TRUE(first.got.empty()) << first.got.size() << " batches shipped to the first reader alone";
+  }
+  auto r2 = recorder.CreateReader(topic, batch_ops, runtime::QosKind::kCommand, &second);
+  ASSERT_TRUE(matched(*r2, 1));
+  for (int i = 10; i < 20; ++i) write(i);
+  EXPECT_TRUE(wbus.FinishTap(10.0));
+  for (auto* k : {&first, &second}) {
+    runtime::Bus& bus = k == &first ? static_cast<runtime::Bus&>(console) : recorder;
+    std::unique_lock<std::mutex> l(bus.mutex());
+    bus.cv().wait_for(l, std::chrono::seconds(10), [&] { return !k->got.empty() && k->got.back().last(); });
+    ASSERT_FALSE(k->got.empty());
+    EXPECT_EQ(k->got.front().first_sample(), 0u);   // the first batch, with the samples written before the match
+    size_t samples = 0;
+    for (const auto& b : k->got) samples += b.samples().size();
+    EXPECT_EQ(samples, 20u);
+  }
+}

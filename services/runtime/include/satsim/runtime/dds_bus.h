@@ -47,6 +47,9 @@ struct DdsOptions {
   // the recorder then costs the loop one batch per period instead of one delivery per sample.
   std::string tap_process;
   double tap_period_s = 0.05;
+  // How many readers (the recorder; the console when the launcher starts one) the tap waits for before it ships
+  // its first batch: the batches are volatile, so a reader that matches after one was shipped never gets it.
+  int tap_readers = 1;
   // DDS Security (docs/security.md): the identity folder this participant authenticates with (see
   // security/identity.h); empty: $SATSIM_IDENTITY, else an unsecured participant. The folder is checked
   // before the participant is made: a missing or broken file is an error naming it.
