@@ -61,7 +61,11 @@ class DdsBus::Tap {
       return matched_once_;
     }();
     // (Once matched, a recorder that has gone is not waited for.)
-    while (!ever_matched && writer_->matched() < readers_ && std::chrono::steady_clock::now() < match_deadline) {
+    const auto may_ship = [this] {
+      std::lock_guard<std::mutex> lock(mutex_);
+      return MayShip();
+    };
+    while (!ever_matched && !may_ship() && std::chrono::steady_clock::now() < match_deadline) {
       std::this_thread::sleep_for(std::chrono::milliseconds(10));
     }
     {
@@ -97,10 +101,7 @@ class DdsBus::Tap {
       // to nobody would be lost.
       // (Only until the first match: a recorder that ends later leaves the batches to nobody, and no
       // process keeps a run's samples in memory.)
-      if (!last && !matched_once_) {
-        if (writer_->matched() < readers_) continue;
-        matched_once_ = true;
-      }
+      if (!last && !MayShip()) continue;
       std::vector<Captured> batch;
       batch.swap(pending_);
       lock.unlock();
@@ -108,6 +109,26 @@ class DdsBus::Tap {
       lock.lock();
       if (last) return;
     }
+  }
+
+  // Whether the first batch may go: every reader the tap was told of has matched it, or some have and the rest
+  // have not within kAllReadersGrace of the first (a console that died before it matched must not keep the run's
+  // samples in memory and the end waiting). Caller holds mutex_.
+  static constexpr std::chrono::seconds kAllReadersGrace{5};
+  // Sets matched_once_ when it says yes.
+  bool MayShip() {
+    if (matched_once_) return true;
+    const int matched = writer_->matched();
+    if (matched == 0) return false;
+    if (matched < readers_) {
+      const auto now = std::chrono::steady_clock::now();
+      if (first_match_ == std::chrono::steady_clock::time_point{}) first_match_ = now;
+      if (now - first_match_ < kAllReadersGrace) return false;
+      spdlog::warn("recording tap of process '{}': {} of its {} readers matched within {} s of the first; shipping "
+                   "to them", process_, matched, readers_, kAllReadersGrace.count());
+    }
+    matched_once_ = true;
+    return true;
   }
 
   void Ship(std::vector<Captured>& captured, bool last) {
@@ -153,6 +174,7 @@ class DdsBus::Tap {
   std::vector<msg::TapTopic> topics_;
   bool finished_ = false;
   bool matched_once_ = false;
+  std::chrono::steady_clock::time_point first_match_{};   // (MayShip's)
   bool acknowledged_ = true;
   uint64_t batches_ = 0, samples_ = 0;
   std::thread thread_;   // last: starts once the rest is built

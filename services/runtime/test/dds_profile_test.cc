@@ -288,19 +288,38 @@ TEST(DdsProfile, TapCopiesEveryWriteAsTheReadersGetIt) {
   EXPECT_EQ(k, static_cast<size_t>(n));
 }
 
+// Whether `r` has matched `n` writers within 20 s.
+static bool ReaderMatched(runtime::BusReader& r, int n) {
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(20);
+  while (r.matched() < n && std::chrono::steady_clock::now() < deadline) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  return r.matched() >= n;
+}
+
+// A tap of `process` shipping every 5 ms that waits for two readers, and a reader's options, on the test domain.
+static runtime::DdsOptions TapOfTwo(const std::string& process) {
+  runtime::DdsOptions o;
+  o.domain_id = TestDomain();
+  o.participant_name = "tap_writer";
+  o.tap_process = process;
+  o.tap_period_s = 0.005;
+  o.tap_readers = 2;
+  return o;
+}
+static runtime::DdsOptions TapReaderOptions() {
+  runtime::DdsOptions o;
+  o.domain_id = TestDomain();
+  o.participant_name = "tap_reader";
+  return o;
+}
+
 // A tap told to wait for two readers (the recorder and the launcher's console: DdsOptions::tap_readers) ships
 // nothing while only one has matched, so neither misses the first batch: CI once saw the console match first and
 // the recorder lack a process's first 1,466 samples.
 TEST(DdsProfile, ATapWaitsForEveryReaderItIsToldOfBeforeItsFirstBatch) {
-  runtime::DdsOptions o;
-  o.domain_id = TestDomain();
-  o.participant_name = "tap_writer";
-  o.tap_process = "tapped_twice";
-  o.tap_period_s = 0.005;
-  o.tap_readers = 2;
-  runtime::DdsBus wbus(o);
-  o.participant_name = "tap_reader";
-  o.tap_process.clear();
+  runtime::DdsBus wbus(TapOfTwo("tapped_twice"));
+  const runtime::DdsOptions o = TapReaderOptions();
   runtime::DdsBus console(o), recorder(o);
   const auto& ops = runtime::MessageTraits<msg::MagnetorquerActuation>::Ops();
   auto w = wbus.CreateWriter("satsim/test/tapped_twice", ops, runtime::QosKind::kData);
@@ -314,14 +333,7 @@ TEST(DdsProfile, ATapWaitsForEveryReaderItIsToldOfBeforeItsFirstBatch) {
   const std::string topic = "satsim/record/tap/tapped_twice";
   Keep<msg::TapBatch> first(console), second(recorder);
   auto r1 = console.CreateReader(topic, batch_ops, runtime::QosKind::kCommand, &first);
-  const auto matched = [](runtime::BusReader& r, int n) {
-    const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(20);
-    while (r.matched() < n && std::chrono::steady_clock::now() < deadline) {
-      std::this_thread::sleep_for(std::chrono::milliseconds(10));
-    }
-    return r.matched() >= n;
-  };
-  ASSERT_TRUE(matched(*r1, 1));
+  ASSERT_TRUE(ReaderMatched(*r1, 1));
   for (int i = 0; i < 10; ++i) write(i);
   std::this_thread::sleep_for(std::chrono::milliseconds(300));   // 60 tap periods with one reader matched
   {
@@ -329,7 +341,7 @@ TEST(DdsProfile, ATapWaitsForEveryReaderItIsToldOfBeforeItsFirstBatch) {
     EXPECT_TRUE(first.got.empty()) << first.got.size() << " batches shipped to the first reader alone";
   }
   auto r2 = recorder.CreateReader(topic, batch_ops, runtime::QosKind::kCommand, &second);
-  ASSERT_TRUE(matched(*r2, 1));
+  ASSERT_TRUE(ReaderMatched(*r2, 1));
   for (int i = 10; i < 20; ++i) write(i);
   EXPECT_TRUE(wbus.FinishTap(10.0));
   for (auto* k : {&first, &second}) {
@@ -342,4 +354,37 @@ TEST(DdsProfile, ATapWaitsForEveryReaderItIsToldOfBeforeItsFirstBatch) {
     for (const auto& b : k->got) samples += b.samples().size();
     EXPECT_EQ(samples, 20u);
   }
+}
+
+// The same tap when its second reader never comes (a console that died before it matched): after the grace of
+// five seconds it ships to the one it has, which gets every sample, and its end does not wait for the other.
+TEST(DdsProfile, ATapWhoseOtherReaderNeverComesShipsAfterTheGrace) {
+  runtime::DdsBus wbus(TapOfTwo("tapped_alone"));
+  const runtime::DdsOptions o = TapReaderOptions();
+  runtime::DdsBus recorder(o);
+  auto w = wbus.CreateWriter("satsim/test/tapped_alone", runtime::MessageTraits<msg::MagnetorquerActuation>::Ops(),
+                             runtime::QosKind::kData);
+  Keep<msg::TapBatch> got(recorder);
+  auto r = recorder.CreateReader("satsim/record/tap/tapped_alone", runtime::MessageTraits<msg::TapBatch>::Ops(),
+                                 runtime::QosKind::kCommand, &got);
+  ASSERT_TRUE(ReaderMatched(*r, 1));
+  msg::MagnetorquerActuation m;
+  for (int i = 0; i < 10; ++i) {
+    m.header().step(static_cast<uint64_t>(i));
+    w->Write(&m);
+  }
+  const auto t0 = std::chrono::steady_clock::now();
+  {
+    std::unique_lock<std::mutex> l(recorder.mutex());
+    EXPECT_TRUE(recorder.cv().wait_for(l, std::chrono::seconds(20), [&] { return !got.got.empty(); }));
+  }
+  const double waited = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  EXPECT_GT(waited, 4.0);   // not before the grace (the clock started after the match, within it)
+  EXPECT_TRUE(wbus.FinishTap(30.0));
+  EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), 15.0);
+  std::lock_guard<std::mutex> l(recorder.mutex());
+  size_t samples = 0;
+  for (const auto& b : got.got) samples += b.samples().size();
+  EXPECT_EQ(samples, 10u);
+  EXPECT_EQ(got.got.front().first_sample(), 0u);
 }
