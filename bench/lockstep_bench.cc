@@ -4,10 +4,14 @@
 //
 // 1. Bare chain: three processes (plant, device, fsw roles) pass one small message around
 //    plant -> device -> fsw -> device -> plant with no other work, over the project's DDS profile
-//    (RELIABLE, KEEP_ALL, the same QoS as the lockstep data). Reports steps/s and the round trip.
-// 2. Lockstep: `satsim run SCENARIO` distributed (plant, device, fsw processes); reports the step
+//    (RELIABLE, KEEP_ALL, the same QoS as the lockstep data); a waiting thread of each process answers each
+//    hop, as satsim's host did up to session 24. Reports steps/s and the round trip. Issue 24's ratios use it.
+// 2. The same chain answered on the thread that delivers each message (Fast DDS's receiver), as the host's step
+//    loop now runs (docs/runtime.md "The host on the delivering thread"): one hand-over between threads per hop
+//    instead of two, the nearer DDS limit.
+// 3. Lockstep: `satsim run SCENARIO` distributed (plant, device, fsw processes); reports the step
 //    loop's rate from summary.json (start-up excluded).
-// Prints both and their ratio.
+// Prints all three and the ratios.
 #include <CLI/CLI.hpp>
 #include <sys/prctl.h>
 #include <sys/wait.h>
@@ -21,6 +25,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <nlohmann/json.hpp>
 #include <thread>
 #include <vector>
@@ -40,13 +45,18 @@ class Counter final : public runtime::SampleSink {
   explicit Counter(runtime::Bus& bus) : bus_(bus) {}
   void OnSample(const void* s) override {
     const auto& m = *static_cast<const msg::MagnetorquerActuation*>(s);
+    const auto k = static_cast<int64_t>(m.header().step());
+    // (The chain answered on delivery: the next hop is written here, on the delivering thread, before a waiting
+    // thread hears of this one: the last is sent before the process ends.)
+    if (answer) answer(k);
     {
       std::lock_guard<std::mutex> l(bus_.mutex());
-      last = static_cast<int64_t>(m.header().step());
+      last = std::max(last, k);
     }
     bus_.cv().notify_all();
   }
   int64_t last = -1;
+  std::function<void(int64_t)> answer;
 
  private:
   runtime::Bus& bus_;
@@ -70,7 +80,7 @@ bool WaitMatched(runtime::Bus& bus, const std::vector<runtime::BusWriter*>& ws, 
 }
 
 // role: 0 plant (a out, d in), 1 device (a in -> b out, c in -> d out), 2 fsw (b in -> c out)
-int RunRole(int role, int domain, int steps, const std::string& result_file) {
+int RunRole(int role, int domain, int steps, const std::string& result_file, bool relay) {
   prctl(PR_SET_PDEATHSIG, SIGKILL);
   runtime::DdsOptions o;
   o.domain_id = domain;
@@ -105,7 +115,40 @@ int RunRole(int role, int domain, int steps, const std::string& result_file) {
   const int warmup = 500;
   std::vector<double> rtt;
   Clock::time_point t0{};
-  for (int64_t k = 0; k < warmup + steps; ++k) {
+  if (relay) {
+    const int64_t total = warmup + steps;
+    std::vector<Clock::time_point> sent(static_cast<size_t>(total));
+    const auto write = [](runtime::BusWriter* w, int64_t k) {
+      msg::MagnetorquerActuation a;
+      a.header().source_node("bench");
+      a.header().step(static_cast<uint64_t>(k));
+      w->Write(&a);
+    };
+    if (role == 0) {
+      int64_t expected = 0;   // (a repeated first message starts no second chain)
+      in1.answer = [&](int64_t k) {
+        if (k != expected) return;
+        ++expected;
+        if (k >= warmup) rtt.push_back(std::chrono::duration<double, std::micro>(Clock::now() - sent[k]).count());
+        if (k + 1 >= total) return;
+        if (k + 1 == warmup) t0 = Clock::now();
+        sent[k + 1] = Clock::now();
+        write(out1, k + 1);
+      };
+      // (The first message may reach a reader not matched yet: repeated until the chain answers, as below.)
+      sent[0] = Clock::now();
+      write(out1, 0);
+      for (int tries = 0; !WaitFor(bus, in1, 0, 0.1) && tries < 100; ++tries) write(out1, 0);
+      if (!WaitFor(bus, in1, total - 1, 60.0)) return 4;
+    } else {
+      in1.answer = [&](int64_t k) { write(out1, k); };
+      if (role == 1) in2.answer = [&](int64_t k) { write(out2, k); };
+      if (!WaitFor(bus, role == 1 ? in2 : in1, total - 1, 90.0)) return 4;
+    }
+    in1.answer = nullptr;
+    in2.answer = nullptr;
+  }
+  for (int64_t k = 0; !relay && k < warmup + steps; ++k) {
     m.header().step(static_cast<uint64_t>(k));
     if (role == 0) {
       if (k == warmup) t0 = Clock::now();
@@ -146,6 +189,7 @@ int main(int argc, char** argv) {
   CLI::App app{"satsim lockstep benchmark: bare DDS chain vs the lockstep loop"};
   std::string scenario = "scenarios/tumble.yaml";
   int steps = 5000, role = -1, domain = 0, rounds = 3;
+  bool relay = false;
   std::string result;
   app.add_option("--scenario", scenario, "scenario run distributed for the lockstep figure");
   app.add_option("--steps", steps, "chain round trips to time");
@@ -153,8 +197,9 @@ int main(int argc, char** argv) {
   app.add_option("--role", role)->group("");
   app.add_option("--domain", domain)->group("");
   app.add_option("--result", result)->group("");
+  app.add_flag("--relay", relay)->group("");
   CLI11_PARSE(app, argc, argv);
-  if (role >= 0) return RunRole(role, domain, steps, result);
+  if (role >= 0) return RunRole(role, domain, steps, result, relay);
 
   const char* env_domain = std::getenv("SATSIM_DOMAIN_ID");
   domain = env_domain ? std::atoi(env_domain) : 27;
@@ -162,8 +207,9 @@ int main(int argc, char** argv) {
   fs::create_directories(tmp);
   const std::string bin = fs::path(SelfPath()).parent_path().string();
   // The machine is shared and noisy: alternate the two measurements and report medians.
-  std::vector<double> bare, lock, p50;
-  for (int round = 0; round < rounds; ++round) {
+  std::vector<double> bare, relayed, lock, p50, relayed_p50;
+  // One run of the bare chain's three processes: its figures, or null if a process failed.
+  const auto chain_run = [&](bool relay_hops) {
     const std::string result_file = tmp + "/chain.json";
     std::vector<pid_t> pids;
     for (int r = 0; r < 3; ++r) {
@@ -172,7 +218,7 @@ int main(int argc, char** argv) {
         const std::string self = SelfPath();
         execl(self.c_str(), self.c_str(), "--role", std::to_string(r).c_str(), "--domain",
               std::to_string(domain).c_str(), "--steps", std::to_string(steps).c_str(), "--result",
-              result_file.c_str(), nullptr);
+              result_file.c_str(), relay_hops ? "--relay" : nullptr, nullptr);
         _exit(127);
       }
       pids.push_back(pid);
@@ -184,10 +230,15 @@ int main(int argc, char** argv) {
       if (!WIFEXITED(st) || WEXITSTATUS(st) != 0) ++failures;
     }
     if (failures) {
-      std::fprintf(stderr, "bare chain failed (%d processes)\n", failures);
-      return 1;
+      std::fprintf(stderr, "bare chain%s failed (%d processes)\n", relay_hops ? " (relayed)" : "", failures);
+      return nlohmann::json();
     }
-    const auto chain = nlohmann::json::parse(std::ifstream(result_file));
+    return nlohmann::json::parse(std::ifstream(result_file));
+  };
+  for (int round = 0; round < rounds; ++round) {
+    const auto chain = chain_run(false);
+    const auto relayed_chain = chain_run(true);
+    if (chain.is_null() || relayed_chain.is_null()) return 1;
     const std::string run_dir = tmp + "/run";
     const std::string cmd = "SATSIM_DOMAIN_ID=" + std::to_string(domain) + " " + bin + "/satsim run " + scenario +
                             " --out " + run_dir + " > " + tmp + "/run.txt 2>&1";
@@ -198,11 +249,13 @@ int main(int argc, char** argv) {
     const auto summary = nlohmann::json::parse(std::ifstream(run_dir + "/summary.json"));
     bare.push_back(chain["steps_per_second"]);
     p50.push_back(chain["chain_p50_us"]);
+    relayed.push_back(relayed_chain["steps_per_second"]);
+    relayed_p50.push_back(relayed_chain["chain_p50_us"]);
     lock.push_back(summary["loop_steps_per_second"]);
-    std::printf("round %d: bare chain %.0f steps/s (round trip p50 %.0f us, p99 %.0f us), lockstep %.0f steps/s, "
-                "ratio %.2f\n",
-                round + 1, bare.back(), p50.back(), chain["chain_p99_us"].get<double>(), lock.back(),
-                lock.back() / bare.back());
+    std::printf("round %d: bare chain %.0f steps/s (round trip p50 %.0f us, p99 %.0f us), answered on delivery %.0f "
+                "steps/s (p50 %.0f us), lockstep %.0f steps/s, ratio %.2f (to the chain answered on delivery %.2f)\n",
+                round + 1, bare.back(), p50.back(), chain["chain_p99_us"].get<double>(), relayed.back(),
+                relayed_p50.back(), lock.back(), lock.back() / bare.back(), lock.back() / relayed.back());
   }
   auto median = [](std::vector<double> v) {
     std::sort(v.begin(), v.end());
@@ -211,12 +264,16 @@ int main(int argc, char** argv) {
   std::printf("bare DDS chain (plant->device->fsw->device->plant, %d round trips): median %.0f steps/s, "
               "round trip p50 %.0f us\n",
               steps, median(bare), median(p50));
+  std::printf("the same chain answered on the delivering thread: median %.0f steps/s, round trip p50 %.0f us\n",
+              median(relayed), median(relayed_p50));
   std::printf("lockstep loop (%s distributed, plant + device + fsw): median %.0f steps/s\n", scenario.c_str(),
               median(lock));
   // (Issue 24's targets: the tumble loop >= 0.9 of the bare chain, the default scenario's >= 0.5.)
   const bool tumble = scenario.find("tumble") != std::string::npos;
   std::printf("ratio of medians lockstep / bare: %.2f (target >= %s)\n", median(lock) / median(bare),
               tumble ? "0.9, tumble" : "0.5, the default scenario");
+  std::printf("ratio of medians lockstep / the chain answered on the delivering thread: %.2f\n",
+              median(lock) / median(relayed));
   fs::remove_all(tmp);
   return 0;
 }

@@ -18,6 +18,7 @@ add_library(satsim_runtime
   runtime/src/raw_sample.cc
   runtime/src/node.cc
   runtime/src/inprocess_bus.cc
+  runtime/src/fiber.cc
   runtime/src/host.cc
   runtime/src/host_startup.cc
   runtime/src/host_clock.cc
@@ -130,6 +131,7 @@ target_compile_definitions(satsim PRIVATE SATSIM_SOURCE_DIR="${CMAKE_SOURCE_DIR}
 if(SATSIM_BUILD_TESTS)
   satsim_add_test(runtime_test
     SOURCES runtime/test/scenario_test.cc runtime/test/fleet_test.cc runtime/test/host_test.cc runtime/test/topic_table_test.cc runtime/test/raw_sample_test.cc runtime/test/csv_line_test.cc
+    runtime/test/fiber_test.cc
     LIBS satsim_nodes)
   satsim_add_test(nodes_test SOURCES nodes/test/plant_node_test.cc nodes/test/device_nodes_test.cc nodes/test/ports_test.cc
     nodes/test/kind_nodes_test.cc nodes/test/security_roles_test.cc

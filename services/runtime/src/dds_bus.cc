@@ -383,6 +383,11 @@ class DdsReader final : public BusReader, public DataReaderListener {
   }
   uint64_t lost() const override { return lost_; }
   void on_data_available(DataReader* reader) override {
+    if (Take(reader)) bus_.Delivered();   // (no lock held: a host's step loop may carry on here)
+  }
+
+ private:
+  bool Take(DataReader* reader) {
     SampleInfo info;
     bool any = false;
     std::lock_guard<std::mutex> lock(take_mutex_);
@@ -410,9 +415,9 @@ class DdsReader final : public BusReader, public DataReaderListener {
       { std::lock_guard<std::mutex> l(bus_.mutex()); }
       bus_.cv().notify_all();
     }
+    return any;
   }
 
- private:
   Bus& bus_;
   const TypeOps& type_;
   SampleSink* sink_;
@@ -507,10 +512,17 @@ class FrameReader final : public BusReader, public DataReaderListener {
     return st.current_count;
   }
   void on_data_available(DataReader* reader) override {
+    if (Take(reader)) frames_->Delivered();   // (no lock held: a host's step loop may carry on here)
+  }
+
+ private:
+  bool Take(DataReader* reader) {
     SampleInfo info;
+    bool any = false;
     std::lock_guard<std::mutex> lock(take_mutex_);
     while (reader->take_next_sample(&frame_, &info) == ReturnCode_t::RETCODE_OK) {
       if (!info.valid_data) continue;
+      any = true;
       WriterId writer;
       const auto& guid = info.sample_identity.writer_guid();
       std::copy(guid.guidPrefix.value, guid.guidPrefix.value + 12, writer.guid.begin());
@@ -521,9 +533,9 @@ class FrameReader final : public BusReader, public DataReaderListener {
       it->second = frame_.seq() + 1;
       frames_->Dispatch(frame_, writer, process_, topics_);
     }
+    return any;
   }
 
- private:
   DdsBus::Frames* frames_;
   std::string process_;
   std::set<std::string> topics_;

@@ -137,6 +137,8 @@ class DdsBus::Frames {
     std::lock_guard<std::mutex> lock(dispatch_mutex_);
     return refused_;
   }
+  // (A frame reader, no lock held, after what it took was dispatched) Bus::Delivered.
+  void Delivered() { bus_.Delivered(); }
 
  private:
   struct Out {

@@ -112,7 +112,7 @@ void Host::SendLiveness() {
 
 bool Host::WaitBegin(uint64_t k, msg::StepBegin& out) {
   const double timeout_s = (k == 0 ? scenario_.StartupWaitS() : 2 * scenario_.node_timeout_s);
-  const auto deadline = Clock::now() + std::chrono::duration<double>(timeout_s);
+  const auto deadline = Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(timeout_s));
   Send();
   std::unique_lock<std::mutex> lock(bus_.mutex());
   while (true) {
@@ -130,7 +130,7 @@ bool Host::WaitBegin(uint64_t k, msg::StepBegin& out) {
       lock.lock();
       if (!begin_sink_->queue.empty()) continue;
     }
-    WaitSlice(bus_.cv(), lock, deadline);
+    Wait(lock, deadline);
   }
 }
 
@@ -212,7 +212,7 @@ bool Host::RunNode(Entry& e, uint64_t k, int64_t t_ns, int64_t prev_t_ns, bool p
         lock.lock();
         if (InputsComplete(e, k, nullptr)) break;
       }
-      WaitSlice(bus_.cv(), lock, deadline);
+      Wait(lock, deadline);
     }
   }
   const int c = e.order;
@@ -296,6 +296,7 @@ bool Host::RunNode(Entry& e, uint64_t k, int64_t t_ns, int64_t prev_t_ns, bool p
 
 
 void Host::Finish(const std::string& status, const std::string& detail) {
+  OnDriver();   // (the flush waits for acknowledgements that the delivering threads receive)
   Send();
   // Deliver what is still in flight (the end of the run, the last StepDone) before the process exits.
   // After an abort a reader may be gone or hung: do not wait long for its acknowledgement.
@@ -391,6 +392,41 @@ int Host::Run() {
     }
     if (paced_) pacing_.Add(std::chrono::duration<double>(Clock::now() - paced_start_).count());
   }
+  if (!DeliveryThreadsRun()) return StepLoop();
+  int rc = 1;
+  fiber_ = std::make_shared<Fiber>([&] { rc = StepLoop(); });
+  bus_.SetWaker(fiber_);
+  struct Unset {
+    Host* h;
+    ~Unset() {
+      h->bus_.SetWaker(nullptr);
+      h->fiber_.reset();
+    }
+  } unset{this};
+  // This thread drives: it starts the loop, carries it on every 20 ms (its deadlines, stop requests, liveness), and
+  // runs what must not run on a delivering thread (the end's flush).
+  while (!fiber_->done()) fiber_->Drive(std::chrono::milliseconds(20));
+  fiber_->Drive(std::chrono::milliseconds(0));   // (rethrows what the loop threw, wherever it ended)
+  return rc;
+}
+
+bool Host::DeliveryThreadsRun() const {
+  if (!bus_.distributed() || paced_) return false;
+  const char* env = std::getenv("SATSIM_RUN_ON_DELIVERY");
+  return !(env && std::string(env) == "0");
+}
+
+void Host::Wait(std::unique_lock<std::mutex>& lock, Clock::time_point deadline) {
+  if (!fiber_) {
+    WaitSlice(bus_.cv(), lock, deadline);
+    return;
+  }
+  lock.unlock();
+  fiber_->Park();
+  lock.lock();
+}
+
+int Host::StepLoop() {
   uint64_t k = 0;
   while (true) {
     msg::StepBegin sb;

@@ -90,7 +90,7 @@ int Host::ClockFinishStep(const msg::StepBegin& sb) {
   std::unique_lock<std::mutex> lock(bus_.mutex());
   auto& states = done_sink_->states;
   if (!paced_) {
-    auto deadline = Clock::now() + std::chrono::duration<double>(scenario_.node_timeout_s);
+    auto deadline = Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(scenario_.node_timeout_s));
     while (true) {
       std::vector<int> missing;
       bool any_failed = false;
@@ -113,7 +113,7 @@ int Host::ClockFinishStep(const msg::StepBegin& sb) {
         return 1;
       }
       if (Clock::now() < deadline) {
-        WaitSlice(bus_.cv(), lock, deadline);
+        Wait(lock, deadline);
         continue;
       }
       // The silent: the nodes missing, and the implied nodes of other processes not heard of (not even a liveness
@@ -177,7 +177,7 @@ int Host::ClockFinishStep(const msg::StepBegin& sb) {
         PublishBegin(k + 1, t_k, t_k, msg::RUN_ABORTED, {}, abort_reason_);
         return 2;
       }
-      deadline = Clock::now() + std::chrono::duration<double>(scenario_.node_timeout_s);
+      deadline = Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(scenario_.node_timeout_s));
     }
   } else {
     for (const auto& e : entries_) {
@@ -258,6 +258,7 @@ int Host::ClockFinishStep(const msg::StepBegin& sb) {
 // but never more than half the node timeout after its previous one (the other processes wait for the announcement
 // that long without a word): a coast of hours at a low limit goes faster than the limit says.
 void Host::HoldToMaxSpeed(int64_t t_ns) {
+  OnDriver();   // (a delivering thread that sleeps delays everything this process receives)
   const auto wall = loop_start_ + std::chrono::duration_cast<Clock::duration>(
                                       std::chrono::duration<double>(t_ns * 1e-9 / scenario_.max_speed));
   const auto until = std::min(wall, Clock::now() + std::chrono::duration_cast<Clock::duration>(

@@ -12,6 +12,8 @@
 #include <string_view>
 #include <vector>
 
+#include "satsim/runtime/fiber.h"
+
 namespace satsim::runtime {
 
 // Operations on one message type, without templates at the bus interface.
@@ -164,10 +166,17 @@ class Bus {
   // Every sample delivery notifies this; hosts wait on it.
   std::mutex& mutex() { return mutex_; }
   std::condition_variable& cv() { return cv_; }
+  // (DDS) A delivering thread has handed samples to their sinks and holds no lock: a host whose step loop runs on
+  // a Fiber (docs/runtime.md "The host on the delivering thread") is carried on here, on this thread.
+  void Delivered() {
+    if (auto f = std::atomic_load(&waker_)) f->Poke();
+  }
+  void SetWaker(std::shared_ptr<Fiber> f) { std::atomic_store(&waker_, std::move(f)); }
 
  private:
   std::mutex mutex_;
   std::condition_variable cv_;
+  std::shared_ptr<Fiber> waker_;
 };
 
 // (A bus without frames has none of these: the host asks for them only when framed() says so.)

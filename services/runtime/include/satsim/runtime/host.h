@@ -122,6 +122,18 @@ class Host {
   void SendLiveness();
   bool LivenessDue() const;   // whether SendLiveness has something to do (a clock read, no lock)
   void Finish(const std::string& status, const std::string& detail);
+  // The step loop, from the first StepBegin to the end (Run's exit codes). On a Fiber when DeliveryThreadsRun.
+  int StepLoop();
+  // Whether the step loop runs on a Fiber that the threads delivering samples carry on (docs/runtime.md "The host on
+  // the delivering thread"): distributed lockstep, unless SATSIM_RUN_ON_DELIVERY=0.
+  bool DeliveryThreadsRun() const;
+  // A wait of the step protocol for what a delivery brings, up to `deadline` (in slices: a stop request is seen
+  // within 100 ms). On the Fiber: parks, with the lock released, until the next delivery or the driver's slice.
+  void Wait(std::unique_lock<std::mutex>& lock, Clock::time_point deadline);
+  // What must not run on a delivering thread (waiting for acknowledgements, sleeping) calls this first.
+  void OnDriver() {
+    if (fiber_) fiber_->ParkForDriver();
+  }
   void WriteProgress(int64_t t_ns, uint64_t k, bool force);
   int IndexOf(const std::string& name) const;
   // Whether the producer's output on `topic` is declared one sample per step.
@@ -193,6 +205,7 @@ class Host {
   Clock::time_point paced_start_{};
   PacingRecord pacing_;   // (the clock, paced mode) each step's lateness against the wall clock
   Clock::time_point loop_start_{}, loop_end_{};
+  std::shared_ptr<Fiber> fiber_;   // (while the step loop runs on one)
 };
 
 }  // namespace satsim::runtime
