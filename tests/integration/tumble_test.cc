@@ -142,6 +142,33 @@ TEST(Tumble, PacedModeKeepsToItsPace) {
   EXPECT_GE(s["metrics"]["fsw_measurements_received"].get<int>(), 15);
 }
 
+// The host's step loop on the threads that deliver its samples (the default, docs/runtime.md) and on its own thread
+// (SATSIM_RUN_ON_DELIVERY=0): a closed loop over DDS gives the same truth both ways, and the same as in one process;
+// each process says which it does.
+TEST(Tumble, TheLoopOnTheDeliveringThreadsAndOnItsOwnGiveTheSameTruth) {
+  const std::string dir = TestDir("delivery");
+  const std::string scenario = ClosedLoopCut(dir + "/delivery.yaml", 3600);
+  const Result on_delivery = RunSatsim({"run", scenario, "--out", dir + "/delivery"}, 52, dir + "/delivery.txt");
+  ExpectCompleted(on_delivery, dir + "/delivery");
+  setenv("SATSIM_RUN_ON_DELIVERY", "0", 1);
+  const Result own = RunSatsim({"run", scenario, "--out", dir + "/own"}, 52, dir + "/own.txt");
+  unsetenv("SATSIM_RUN_ON_DELIVERY");
+  ExpectCompleted(own, dir + "/own");
+  const Result inproc = RunSatsim({"run", scenario, "--out", dir + "/inproc", "--inprocess"}, 52, dir + "/in.txt");
+  ExpectCompleted(inproc, dir + "/inproc");
+  const std::string truth = ReadFile(dir + "/delivery/truth.csv");
+  EXPECT_GT(truth.size(), 3600u * 100u);
+  EXPECT_TRUE(truth == ReadFile(dir + "/own/truth.csv")) << "the loop on its own thread gave another truth";
+  EXPECT_TRUE(truth == ReadFile(dir + "/inproc/truth.csv")) << "the distributed run differs from the one-process run";
+  EXPECT_EQ(ReadJson(dir + "/delivery/summary.json")["metrics"], ReadJson(dir + "/own/summary.json")["metrics"]);
+  for (const char* log : {"plant", "gnss", "fsw", "mtb", "evaluator"}) {
+    const std::string a = ReadFile(dir + "/delivery/logs/" + std::string(log) + ".log");
+    const std::string b = ReadFile(dir + "/own/logs/" + std::string(log) + ".log");
+    EXPECT_NE(a.find("the step loop runs on the threads that deliver its samples"), std::string::npos) << log;
+    EXPECT_NE(b.find("the step loop runs on its own thread"), std::string::npos) << log;
+  }
+}
+
 // Discovery through a Fast DDS discovery server (started by the launcher on 127.0.0.1): same truth.
 TEST(Tumble, DiscoveryServerModeGivesTheSameTruth) {
   const std::string dir = TestDir("server");

@@ -392,7 +392,11 @@ int Host::Run() {
     }
     if (paced_) pacing_.Add(std::chrono::duration<double>(Clock::now() - paced_start_).count());
   }
-  if (!DeliveryThreadsRun()) return StepLoop();
+  if (!DeliveryThreadsRun()) {
+    if (bus_.distributed() && !paced_) spdlog::info("the step loop runs on its own thread (SATSIM_RUN_ON_DELIVERY=0)");
+    return StepLoop();
+  }
+  spdlog::info("the step loop runs on the threads that deliver its samples (docs/runtime.md)");
   int rc = 1;
   fiber_ = std::make_shared<Fiber>([&] { rc = StepLoop(); });
   bus_.SetWaker(fiber_);
