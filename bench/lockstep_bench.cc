@@ -48,7 +48,7 @@ class Counter final : public runtime::SampleSink {
     const auto k = static_cast<int64_t>(m.header().step());
     // (The chain answered on delivery: the next hop is written here, on the delivering thread, before a waiting
     // thread hears of this one: the last is sent before the process ends.)
-    if (answer) answer(k);
+    if (armed.load()) answer(k);
     {
       std::lock_guard<std::mutex> l(bus_.mutex());
       last = std::max(last, k);
@@ -56,7 +56,9 @@ class Counter final : public runtime::SampleSink {
     bus_.cv().notify_all();
   }
   int64_t last = -1;
+  // Set `answer`, then `armed` (deliveries may already come: one before it is armed is only counted).
   std::function<void(int64_t)> answer;
+  std::atomic<bool> armed{false};
 
  private:
   runtime::Bus& bus_;
@@ -88,9 +90,17 @@ int RunRole(int role, int domain, int steps, const std::string& result_file, boo
   runtime::DdsBus bus(o);
   const auto& ops = runtime::MessageTraits<msg::MagnetorquerActuation>::Ops();
   auto topic = [](const char* n) { return std::string("satsim/bench/") + n; };
+  // (Before the readers, so that they go first: a late delivery reaches nothing gone. The answered chain's state
+  // too: its answers run on the delivering threads.)
+  Counter in1(bus), in2(bus);
+  const int warmup = 500;
+  const int64_t total = warmup + steps;
+  std::vector<double> rtt;
+  Clock::time_point t0{};
+  std::vector<Clock::time_point> sent(relay ? static_cast<size_t>(total) : 0);
+  int64_t expected = 0;   // (the answered chain's plant: a repeated first message starts no second chain)
   std::vector<std::unique_ptr<runtime::BusWriter>> ws;
   std::vector<std::unique_ptr<runtime::BusReader>> rs;
-  Counter in1(bus), in2(bus);
   runtime::BusWriter *out1 = nullptr, *out2 = nullptr;
   const auto K = runtime::QosKind::kData;
   if (role == 0) {
@@ -112,12 +122,7 @@ int RunRole(int role, int domain, int steps, const std::string& result_file, boo
   if (!WaitMatched(bus, wp, rp)) return 3;
   msg::MagnetorquerActuation m;
   m.header().source_node("bench");
-  const int warmup = 500;
-  std::vector<double> rtt;
-  Clock::time_point t0{};
   if (relay) {
-    const int64_t total = warmup + steps;
-    std::vector<Clock::time_point> sent(static_cast<size_t>(total));
     const auto write = [](runtime::BusWriter* w, int64_t k) {
       msg::MagnetorquerActuation a;
       a.header().source_node("bench");
@@ -125,8 +130,7 @@ int RunRole(int role, int domain, int steps, const std::string& result_file, boo
       w->Write(&a);
     };
     if (role == 0) {
-      int64_t expected = 0;   // (a repeated first message starts no second chain)
-      in1.answer = [&](int64_t k) {
+      in1.answer = [&, write](int64_t k) {
         if (k != expected) return;
         ++expected;
         if (k >= warmup) rtt.push_back(std::chrono::duration<double, std::micro>(Clock::now() - sent[k]).count());
@@ -135,18 +139,19 @@ int RunRole(int role, int domain, int steps, const std::string& result_file, boo
         sent[k + 1] = Clock::now();
         write(out1, k + 1);
       };
+      in1.armed = true;
       // (The first message may reach a reader not matched yet: repeated until the chain answers, as below.)
       sent[0] = Clock::now();
       write(out1, 0);
       for (int tries = 0; !WaitFor(bus, in1, 0, 0.1) && tries < 100; ++tries) write(out1, 0);
       if (!WaitFor(bus, in1, total - 1, 60.0)) return 4;
     } else {
-      in1.answer = [&](int64_t k) { write(out1, k); };
-      if (role == 1) in2.answer = [&](int64_t k) { write(out2, k); };
+      in1.answer = [&, write](int64_t k) { write(out1, k); };
+      if (role == 1) in2.answer = [&, write](int64_t k) { write(out2, k); };
+      in1.armed = true;
+      in2.armed = role == 1;
       if (!WaitFor(bus, role == 1 ? in2 : in1, total - 1, 90.0)) return 4;
     }
-    in1.answer = nullptr;
-    in2.answer = nullptr;
   }
   for (int64_t k = 0; !relay && k < warmup + steps; ++k) {
     m.header().step(static_cast<uint64_t>(k));

@@ -32,7 +32,12 @@ Fiber::Fiber(std::function<void()> body, size_t stack_bytes) : body_(std::move(b
     stack_ = nullptr;
     throw std::runtime_error(std::string("cannot protect the guard page of the step loop's stack: ") + std::strerror(err));
   }
-  if (getcontext(&ctx_->body) != 0) throw std::runtime_error("getcontext failed");
+  if (getcontext(&ctx_->body) != 0) {
+    const int err = errno;
+    munmap(stack_, stack_bytes_);
+    stack_ = nullptr;
+    throw std::runtime_error(std::string("getcontext failed for the step loop's stack: ") + std::strerror(err));
+  }
   ctx_->body.uc_stack.ss_sp = static_cast<char*>(stack_) + page;
   ctx_->body.uc_stack.ss_size = stack_bytes_ - page;
   ctx_->body.uc_link = nullptr;   // (Entry never returns: it swaps back to its runner)
